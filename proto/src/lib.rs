@@ -1,0 +1,41 @@
+//! moorfarm's shared vocabulary.
+//!
+//! Every crate of the workspace speaks in these types: the physics engine takes a
+//! [`Case`] and returns a trace, the coordinator stores them, the trainer reads
+//! them. This crate does no I/O and has no heavy dependencies.
+//!
+//! # Layout
+//! - [`reduction`]: [`StiffnessReduction`] (one line's axial-stiffness loss, a validated
+//!   fraction in [0, 0.9]) and [`Reductions`] (one per mooring line).
+//! - [`case`]: [`Case`], one simulation of the campaign, and its [`CaseKind`].
+//! - [`sea_state`]: [`SeaState`], the irregular long-crested sea of a campaign.
+//! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
+//! - [`doe`]: the design of experiments — the full-factorial grid and seeded
+//!   Latin-hypercube sampling.
+//! - [`error`]: [`ProtoError`], what validation of raw input can reject.
+//!
+//! # Conventions
+//! SI units; field names carry their unit (`duration_s`, `hs_m`). Mooring lines are
+//! numbered 1–3 as in `shared/REFERENCE.md` (line 2 lies upwind on the −x axis); in
+//! arrays they sit at index 0–2.
+//!
+//! # Example
+//! ```
+//! use proto::doe::{full_factorial_grid, GRID_LEVELS_PER_LINE};
+//! let cases = full_factorial_grid(GRID_LEVELS_PER_LINE);
+//! assert_eq!(cases.len(), 1000);
+//! assert_eq!(cases[0].reductions.as_fractions(), [0.0, 0.0, 0.0]);
+//! ```
+
+pub mod case;
+pub mod doe;
+pub mod error;
+pub mod reduction;
+pub mod sea_state;
+pub mod settings;
+
+pub use case::{Case, CaseKind};
+pub use error::ProtoError;
+pub use reduction::{LINE_COUNT, Reductions, StiffnessReduction};
+pub use sea_state::SeaState;
+pub use settings::SimSettings;

@@ -1,0 +1,32 @@
+//! Options shared by several subcommands.
+
+use anyhow::Context;
+use clap::Args;
+use proto::Reductions;
+use sim::mooring::MooringSystem;
+use sim::mooring::oc4::OC4_LINE_LENGTH_M;
+
+/// The mooring model: line length and damage.
+#[derive(Debug, Clone, Args)]
+pub struct MooringModelArgs {
+    /// Stiffness reductions of lines 1, 2, 3 as fractions in [0, 0.9], e.g. 0,0.5,0.
+    #[arg(long, value_delimiter = ',', default_value = "0,0,0")]
+    pub reductions: Vec<f64>,
+    /// Unstretched line length [m] (OC4 report: 835.5; OpenFAST input files: 835.35).
+    #[arg(long = "line-length", default_value_t = OC4_LINE_LENGTH_M)]
+    pub line_length_m: f64,
+}
+
+impl MooringModelArgs {
+    /// The validated reductions.
+    pub fn reductions(&self) -> anyhow::Result<Reductions> {
+        Reductions::from_slice(&self.reductions).context("invalid --reductions")
+    }
+
+    /// The OC4 mooring system with these settings.
+    pub fn system(&self) -> anyhow::Result<MooringSystem> {
+        let system = MooringSystem::oc4(self.line_length_m, &self.reductions()?);
+        system.validate().context("invalid mooring model")?;
+        Ok(system)
+    }
+}

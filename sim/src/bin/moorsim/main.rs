@@ -1,0 +1,34 @@
+//! `moorsim`: the physics engine from the command line.
+//!
+//! Subcommands:
+//! - `statics`: quasi-static line tensions and the 6×6 mooring stiffness at zero offset;
+//! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion.
+
+use clap::{Parser, Subcommand};
+
+mod common;
+mod mooring;
+mod statics;
+
+/// moorfarm physics engine.
+#[derive(Debug, Parser)]
+#[command(name = "moorsim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Quasi-static line loads and the mooring stiffness matrix at zero offset.
+    Statics(statics::Args),
+    /// Dynamic lines under a prescribed sinusoidal platform motion; writes t,T1,T2,T3.
+    Mooring(mooring::Args),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Statics(args) => statics::run(&args),
+        Command::Mooring(args) => mooring::run(&args),
+    }
+}

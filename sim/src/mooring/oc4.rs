@@ -1,0 +1,34 @@
+//! The three catenary lines of the OC4 DeepCwind semi-submersible (REFERENCE.md,
+//! OC4 Phase II definition report NREL/TP-5000-60601 and the OpenFAST r-test MoorDyn
+//! input of `5MW_OC4Semi_WSt_WavesWN`).
+
+use crate::math::Vec3;
+use crate::mooring::system::LineLayout;
+
+/// Unstretched line length of the OC4 report and the paper's Table 1 [m].
+pub const OC4_LINE_LENGTH_M: f64 = 835.5;
+/// Unstretched line length in OpenFAST's input files and the OC4 report's stiffness
+/// derivation (eq. 5-15) [m].
+pub const OC4_OPENFAST_LINE_LENGTH_M: f64 = 835.35;
+
+/// Anchor positions [m], earth frame (line 2 upwind on −x).
+pub const OC4_ANCHORS_M: [[f64; 3]; 3] = [
+    [418.8, 725.383, -200.0],
+    [-837.6, 0.0, -200.0],
+    [418.8, -725.383, -200.0],
+];
+/// Fairlead positions [m], body frame.
+pub const OC4_FAIRLEADS_M: [[f64; 3]; 3] = [
+    [20.434, 35.393, -14.0],
+    [-40.868, 0.0, -14.0],
+    [20.434, -35.393, -14.0],
+];
+
+/// The three OC4 line layouts with the given unstretched length.
+pub fn oc4_layout(length_m: f64) -> [LineLayout; 3] {
+    [0, 1, 2].map(|i| LineLayout {
+        anchor_m: Vec3::from(OC4_ANCHORS_M[i]),
+        fairlead_body_m: Vec3::from(OC4_FAIRLEADS_M[i]),
+        unstretched_length_m: length_m,
+    })
+}
