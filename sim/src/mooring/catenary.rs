@@ -22,6 +22,14 @@
 //! by Newton's method with the analytic Jacobian and a backtracking line search, from
 //! the initial guess of Peyrot & Goulois (1979). A fairlead farther from the anchor
 //! than the unstretched length (a taut line) is rejected, never extrapolated.
+//!
+//! **Slack limit.** As `H_F → 0` the line hangs vertically from the fairlead over the
+//! length `s_h` with `s_h + w s_h²/(2EA) = Z_F`, and `X_F → L − s_h`. A line longer
+//! than that (`X_F ≤ L − s_h`) is slack: it carries no horizontal force, the fairlead
+//! holds the weight of the hanging part only, and the rest lies on the seabed without
+//! tension (its exact lay is undetermined; [`CatenarySolution::point_at`] spreads it
+//! evenly along the straight anchor–touchdown path). MoorDyn's catenary routine treats
+//! this case the same way.
 
 use crate::mooring::MooringError;
 
@@ -176,6 +184,19 @@ impl CatenaryProblem {
         (h, v)
     }
 
+    /// The `H_F = 0` solution when the line is too long to carry horizontal load.
+    fn slack_solution(&self) -> Option<CatenarySolution> {
+        let (w, ea, z) = (self.weight_n_m, self.ea_n, self.vertical_span_m);
+        // s_h + w s_h²/(2EA) = Z, solved stably for the positive root.
+        let hanging = 2.0 * z / (1.0 + (1.0 + 2.0 * w * z / ea).sqrt());
+        (self.horizontal_span_m <= self.length_m - hanging).then_some(CatenarySolution {
+            problem: *self,
+            horizontal_force_n: 0.0,
+            vertical_force_n: w * hanging,
+            iterations: 0,
+        })
+    }
+
     /// Solves the profile equations for the fairlead forces.
     ///
     /// # Errors
@@ -184,6 +205,9 @@ impl CatenaryProblem {
     /// if Newton's method fails (not observed for valid input).
     pub fn solve(&self) -> Result<CatenarySolution, MooringError> {
         self.validate()?;
+        if let Some(slack) = self.slack_solution() {
+            return Ok(slack);
+        }
         let target = [self.horizontal_span_m, self.vertical_span_m];
         let tol = RESIDUAL_TOL_REL * self.length_m;
         let residual = |h: f64, v: f64| {
@@ -260,6 +284,8 @@ impl CatenarySolution {
         let lb = self.grounded_length_m();
         if lb > 0.0 && s <= lb {
             (h + p.seabed_friction * w * (s - lb)).max(0.0)
+        } else if h == 0.0 {
+            w * (s - lb)
         } else {
             let v_anchor = self.vertical_force_n - w * p.length_m;
             // Suspended part: the vertical force grows with the weight of line below s.
@@ -283,6 +309,15 @@ impl CatenarySolution {
             p.seabed_friction,
         );
         let lb = self.grounded_length_m();
+        if h == 0.0 {
+            // Slack line: tension-free lay along the seabed, then a vertical hang.
+            return if s <= lb {
+                (s / lb * p.horizontal_span_m, 0.0)
+            } else {
+                let hang = s - lb;
+                (p.horizontal_span_m, hang + w * hang * hang / (2.0 * ea))
+            };
+        }
         if lb > 0.0 {
             // c: the arc length below which friction has taken all the tension.
             let c = if cb > 0.0 {
@@ -425,6 +460,21 @@ mod tests {
             (stretched - expected).abs() < 1e-4,
             "{stretched} vs {expected}"
         );
+    }
+
+    #[test]
+    fn slack_line_hangs_vertically_and_joins_the_taut_branch_continuously() {
+        let (w, ea, z, l) = (1065.3, 1e6, 1.0, 1.443 * std::f64::consts::SQRT_2);
+        let slack = problem(1.0, z, l, w, ea).solve().unwrap();
+        assert_eq!(slack.horizontal_force_n, 0.0);
+        let (x, ze) = slack.point_at(l);
+        assert!((x - 1.0).abs() < 1e-12 && (ze - z).abs() < 1e-12);
+        // Just beyond the slack limit, the Newton branch gives a small H and nearly
+        // the same V.
+        let hanging = slack.vertical_force_n / w;
+        let limit = problem(l - hanging + 1e-6, z, l, w, ea).solve().unwrap();
+        assert!(limit.horizontal_force_n > 0.0 && limit.horizontal_force_n < 1.0);
+        assert!((limit.vertical_force_n / slack.vertical_force_n - 1.0).abs() < 1e-3);
     }
 
     #[test]

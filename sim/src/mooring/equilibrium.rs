@@ -61,6 +61,20 @@ fn residual(pos: &[Vec3], l0: f64, ea: f64, c: &StaticConstants, out: &mut [Vec3
     worst
 }
 
+/// Largest nodal force residual [N] of the chain in `pos` (scratch: one per interior node).
+pub(crate) fn residual_norm(
+    pos: &[Vec3],
+    l0: f64,
+    ea: f64,
+    c: &StaticConstants,
+    scratch: &mut [Vec3],
+) -> f64 {
+    if pos.len() < 3 {
+        return 0.0;
+    }
+    residual(pos, l0, ea, c, scratch)
+}
+
 /// Segment stiffness `∂(T u)/∂r_{j+1}`.
 fn segment_stiffness(pos: &[Vec3], j: usize, l0: f64, ea: f64) -> Mat3 {
     let d = pos[j + 1] - pos[j];

@@ -33,6 +33,15 @@ use crate::pose::PointKinematics;
 
 /// Default fraction of the explicit stability limit used as the internal step.
 pub const DEFAULT_DT_SAFETY: f64 = 0.8;
+/// Extra damping rate of the dynamic relaxation [1/s]: critical for a 6 s mode, so the
+/// slow pendulum modes of a line (tens of seconds) decay within a few minutes.
+const RELAX_DAMPING_PER_S: f64 = 1.0;
+/// Longest dynamic relaxation before giving up [s of simulated time].
+const RELAX_MAX_TIME_S: f64 = 3000.0;
+/// How often the relaxation checks the static residual [s].
+const RELAX_CHECK_INTERVAL_S: f64 = 1.0;
+/// Relaxation hands over to Newton below this residual, relative to a node's weight.
+const RELAX_TOL_REL: f64 = 1e-3;
 
 /// Discretisation and integration parameters of a lumped-mass line.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -199,9 +208,65 @@ impl LumpedLine {
             seg_force: vec![0.0; n],
         };
         let statics = line.consts_static();
-        settle_static(&mut line.pos, line.l0, line.ea, &statics)?;
+        if settle_static(&mut line.pos, line.l0, line.ea, &statics).is_err() {
+            // Newton's method can fail from the catenary shape of a very coarse chain
+            // (slack segments, nodes on the seabed): relax the line dynamically with
+            // extra damping first, then polish with Newton.
+            line.relax(RELAX_MAX_TIME_S, &statics)?;
+            settle_static(&mut line.pos, line.l0, line.ea, &statics)?;
+        }
+        line.vel.iter_mut().for_each(|v| *v = Vec3::zeros());
+        line.vel_est.iter_mut().for_each(|v| *v = Vec3::zeros());
+        line.acc_prev.iter_mut().for_each(|a| *a = Vec3::zeros());
         line.segment_pass();
         Ok(line)
+    }
+
+    /// Dynamic relaxation: integrate with the fairlead fixed and an extra
+    /// mass-proportional damping until the static residual is small.
+    fn relax(
+        &mut self,
+        max_time_s: f64,
+        statics: &crate::mooring::equilibrium::StaticConstants,
+    ) -> Result<(), MooringError> {
+        let fairlead = PointKinematics {
+            position: self.pos[self.n],
+            ..PointKinematics::default()
+        };
+        let h = self.dt_max;
+        let decay = 1.0 - RELAX_DAMPING_PER_S * h;
+        let mut scratch = vec![Vec3::zeros(); self.n.saturating_sub(1)];
+        let checks = (max_time_s / RELAX_CHECK_INTERVAL_S).ceil() as usize;
+        let per_check = (RELAX_CHECK_INTERVAL_S / h).ceil() as usize;
+        for _ in 0..checks {
+            for _ in 0..per_check {
+                self.set_fairlead(&fairlead);
+                self.substep(h);
+                self.vel.iter_mut().for_each(|v| *v *= decay);
+            }
+            self.check_finite()?;
+            let worst = crate::mooring::equilibrium::residual_norm(
+                &self.pos,
+                self.l0,
+                self.ea,
+                statics,
+                &mut scratch,
+            );
+            if worst < RELAX_TOL_REL * statics.node_weight_n {
+                return Ok(());
+            }
+        }
+        Err(MooringError::NotConverged {
+            what: "lumped-line dynamic relaxation",
+            iterations: checks * per_check,
+            residual: crate::mooring::equilibrium::residual_norm(
+                &self.pos,
+                self.l0,
+                self.ea,
+                statics,
+                &mut scratch,
+            ),
+        })
     }
 
     pub(crate) fn consts_static(&self) -> crate::mooring::equilibrium::StaticConstants {

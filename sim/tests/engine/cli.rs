@@ -1,0 +1,85 @@
+//! The `moorsim` binary end to end.
+
+use std::process::Command;
+
+fn moorsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_moorsim"))
+        .args(args)
+        .output()
+        .expect("moorsim runs")
+}
+
+#[test]
+fn statics_json_reports_three_lines_and_a_6x6_matrix() {
+    let out = moorsim(&["statics", "--reductions", "0,0.5,0", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let lines = v["lines"].as_array().unwrap();
+    assert_eq!(lines.len(), 3);
+    let t2 = lines[1]["fairlead_tension_n"].as_f64().unwrap();
+    let t1 = lines[0]["fairlead_tension_n"].as_f64().unwrap();
+    assert!(t2 < t1, "damaged line 2 must carry less tension");
+    let k = v["stiffness_matrix"].as_array().unwrap();
+    assert_eq!(k.len(), 6);
+    assert!(k.iter().all(|row| row.as_array().unwrap().len() == 6));
+}
+
+#[test]
+fn statics_rejects_bad_reductions_and_unreachable_anchors() {
+    for args in [
+        vec!["statics", "--reductions", "0,1.2,0"],
+        vec!["statics", "--reductions", "0,0.2"],
+        vec!["statics", "--line-length", "-5"],
+        vec!["statics", "--line-length", "700"],
+    ] {
+        let out = moorsim(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("NaN") && !err.is_empty(), "{err}");
+    }
+}
+
+#[test]
+fn mooring_writes_a_tension_csv() {
+    let dir = std::env::temp_dir().join(format!("moorsim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out_path = dir.join("tension.csv");
+    let out = moorsim(&[
+        "mooring",
+        "--motion",
+        "heave",
+        "--amplitude",
+        "2",
+        "--period",
+        "12",
+        "--duration",
+        "5",
+        "--dt",
+        "0.05",
+        "--segments",
+        "10",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("internal step"), "{stdout}");
+    let csv = std::fs::read_to_string(&out_path).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows[0], "t,T1,T2,T3");
+    assert_eq!(rows.len(), 1 + 101);
+    for row in &rows[1..] {
+        let cells: Vec<f64> = row.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(cells.len(), 4);
+        assert!(cells[1..].iter().all(|t| t.is_finite() && *t > 0.0));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
