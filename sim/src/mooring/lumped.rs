@@ -81,6 +81,10 @@ struct NodeConstants {
     /// `ρ C_an` and `ρ C_at` [kg/m³].
     rho_ca_normal: f64,
     rho_ca_axial: f64,
+    /// `1/a` of an interior node's mass `a I + b qqᵀ` [1/kg].
+    inv_mass: f64,
+    /// `b/(a+b)` of an interior node's mass [-].
+    mass_ratio: f64,
 }
 
 /// A lumped-mass mooring line and its state.
@@ -159,7 +163,11 @@ impl LumpedLine {
         let m = props.mass_per_length_kg_m;
         let rho = env.water_density_kg_m3;
         let d = props.diameter_m;
+        let a = m * l0 + rho * props.ca_normal * props.area_m2() * l0;
+        let b = rho * (props.ca_axial - props.ca_normal) * props.area_m2() * l0;
         let consts = NodeConstants {
+            inv_mass: 1.0 / a,
+            mass_ratio: b / (a + b),
             mass_kg: m * l0,
             volume_m3: props.area_m2() * l0,
             weight_n: props.submerged_weight_n_m(env) * l0,
@@ -240,8 +248,7 @@ impl LumpedLine {
         let per_check = (RELAX_CHECK_INTERVAL_S / h).ceil() as usize;
         for _ in 0..checks {
             for _ in 0..per_check {
-                self.set_fairlead(&fairlead);
-                self.substep(h);
+                self.substep(h, &fairlead);
                 self.vel.iter_mut().for_each(|v| *v *= decay);
             }
             self.check_finite()?;
@@ -340,11 +347,8 @@ impl LumpedLine {
     /// Added-mass-including node mass applied as an inverse:
     /// `M = a I + b qqᵀ` ⇒ `M⁻¹F = (F − b/(a+b) (q·F) q)/a` (Sherman–Morrison).
     #[inline]
-    fn apply_inverse_mass(&self, q: &Vec3, force: &Vec3, scale: f64) -> Vec3 {
-        let c = &self.consts;
-        let a = scale * (c.mass_kg + c.rho_ca_normal * c.volume_m3);
-        let b = scale * (c.rho_ca_axial - c.rho_ca_normal) * c.volume_m3;
-        (force - q * (b / (a + b) * q.dot(force))) / a
+    fn apply_inverse_mass(&self, q: &Vec3, force: &Vec3) -> Vec3 {
+        (force - q * (self.consts.mass_ratio * q.dot(force))) * self.consts.inv_mass
     }
 
     /// Advances the line to `t_end` with the fairlead following `fairlead(t)`.
@@ -367,12 +371,28 @@ impl LumpedLine {
         let h = span / substeps as f64;
         let t0 = self.t;
         for k in 0..substeps {
-            let t = t0 + k as f64 * h;
-            self.set_fairlead(&fairlead(t));
-            self.substep(h);
+            self.substep(h, &fairlead(t0 + k as f64 * h));
         }
+        self.finish_step(t_end, h, &fairlead(t_end))
+    }
+
+    /// One internal step of length `h` from the fairlead state `f` at its start (for
+    /// callers that advance several lines in lockstep; see [`Self::step_to`]).
+    pub(crate) fn substep(&mut self, h: f64, f: &PointKinematics) {
+        self.set_fairlead(f);
+        self.leapfrog(h);
+    }
+
+    /// Ends a sequence of substeps of length `h` at time `t_end` with the fairlead in
+    /// state `f`: updates the derived state and checks it.
+    pub(crate) fn finish_step(
+        &mut self,
+        t_end: f64,
+        h: f64,
+        f: &PointKinematics,
+    ) -> Result<(), MooringError> {
         self.t = t_end;
-        self.set_fairlead(&fairlead(t_end));
+        self.set_fairlead(f);
         self.estimate_velocities(h);
         self.segment_pass();
         self.check_finite()
@@ -395,7 +415,7 @@ impl LumpedLine {
 
     /// One leapfrog step: all forces from the current state, then `v += h·M⁻¹F`, then
     /// `x += h·v` for the free (interior) nodes.
-    fn substep(&mut self, h: f64) {
+    fn leapfrog(&mut self, h: f64) {
         self.estimate_velocities(h);
         self.segment_pass();
         let c = self.consts;
@@ -412,7 +432,7 @@ impl LumpedLine {
                 let fz = (c.seabed_k * depth - c.seabed_c * v.z) * self.l0;
                 force.z += fz.max(0.0);
             }
-            let acc = self.apply_inverse_mass(&q, &force, 1.0);
+            let acc = self.apply_inverse_mass(&q, &force);
             self.acc_prev[i] = acc;
             self.vel[i] += acc * h;
         }

@@ -9,7 +9,7 @@
 //! - [`system`]: the platform's set of lines — body pose in, 6-DOF load out — both
 //!   quasi-static (with the linearised stiffness matrix) and dynamic.
 //! - [`oc4`]: the three OC4 DeepCwind lines of REFERENCE.md.
-//! - [`error`]: [`MooringError`].
+//! - [`error`]: the error type, [`MooringError`].
 
 pub mod catenary;
 pub mod equilibrium;

@@ -254,6 +254,9 @@ impl DynamicMooring {
 
     /// Advances every line to `t_end` with the body following `motion(t)`.
     ///
+    /// The lines advance in lockstep with the smallest internal step among them, so
+    /// the body motion is evaluated once per substep for all lines.
+    ///
     /// # Errors
     /// [`MooringError::NonFinite`] if a line diverges.
     pub fn step_to(
@@ -261,9 +264,24 @@ impl DynamicMooring {
         t_end: f64,
         motion: &impl Fn(f64) -> BodyMotion,
     ) -> Result<(), MooringError> {
+        let Some(t0) = self.lines.first().map(LumpedLine::time_s) else {
+            return Ok(());
+        };
+        let span = t_end - t0;
+        if span <= 0.0 {
+            return Ok(());
+        }
+        let substeps = (span / self.internal_dt_s()).ceil().max(1.0) as usize;
+        let h = span / substeps as f64;
+        for k in 0..substeps {
+            let body = motion(t0 + k as f64 * h);
+            for (line, layout) in self.lines.iter_mut().zip(&self.layouts) {
+                line.substep(h, &body.point(&layout.fairlead_body_m));
+            }
+        }
+        let body = motion(t_end);
         for (line, layout) in self.lines.iter_mut().zip(&self.layouts) {
-            let fairlead = layout.fairlead_body_m;
-            line.step_to(t_end, &|t| motion(t).point(&fairlead))?;
+            line.finish_step(t_end, h, &body.point(&layout.fairlead_body_m))?;
         }
         Ok(())
     }

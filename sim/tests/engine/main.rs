@@ -2,5 +2,7 @@
 //!
 //! One integration-test binary with a module per subsystem.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod cli;
 mod mooring;
