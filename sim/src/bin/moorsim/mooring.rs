@@ -34,6 +34,10 @@ pub struct Args {
     /// Segments per line.
     #[arg(long, default_value_t = 20)]
     segments: usize,
+    /// Multiplier of the automatic internal step, in (0, 1] (0.1 = a 10× finer step, to
+    /// check time-step convergence).
+    #[arg(long, default_value_t = 1.0)]
+    internal_step_scale: f64,
     /// Output CSV `t,T1,T2,T3` (fairlead tensions, N).
     #[arg(long)]
     out: PathBuf,
@@ -64,9 +68,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         period_s: args.period,
         base: Pose::default(),
     };
+    if !(args.internal_step_scale > 0.0 && args.internal_step_scale <= 1.0) {
+        bail!(
+            "--internal-step-scale must be in (0, 1], got {}",
+            args.internal_step_scale
+        );
+    }
     let params = LumpedLineParams {
         segments: args.segments,
-        ..LumpedLineParams::default()
+        dt_safety: sim::mooring::lumped::DEFAULT_DT_SAFETY * args.internal_step_scale,
     };
     let start = Instant::now();
     let mut lines = DynamicMooring::at_rest(&system, &Pose::default(), params)
