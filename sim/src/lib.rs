@@ -29,6 +29,7 @@
 //! assert!(statics.iter().all(|s| s.fairlead_tension_n > 1.0e6 && s.fairlead_tension_n < 1.3e6));
 //! ```
 
+pub mod bem;
 pub mod environment;
 pub mod math;
 pub mod mooring;

@@ -1,0 +1,358 @@
+//! The frequency-domain radiation–diffraction solver (direct formulation, infinite
+//! depth, time factor `e^{−iωt}`, normals into the fluid).
+//!
+//! Green's second identity with the free-surface Green function
+//! `G = −(1/4π)[1/R + 1/R₁ + k 𝒢⁺(k R_h, k(x₃+ξ₃))]` gives for the potential on the
+//! hull (BEM.md §1.2) `D Φ = S ∂Φ/∂n` with
+//! `S_ij = ∫_Γj G(x_i, ξ) dS`, `D_ij = δ_ij/2 + ∫_Γj ∂G/∂n_ξ dS`. The Rankine parts are
+//! integrated exactly over each panel (Hess–Smith, at the collocation point and at its
+//! mirror image in z = 0) and computed once for all frequencies; the wave part uses the
+//! centroid rule, except its `2k/R₁` piece, which reuses the exact image integral.
+//! At each frequency `D` is LU-factorised once (faer, partial pivoting) and reused for
+//! the six radiation problems (unit-velocity potentials, `∂φ̃_k/∂n = n_k`) and every
+//! heading's diffraction problem (`∂Φ_D/∂n = −∂Φ₀/∂n`). Then
+//! `A_jk + (i/ω) B_jk = −ρ ∫ φ̃_k n_j dS`, `X_j = −∫ p₀ n_j dS − iωρ ∫ Φ_D n_j dS`
+//! (Froude–Krylov + diffraction), and the Haskind excitation
+//! `X_j^H = −iωρ ∫ (Φ₀ n_j − φ̃_j ∂Φ₀/∂n) dS` as an independent check.
+//! The limits ω → 0 and ω → ∞ use the Rankine kernels `1/R ± 1/R₁` alone.
+//! Frequencies are independent and solved in parallel (rayon), each with a
+//! single-threaded LU.
+
+use std::f64::consts::PI;
+
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+use num_complex::Complex64;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::bem::green::rankine::rankine_integral;
+use crate::bem::green::table::WaveTable;
+use crate::bem::mesh::Mesh;
+use crate::environment::Environment;
+use crate::math::{Mat6, Vec3};
+
+/// Largest mesh accepted (two dense complex N² matrices per frequency in flight:
+/// 12,000 panels ≈ 4.6 GB).
+pub const MAX_PANELS: usize = 12_000;
+
+/// Errors of the BEM solver.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BemError {
+    /// The mesh is empty, too large or lies partly above the free surface.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// A frequency is not positive and finite.
+    #[error("invalid frequency {0} rad/s: must be finite and > 0")]
+    InvalidFrequency(f64),
+    /// The influence matrix is singular (a degenerate mesh).
+    #[error("singular influence matrix at ω = {omega} rad/s")]
+    Singular {
+        /// Frequency [rad/s].
+        omega: f64,
+    },
+}
+
+/// Frequency-independent geometry and Rankine integrals for every panel pair.
+struct PairData {
+    /// `∫ 1/R dS` at the collocation point.
+    p: f64,
+    /// `∫ 1/R₁ dS` (image of the collocation point in z = 0).
+    p_image: f64,
+    /// `∫ ∂(1/R)/∂n_ξ dS` (solid angle with sign).
+    w: f64,
+    /// `∫ ∂(1/R₁)/∂n_ξ dS`.
+    w_image: f64,
+    /// Horizontal distance between collocation point and panel centroid [m].
+    rh: f64,
+    /// `x₃ + ξ₃` [m] (≤ 0).
+    zsum: f64,
+    /// `n_ξ,h · (ξ_h − x_h)/R_h` (horizontal part of `∇_ξ R_h · n_ξ`).
+    e: f64,
+}
+
+/// A mesh prepared for solving: panel data and the frequency-independent integrals.
+pub struct Prepared<'m> {
+    mesh: &'m Mesh,
+    pairs: Vec<PairData>, // row-major: i * n + j
+    /// Generalised normals `n_j` (6 per panel) about the reference point.
+    normals: Vec<[f64; 6]>,
+    env: Environment,
+}
+
+/// Everything computed at one frequency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyResult {
+    /// Frequency [rad/s].
+    pub omega: f64,
+    /// Added mass [kg, kg·m, kg·m²].
+    pub added_mass: Mat6,
+    /// Radiation damping [kg/s, …].
+    pub damping: Mat6,
+    /// Excitation per unit wave amplitude for each heading (Froude–Krylov +
+    /// diffraction) [N/m, N·m/m], `e^{−iωt}` convention.
+    pub excitation: Vec<[Complex64; 6]>,
+    /// The same from the Haskind relation (radiation potentials only).
+    pub excitation_haskind: Vec<[Complex64; 6]>,
+    /// Froude–Krylov part alone.
+    pub froude_krylov: Vec<[Complex64; 6]>,
+}
+
+/// Generalised normal of a panel about `reference`: `(n, (x − r₀) × n)`.
+fn generalised_normal(n: &Vec3, x: &Vec3, reference: &Vec3) -> [f64; 6] {
+    let m = (x - reference).cross(n);
+    [n.x, n.y, n.z, m.x, m.y, m.z]
+}
+
+impl<'m> Prepared<'m> {
+    /// Validates the mesh and computes the frequency-independent integrals.
+    ///
+    /// # Errors
+    /// [`BemError::InvalidMesh`] for an empty or oversized mesh, or panels above z = 0.
+    pub fn new(mesh: &'m Mesh, env: &Environment, reference: Vec3) -> Result<Self, BemError> {
+        let n = mesh.len();
+        if n == 0 || n > MAX_PANELS {
+            return Err(BemError::InvalidMesh(format!(
+                "{n} panels (need 1..={MAX_PANELS})"
+            )));
+        }
+        let tol = 1e-9 * (1.0 + mesh.max_radius());
+        if let Some(k) = mesh
+            .panels
+            .iter()
+            .position(|p| p.vertices.iter().any(|v| v.z > tol) || !p.area.is_finite())
+        {
+            return Err(BemError::InvalidMesh(format!(
+                "panel {k} lies above the free surface z = 0 or is degenerate; clip the hull first"
+            )));
+        }
+        let pairs = (0..n * n)
+            .into_par_iter()
+            .map(|idx| {
+                let (i, j) = (idx / n, idx % n);
+                let xi = mesh.panels[i].centroid;
+                let pj = &mesh.panels[j];
+                let direct = rankine_integral(pj, &xi);
+                let image_point = Vec3::new(xi.x, xi.y, -xi.z);
+                let image = rankine_integral(pj, &image_point);
+                let dh = Vec3::new(pj.centroid.x - xi.x, pj.centroid.y - xi.y, 0.0);
+                let rh = dh.norm();
+                let e = if rh > 0.0 { pj.normal.dot(&dh) / rh } else { 0.0 };
+                PairData {
+                    p: direct.potential,
+                    // ∂/∂n_ξ (1/|x − ξ|) = n_ξ·(x − ξ)/R³ = −n_ξ·∇_x ∫ 1/R.
+                    w: -pj.normal.dot(&direct.gradient),
+                    p_image: image.potential,
+                    // 1/R₁ = 1/|x' − ξ|: same formula at the mirrored field point.
+                    w_image: -pj.normal.dot(&image.gradient),
+                    rh,
+                    zsum: xi.z + pj.centroid.z,
+                    e,
+                }
+            })
+            .collect();
+        let normals = mesh
+            .panels
+            .iter()
+            .map(|p| generalised_normal(&p.normal, &p.centroid, &reference))
+            .collect();
+        Ok(Self {
+            mesh,
+            pairs,
+            normals,
+            env: *env,
+        })
+    }
+
+    /// Number of panels.
+    pub fn len(&self) -> usize {
+        self.mesh.len()
+    }
+
+    /// Whether the mesh is empty (never, once prepared).
+    pub fn is_empty(&self) -> bool {
+        self.mesh.is_empty()
+    }
+
+    /// Assembles `(S, D)` for the Rankine kernel `1/R + image_sign/R₁` (no wave term):
+    /// `image_sign = +1` is the ω → 0 limit, `−1` the ω → ∞ limit.
+    fn rankine_matrices(&self, image_sign: f64) -> (Mat<Complex64>, Mat<Complex64>) {
+        let n = self.len();
+        let c = -1.0 / (4.0 * PI);
+        let s = Mat::from_fn(n, n, |i, j| {
+            let q = &self.pairs[i * n + j];
+            Complex64::new(c * (q.p + image_sign * q.p_image), 0.0)
+        });
+        let d = Mat::from_fn(n, n, |i, j| {
+            let q = &self.pairs[i * n + j];
+            let jump = if i == j { 0.5 } else { 0.0 };
+            Complex64::new(jump + c * (q.w + image_sign * q.w_image), 0.0)
+        });
+        (s, d)
+    }
+
+    /// Assembles `(S, D)` with the free-surface Green function at wavenumber `k`.
+    fn wave_matrices(&self, k: f64) -> (Mat<Complex64>, Mat<Complex64>) {
+        let n = self.len();
+        let table = WaveTable::global();
+        let c = -1.0 / (4.0 * PI);
+        let mut s = Mat::<Complex64>::zeros(n, n);
+        let mut d = Mat::<Complex64>::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                let q = &self.pairs[i * n + j];
+                let pj = &self.mesh.panels[j];
+                let w = table.eval(k * q.rh, (k * q.zsum).min(0.0));
+                // ∇_ξ of k𝒢⁺: horizontal −k 𝒢⁺_r (x_h−ξ_h)/R_h, vertical k(𝒢⁺ + 2/(kR₁)).
+                let wave_s = w.g * (k * pj.area);
+                let wave_d = (w.dg_dr * q.e + w.g * pj.normal.z) * (k * k * pj.area)
+                    + Complex64::new(2.0 * k * pj.normal.z * q.p_image, 0.0);
+                s[(i, j)] = Complex64::new(c * (q.p + q.p_image), 0.0) + wave_s * c;
+                let jump = if i == j { 0.5 } else { 0.0 };
+                d[(i, j)] = Complex64::new(jump + c * (q.w + q.w_image), 0.0) + wave_d * c;
+            }
+        }
+        (s, d)
+    }
+
+    /// Solves `D Φ = S U` for the columns of `u`.
+    fn solve(
+        &self,
+        s: &Mat<Complex64>,
+        d: &Mat<Complex64>,
+        u: &Mat<Complex64>,
+        omega: f64,
+    ) -> Result<Mat<Complex64>, BemError> {
+        let rhs = s * u;
+        let lu = d.partial_piv_lu();
+        let phi = lu.solve(&rhs);
+        if phi.col_iter().flat_map(|c| c.iter().copied().collect::<Vec<_>>()).any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+            return Err(BemError::Singular { omega });
+        }
+        Ok(phi)
+    }
+
+    /// `−ρ ∫ φ̃_k n_j dS` for the six unit-velocity potentials (columns 0..6 of `phi`).
+    fn radiation_integrals(&self, phi: &Mat<Complex64>) -> [[Complex64; 6]; 6] {
+        let rho = self.env.water_density_kg_m3;
+        let mut out = [[Complex64::new(0.0, 0.0); 6]; 6];
+        for (p, panel) in self.mesh.panels.iter().enumerate() {
+            let nj = &self.normals[p];
+            for (j, row) in out.iter_mut().enumerate() {
+                for (k, cell) in row.iter_mut().enumerate() {
+                    *cell -= phi[(p, k)] * (rho * nj[j] * panel.area);
+                }
+            }
+        }
+        out
+    }
+
+    /// The generalised-normal radiation boundary data: column k holds `n_k`.
+    fn radiation_rhs(&self) -> Mat<Complex64> {
+        Mat::from_fn(self.len(), 6, |p, k| Complex64::new(self.normals[p][k], 0.0))
+    }
+
+    /// Infinite-frequency (`image_sign = −1`) or zero-frequency (`+1`) added mass.
+    ///
+    /// # Errors
+    /// [`BemError::Singular`] for a degenerate mesh.
+    pub fn limit_added_mass(&self, image_sign: f64) -> Result<Mat6, BemError> {
+        let (s, d) = self.rankine_matrices(image_sign);
+        let phi = self.solve(&s, &d, &self.radiation_rhs(), 0.0)?;
+        let f = self.radiation_integrals(&phi);
+        Ok(Mat6::from_fn(|j, k| f[j][k].re))
+    }
+
+    /// Solves one frequency for the given wave headings [rad].
+    ///
+    /// # Errors
+    /// [`BemError::InvalidFrequency`] or [`BemError::Singular`].
+    pub fn solve_frequency(&self, omega: f64, headings: &[f64]) -> Result<FrequencyResult, BemError> {
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(BemError::InvalidFrequency(omega));
+        }
+        let (g, rho) = (self.env.gravity_m_s2, self.env.water_density_kg_m3);
+        let k = omega * omega / g;
+        let (s, d) = self.wave_matrices(k);
+        let n = self.len();
+        let nh = headings.len();
+        // Incident wave at each panel: Φ₀ = −i(g/ω) e^{kz} e^{ik(x cos β + y sin β)}.
+        let incident = |p: usize, beta: f64| {
+            let c = self.mesh.panels[p].centroid;
+            let phase = k * (c.x * beta.cos() + c.y * beta.sin());
+            let e = (k * c.z).exp() * Complex64::new(phase.cos(), phase.sin());
+            let phi0 = Complex64::new(0.0, -g / omega) * e;
+            let grad = [
+                phi0 * Complex64::new(0.0, k * beta.cos()),
+                phi0 * Complex64::new(0.0, k * beta.sin()),
+                phi0 * k,
+            ];
+            let nrm = self.mesh.panels[p].normal;
+            let dphi0_dn = grad[0] * nrm.x + grad[1] * nrm.y + grad[2] * nrm.z;
+            (phi0, dphi0_dn, e * (rho * g))
+        };
+        let mut u = Mat::<Complex64>::zeros(n, 6 + nh);
+        for p in 0..n {
+            for kk in 0..6 {
+                u[(p, kk)] = Complex64::new(self.normals[p][kk], 0.0);
+            }
+            for (h, &beta) in headings.iter().enumerate() {
+                u[(p, 6 + h)] = -incident(p, beta).1;
+            }
+        }
+        let phi = self.solve(&s, &d, &u, omega)?;
+        let f = self.radiation_integrals(&phi);
+        let added_mass = Mat6::from_fn(|j, kk| f[j][kk].re);
+        let damping = Mat6::from_fn(|j, kk| omega * f[j][kk].im);
+        let mut excitation = Vec::with_capacity(nh);
+        let mut haskind = Vec::with_capacity(nh);
+        let mut fk_all = Vec::with_capacity(nh);
+        let minus_i_omega_rho = Complex64::new(0.0, -omega * rho);
+        for (h, &beta) in headings.iter().enumerate() {
+            let mut x = [Complex64::new(0.0, 0.0); 6];
+            let mut xh = [Complex64::new(0.0, 0.0); 6];
+            let mut fk = [Complex64::new(0.0, 0.0); 6];
+            for p in 0..n {
+                let (phi0, dphi0_dn, p0) = incident(p, beta);
+                let area = self.mesh.panels[p].area;
+                let nj = &self.normals[p];
+                for j in 0..6 {
+                    let froude = -p0 * (nj[j] * area);
+                    fk[j] += froude;
+                    x[j] += froude + minus_i_omega_rho * phi[(p, 6 + h)] * (nj[j] * area);
+                    xh[j] += minus_i_omega_rho * (phi0 * nj[j] - phi[(p, j)] * dphi0_dn) * area;
+                }
+            }
+            excitation.push(x);
+            haskind.push(xh);
+            fk_all.push(fk);
+        }
+        Ok(FrequencyResult {
+            omega,
+            added_mass,
+            damping,
+            excitation,
+            excitation_haskind: haskind,
+            froude_krylov: fk_all,
+        })
+    }
+
+    /// Solves many frequencies in parallel (each with a single-threaded LU).
+    ///
+    /// # Errors
+    /// The first frequency's error.
+    pub fn solve_frequencies(
+        &self,
+        omegas: &[f64],
+        headings: &[f64],
+    ) -> Result<Vec<FrequencyResult>, BemError> {
+        let previous = faer::get_global_parallelism();
+        faer::set_global_parallelism(faer::Par::Seq);
+        let out = omegas
+            .par_iter()
+            .map(|&w| self.solve_frequency(w, headings))
+            .collect();
+        faer::set_global_parallelism(previous);
+        out
+    }
+}
