@@ -125,7 +125,11 @@ impl Mesh {
         if p.area.abs() < 1e-14 {
             return;
         }
-        self.panels.push(if p.normal.dot(&outward) < 0.0 { p.flipped() } else { p });
+        self.panels.push(if p.normal.dot(&outward) < 0.0 {
+            p.flipped()
+        } else {
+            p
+        });
     }
 
     /// Largest panel radius [m].
@@ -163,7 +167,11 @@ pub fn hemisphere(a: f64, n_polar: usize, n_azimuth: usize) -> Mesh {
         ..Mesh::default()
     };
     let point = |alpha: f64, psi: f64| {
-        Vec3::new(a * alpha.sin() * psi.cos(), a * alpha.sin() * psi.sin(), -a * alpha.cos())
+        Vec3::new(
+            a * alpha.sin() * psi.cos(),
+            a * alpha.sin() * psi.sin(),
+            -a * alpha.cos(),
+        )
     };
     for i in 0..n_polar {
         let (a0, a1) = (
@@ -246,7 +254,11 @@ pub fn annulus(
             );
             let at = |r: f64, psi: f64| Vec3::new(cx + r * psi.cos(), cy + r * psi.sin(), z);
             let v = [at(ra, p0), at(rb, p0), at(rb, p1), at(ra, p1)];
-            let verts = if ra == 0.0 { [v[0], v[1], v[2], v[2]] } else { v };
+            let verts = if ra == 0.0 {
+                [v[0], v[1], v[2], v[2]]
+            } else {
+                v
+            };
             mesh.push_oriented(verts, Vec3::new(0.0, 0.0, normal_z_sign));
         }
     }
@@ -267,8 +279,25 @@ pub fn azimuthal_divisions(a: f64, panel_size: f64) -> usize {
 /// Truncated vertical cylinder of radius `a` and draft `draft` (wall + bottom disc).
 pub fn truncated_cylinder(a: f64, draft: f64, panel_size: f64) -> Mesh {
     let n_az = azimuthal_divisions(a, panel_size);
-    let mut mesh = cylinder_wall(0.0, 0.0, a, -draft, 0.0, n_az, divisions(draft, panel_size, 1));
-    mesh.extend(annulus(0.0, 0.0, 0.0, a, -draft, -1.0, n_az, divisions(a, panel_size, 1)));
+    let mut mesh = cylinder_wall(
+        0.0,
+        0.0,
+        a,
+        -draft,
+        0.0,
+        n_az,
+        divisions(draft, panel_size, 1),
+    );
+    mesh.extend(annulus(
+        0.0,
+        0.0,
+        0.0,
+        a,
+        -draft,
+        -1.0,
+        n_az,
+        divisions(a, panel_size, 1),
+    ));
     mesh.symmetry = Symmetry {
         mirror_y: true,
         rotation: n_az as u32,

@@ -20,8 +20,8 @@
 
 use std::f64::consts::PI;
 
-use faer::linalg::solvers::Solve;
 use faer::Mat;
+use faer::linalg::solvers::Solve;
 use num_complex::Complex64;
 use rayon::prelude::*;
 use thiserror::Error;
@@ -137,7 +137,11 @@ impl<'m> Prepared<'m> {
                 let image = rankine_integral(pj, &image_point);
                 let dh = Vec3::new(pj.centroid.x - xi.x, pj.centroid.y - xi.y, 0.0);
                 let rh = dh.norm();
-                let e = if rh > 0.0 { pj.normal.dot(&dh) / rh } else { 0.0 };
+                let e = if rh > 0.0 {
+                    pj.normal.dot(&dh) / rh
+                } else {
+                    0.0
+                };
                 PairData {
                     p: direct.potential,
                     // ∂/∂n_ξ (1/|x − ξ|) = n_ξ·(x − ξ)/R³ = −n_ξ·∇_x ∫ 1/R.
@@ -226,7 +230,11 @@ impl<'m> Prepared<'m> {
         let rhs = s * u;
         let lu = d.partial_piv_lu();
         let phi = lu.solve(&rhs);
-        if phi.col_iter().flat_map(|c| c.iter().copied().collect::<Vec<_>>()).any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        if phi
+            .col_iter()
+            .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+            .any(|z| !z.re.is_finite() || !z.im.is_finite())
+        {
             return Err(BemError::Singular { omega });
         }
         Ok(phi)
@@ -249,7 +257,9 @@ impl<'m> Prepared<'m> {
 
     /// The generalised-normal radiation boundary data: column k holds `n_k`.
     fn radiation_rhs(&self) -> Mat<Complex64> {
-        Mat::from_fn(self.len(), 6, |p, k| Complex64::new(self.normals[p][k], 0.0))
+        Mat::from_fn(self.len(), 6, |p, k| {
+            Complex64::new(self.normals[p][k], 0.0)
+        })
     }
 
     /// Infinite-frequency (`image_sign = −1`) or zero-frequency (`+1`) added mass.
@@ -267,7 +277,11 @@ impl<'m> Prepared<'m> {
     ///
     /// # Errors
     /// [`BemError::InvalidFrequency`] or [`BemError::Singular`].
-    pub fn solve_frequency(&self, omega: f64, headings: &[f64]) -> Result<FrequencyResult, BemError> {
+    pub fn solve_frequency(
+        &self,
+        omega: f64,
+        headings: &[f64],
+    ) -> Result<FrequencyResult, BemError> {
         if !(omega.is_finite() && omega > 0.0) {
             return Err(BemError::InvalidFrequency(omega));
         }

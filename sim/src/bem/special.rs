@@ -43,7 +43,11 @@ fn struve_series(nu: u32, x: f64) -> f64 {
     let sqrt_pi = std::f64::consts::PI.sqrt();
     // Γ(3/2) = √π/2, Γ(5/2) = 3√π/4.
     let mut g1 = 0.5 * sqrt_pi; // Γ(k + 3/2)
-    let mut g2 = if nu == 0 { 0.5 * sqrt_pi } else { 0.75 * sqrt_pi }; // Γ(k + ν + 3/2)
+    let mut g2 = if nu == 0 {
+        0.5 * sqrt_pi
+    } else {
+        0.75 * sqrt_pi
+    }; // Γ(k + ν + 3/2)
     let mut power = half.powi(nu as i32 + 1);
     let mut sum = 0.0;
     for k in 0..STRUVE_SERIES_TERMS {
@@ -93,8 +97,16 @@ mod tests {
             (30.0, 0.021197310132499828, 0.6373248076852447),
         ];
         for (x, h0, h1) in cases {
-            assert!((struve_minus_bessel_0(x) - h0).abs() < 1e-10, "x={x}: {}", struve_minus_bessel_0(x));
-            assert!((struve_minus_bessel_1(x) - h1).abs() < 1e-10, "x={x}: {}", struve_minus_bessel_1(x));
+            assert!(
+                (struve_minus_bessel_0(x) - h0).abs() < 1e-10,
+                "x={x}: {}",
+                struve_minus_bessel_0(x)
+            );
+            assert!(
+                (struve_minus_bessel_1(x) - h1).abs() < 1e-10,
+                "x={x}: {}",
+                struve_minus_bessel_1(x)
+            );
         }
     }
 

@@ -17,7 +17,6 @@ use num_complex::Complex64;
 use crate::bem::quadrature::adaptive;
 use crate::bem::special::{j0, j1, struve_minus_bessel_0, struve_minus_bessel_1, y0, y1};
 
-
 /// Absolute tolerance of the remainder integrals (relative to their O(1) scale).
 const REMAINDER_TOL: f64 = 1e-13;
 /// Smallest horizontal argument used: at `r = 0` the two logarithmic terms cancel
@@ -138,7 +137,10 @@ pub(crate) mod tests {
                 (w.dg_dr.re, dre, "Re dG/dr"),
                 (w.dg_dr.im, dim, "Im dG/dr"),
             ] {
-                assert!((got - want).abs() < ROUNDING_TOL, "{what}({r}, {z}) = {got}, want {want}");
+                assert!(
+                    (got - want).abs() < ROUNDING_TOL,
+                    "{what}({r}, {z}) = {got}, want {want}"
+                );
             }
         }
     }

@@ -8,4 +8,4 @@ pub mod exact;
 pub mod rankine;
 pub mod table;
 
-pub use exact::{wave_term_exact, WaveTerm};
+pub use exact::{WaveTerm, wave_term_exact};

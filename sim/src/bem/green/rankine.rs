@@ -142,8 +142,16 @@ mod tests {
         ] {
             let exact = rankine_integral_exact(&unit_square(), &m);
             let (pot, grad) = brute(&m);
-            assert!((exact.potential - pot).abs() < 1e-8, "{m:?}: {} vs {pot}", exact.potential);
-            assert!((exact.gradient - grad).norm() < 1e-7, "{m:?}: {:?} vs {grad:?}", exact.gradient);
+            assert!(
+                (exact.potential - pot).abs() < 1e-8,
+                "{m:?}: {} vs {pot}",
+                exact.potential
+            );
+            assert!(
+                (exact.gradient - grad).norm() < 1e-7,
+                "{m:?}: {:?} vs {grad:?}",
+                exact.gradient
+            );
         }
     }
 

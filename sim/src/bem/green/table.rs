@@ -20,7 +20,7 @@ use std::sync::OnceLock;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::exact::{wave_term_exact, RadialPart, WaveTerm};
+use super::exact::{RadialPart, WaveTerm, wave_term_exact};
 use crate::bem::quadrature::adaptive;
 
 /// Largest tabulated `r = k R_h` (OC4 at ω = 3 rad/s, 70 m apart: kR ≈ 64).
@@ -81,7 +81,11 @@ fn singular(r: f64, z: f64) -> (f64, f64) {
     }
     let ez = z.exp();
     let s = -2.0 * ez * (0.5 * dz).ln();
-    let s_r = if r == 0.0 { 0.0 } else { -2.0 * ez * r / (d * dz) };
+    let s_r = if r == 0.0 {
+        0.0
+    } else {
+        -2.0 * ez * r / (d * dz)
+    };
     (s, s_r)
 }
 
@@ -120,11 +124,14 @@ pub struct WaveTable {
 impl WaveTable {
     fn build() -> Self {
         let r = axis(R_RATIO, R_UNIFORM_STEP, TABLE_R_MAX, 1.0, TABLE_R_MAX);
-        let z = axis(Z_RATIO, Z_UNIFORM_STEP, Z_UNIFORM_END, Z_FAR_RATIO, TABLE_Z_MAX);
-        let values: Vec<[f64; 4]> = r
-            .par_iter()
-            .flat_map_iter(|&ri| column(ri, &z))
-            .collect();
+        let z = axis(
+            Z_RATIO,
+            Z_UNIFORM_STEP,
+            Z_UNIFORM_END,
+            Z_FAR_RATIO,
+            TABLE_Z_MAX,
+        );
+        let values: Vec<[f64; 4]> = r.par_iter().flat_map_iter(|&ri| column(ri, &z)).collect();
         Self { r, z, values }
     }
 
@@ -174,7 +181,12 @@ impl WaveTable {
 fn stencil(nodes: &[f64], x: f64) -> (usize, [f64; 4]) {
     let cell = nodes.partition_point(|&n| n <= x).saturating_sub(1);
     let first = cell.saturating_sub(1).min(nodes.len() - 4);
-    let p = [nodes[first], nodes[first + 1], nodes[first + 2], nodes[first + 3]];
+    let p = [
+        nodes[first],
+        nodes[first + 1],
+        nodes[first + 2],
+        nodes[first + 3],
+    ];
     let mut w = [1.0; 4];
     for (j, wj) in w.iter_mut().enumerate() {
         for (m, pm) in p.iter().enumerate() {
@@ -217,7 +229,11 @@ mod tests {
         let table = WaveTable::global();
         for [r, z, re, im, dre, dim] in super::super::exact::tests::REFERENCE {
             let w = table.eval(r, z);
-            assert!((w.g.re - re).abs() < 1e-5, "Re G({r},{z}) {} vs {re}", w.g.re);
+            assert!(
+                (w.g.re - re).abs() < 1e-5,
+                "Re G({r},{z}) {} vs {re}",
+                w.g.re
+            );
             assert!((w.g.im - im).abs() < 1e-5);
             assert!((w.dg_dr.re - dre).abs() < 1e-5 * (1.0 + dre.abs()));
             assert!((w.dg_dr.im - dim).abs() < 1e-5);

@@ -1,0 +1,158 @@
+//! BEM verification: floating hemisphere against Hulme (1982), reciprocity, damping
+//! positivity, Haskind relation, energy identity, mesh convergence.
+
+use std::f64::consts::PI;
+
+use sim::bem::mesh::hemisphere;
+use sim::bem::solver::{FrequencyResult, Prepared};
+use sim::environment::Environment;
+use sim::math::Vec3;
+
+/// Issue #3: hemisphere coefficients within 1 % with at most 2,000 panels.
+const HULME_REL_TOL: f64 = 0.01;
+/// Hulme's surge damping at small ka is given to one significant digit.
+const HULME_ABS_TOL: f64 = 3e-4;
+
+/// Hulme (1982) via BEM.md §6.1: ka, heave A, heave B, surge A, surge B.
+const HULME: [[f64; 5]; 4] = [
+    [0.1, 0.8627, 0.1816, 0.5223, 0.001],
+    [0.5, 0.5861, 0.3391, 0.6439, 0.0987],
+    [1.0, 0.4284, 0.2484, 0.5740, 0.3535],
+    [2.0, 0.3884, 0.1031, 0.2493, 0.3421], // surge B: Capytaine 3.0 direct, N = 1600
+];
+
+fn solve(
+    n_polar: usize,
+    n_azimuth: usize,
+    kas: &[f64],
+) -> (Vec<FrequencyResult>, Prepared<'static>) {
+    let env = Environment::default();
+    let mesh = Box::leak(Box::new(hemisphere(1.0, n_polar, n_azimuth)));
+    let prep = Prepared::new(mesh, &env, Vec3::zeros()).unwrap();
+    let omegas: Vec<f64> = kas
+        .iter()
+        .map(|ka| (ka * env.gravity_m_s2).sqrt())
+        .collect();
+    let headings = [0.0, 0.7, PI / 2.0];
+    (prep.solve_frequencies(&omegas, &headings).unwrap(), prep)
+}
+
+/// Added-mass scale ρ·2πa³/3 of the unit hemisphere.
+fn mass_scale() -> f64 {
+    Environment::default().water_density_kg_m3 * 2.0 * PI / 3.0
+}
+
+fn close(got: f64, want: f64) -> bool {
+    (got - want).abs() <= (HULME_REL_TOL * want.abs()).max(HULME_ABS_TOL)
+}
+
+#[test]
+fn hemisphere_matches_hulme_within_one_percent() {
+    let kas: Vec<f64> = HULME.iter().map(|r| r[0]).collect();
+    let (results, prep) = solve(16, 64, &kas);
+    assert_eq!(prep.len(), 1024);
+    let m = mass_scale();
+    for (row, r) in HULME.iter().zip(&results) {
+        let w = r.omega;
+        let got = [
+            r.added_mass[(2, 2)] / m,
+            r.damping[(2, 2)] / (m * w),
+            r.added_mass[(0, 0)] / m,
+            r.damping[(0, 0)] / (m * w),
+        ];
+        for (k, name) in ["heave A", "heave B", "surge A", "surge B"]
+            .iter()
+            .enumerate()
+        {
+            assert!(
+                close(got[k], row[k + 1]),
+                "ka={}: {name} {:.4} vs Hulme {}",
+                row[0],
+                got[k],
+                row[k + 1]
+            );
+        }
+    }
+    // Limits: heave 0.831 (ω→0), 0.5 (ω→∞); surge 0.5 (ω→0), 0.2732 (ω→∞).
+    let a0 = prep.limit_added_mass(1.0).unwrap();
+    let ainf = prep.limit_added_mass(-1.0).unwrap();
+    for (got, want) in [
+        (a0[(2, 2)] / m, 0.8310),
+        (ainf[(2, 2)] / m, 0.5),
+        (a0[(0, 0)] / m, 0.5),
+        (ainf[(0, 0)] / m, 0.2732),
+    ] {
+        assert!(close(got, want), "limit {got:.4} vs {want}");
+    }
+}
+
+#[test]
+fn coefficients_are_symmetric_damping_is_positive_and_haskind_agrees() {
+    let (results, _) = solve(10, 40, &[0.3, 1.0]);
+    for r in &results {
+        let scale = r.added_mass.amax();
+        assert!((r.added_mass - r.added_mass.transpose()).amax() < 1e-3 * scale);
+        let bscale = r.damping.amax();
+        assert!((r.damping - r.damping.transpose()).amax() < 1e-3 * bscale);
+        let sym = (r.damping + r.damping.transpose()) * 0.5;
+        let min_eig = sym.symmetric_eigenvalues().min();
+        assert!(min_eig > -1e-6 * bscale, "B not PSD: {min_eig}");
+        for (x, xh) in r.excitation.iter().zip(&r.excitation_haskind) {
+            let xmax = x.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for j in 0..6 {
+                assert!(
+                    (x[j] - xh[j]).norm() < 0.01 * xmax,
+                    "dof {j}: {} vs {}",
+                    x[j],
+                    xh[j]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn damping_equals_the_radiated_energy_of_the_excitation() {
+    // B_jj = k/(8πρ g c_g) ∫₀^{2π} |X_j(β)|² dβ, deep water c_g = g/(2ω). The
+    // hemisphere is axisymmetric: |X₃| is independent of β, |X₁(β)|² = |X₁(0)|² cos²β.
+    let env = Environment::default();
+    let (rho, g) = (env.water_density_kg_m3, env.gravity_m_s2);
+    let (results, _) = solve(16, 64, &[0.5, 1.0]);
+    for r in &results {
+        let w = r.omega;
+        let k = w * w / g;
+        let cg = g / (2.0 * w);
+        let factor = k / (8.0 * PI * rho * g * cg);
+        let heave = factor * 2.0 * PI * r.excitation[0][2].norm_sqr();
+        let surge = factor * PI * r.excitation[0][0].norm_sqr();
+        assert!(
+            (heave / r.damping[(2, 2)] - 1.0).abs() < 0.01,
+            "{heave} vs {}",
+            r.damping[(2, 2)]
+        );
+        assert!(
+            (surge / r.damping[(0, 0)] - 1.0).abs() < 0.01,
+            "{surge} vs {}",
+            r.damping[(0, 0)]
+        );
+        // Heading check: surge excitation at 90° vanishes, at 0.7 rad scales as cos β.
+        assert!(r.excitation[2][0].norm() < 1e-3 * r.excitation[0][0].norm());
+        assert!(
+            (r.excitation[1][0].norm() / (r.excitation[0][0].norm() * 0.7_f64.cos()) - 1.0).abs()
+                < 0.01
+        );
+    }
+}
+
+#[test]
+fn heave_added_mass_converges_with_panel_count() {
+    let hulme = 0.4284;
+    let m = mass_scale();
+    let err = |np: usize, na: usize| {
+        let (r, _) = solve(np, na, &[1.0]);
+        (r[0].added_mass[(2, 2)] / m - hulme).abs()
+    };
+    let (coarse, fine) = (err(6, 24), err(12, 48));
+    // Direct method: about second order in panel size (4× the panels → ~4× smaller).
+    assert!(fine < coarse / 2.5, "coarse {coarse:.2e} fine {fine:.2e}");
+}
