@@ -265,6 +265,32 @@ pub fn annulus(
     mesh
 }
 
+/// Fraction of a waterline radius the lid of a column covers (the lid must not
+/// touch the hull).
+pub const LID_COVERAGE: f64 = 0.95;
+/// Lid depth below the free surface as a fraction of the waterline diameter: deep
+/// enough to keep the wave term's free-surface singularity off the lid self-terms,
+/// shallow enough to push the thin layer's irregular frequency far above the band
+/// (BEM.md §3: 12 m column, lid at 0.3 m → about 5.7 rad/s).
+pub const LID_DEPTH_REL: f64 = 0.025;
+
+/// Interior free-surface lid of a surface-piercing vertical column (or the hemisphere)
+/// of waterline radius `a` at `(cx, cy)`: a disc just below z = 0, normal down.
+pub fn column_lid(cx: f64, cy: f64, a: f64, panel_size: f64) -> Mesh {
+    let depth = LID_DEPTH_REL * 2.0 * a;
+    let r = LID_COVERAGE * (a * a - depth * depth).max(0.0).sqrt();
+    annulus(
+        cx,
+        cy,
+        0.0,
+        r,
+        -depth,
+        -1.0,
+        azimuthal_divisions(r, panel_size),
+        divisions(r, panel_size, 1),
+    )
+}
+
 /// Divisions of a length for a target panel size (at least `min`).
 pub fn divisions(length: f64, panel_size: f64, min: usize) -> usize {
     ((length / panel_size).ceil() as usize).max(min)

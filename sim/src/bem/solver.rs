@@ -28,7 +28,7 @@ use thiserror::Error;
 
 use crate::bem::green::rankine::rankine_integral;
 use crate::bem::green::table::WaveTable;
-use crate::bem::mesh::Mesh;
+use crate::bem::mesh::{Mesh, Panel};
 use crate::environment::Environment;
 use crate::math::{Mat6, Vec3};
 
@@ -72,8 +72,15 @@ struct PairData {
 }
 
 /// A mesh prepared for solving: panel data and the frequency-independent integrals.
-pub struct Prepared<'m> {
-    mesh: &'m Mesh,
+///
+/// Unknowns are the hull panels followed by the optional lid panels (the interior
+/// free surface, for irregular-frequency removal): on lid rows `∂Φ/∂n = 0` and the
+/// extended system's exact solution has `Φ = 0` on the lid (it is the interior Green
+/// identity, which fails to be enforced at irregular frequencies without the lid;
+/// Lee, Newman & Zhu 1996). Pressures are integrated over hull panels only.
+pub struct Prepared {
+    panels: Vec<Panel>,
+    n_hull: usize,
     pairs: Vec<PairData>, // row-major: i * n + j
     /// Generalised normals `n_j` (6 per panel) about the reference point.
     normals: Vec<[f64; 6]>,
@@ -104,12 +111,26 @@ fn generalised_normal(n: &Vec3, x: &Vec3, reference: &Vec3) -> [f64; 6] {
     [n.x, n.y, n.z, m.x, m.y, m.z]
 }
 
-impl<'m> Prepared<'m> {
+impl Prepared {
     /// Validates the mesh and computes the frequency-independent integrals.
     ///
     /// # Errors
     /// [`BemError::InvalidMesh`] for an empty or oversized mesh, or panels above z = 0.
-    pub fn new(mesh: &'m Mesh, env: &Environment, reference: Vec3) -> Result<Self, BemError> {
+    pub fn new(
+        hull: &Mesh,
+        lid: Option<&Mesh>,
+        env: &Environment,
+        reference: Vec3,
+    ) -> Result<Self, BemError> {
+        let mut panels = hull.panels.clone();
+        let n_hull = panels.len();
+        if let Some(lid) = lid {
+            panels.extend_from_slice(&lid.panels);
+        }
+        let mesh = Mesh {
+            panels,
+            symmetry: hull.symmetry,
+        };
         let n = mesh.len();
         if n == 0 || n > MAX_PANELS {
             return Err(BemError::InvalidMesh(format!(
@@ -158,24 +179,37 @@ impl<'m> Prepared<'m> {
         let normals = mesh
             .panels
             .iter()
-            .map(|p| generalised_normal(&p.normal, &p.centroid, &reference))
+            .enumerate()
+            .map(|(k, p)| {
+                if k < n_hull {
+                    generalised_normal(&p.normal, &p.centroid, &reference)
+                } else {
+                    [0.0; 6] // lid rows: ∂Φ/∂n = 0 for every problem
+                }
+            })
             .collect();
         Ok(Self {
-            mesh,
+            panels: mesh.panels,
+            n_hull,
             pairs,
             normals,
             env: *env,
         })
     }
 
-    /// Number of panels.
+    /// Number of unknowns (hull and lid panels).
     pub fn len(&self) -> usize {
-        self.mesh.len()
+        self.panels.len()
     }
 
-    /// Whether the mesh is empty (never, once prepared).
+    /// Whether there are no unknowns (never, once prepared).
     pub fn is_empty(&self) -> bool {
-        self.mesh.is_empty()
+        self.panels.is_empty()
+    }
+
+    /// Number of hull panels.
+    pub fn hull_len(&self) -> usize {
+        self.n_hull
     }
 
     /// Assembles `(S, D)` for the Rankine kernel `1/R + image_sign/R₁` (no wave term):
@@ -205,7 +239,7 @@ impl<'m> Prepared<'m> {
         for i in 0..n {
             for j in 0..n {
                 let q = &self.pairs[i * n + j];
-                let pj = &self.mesh.panels[j];
+                let pj = &self.panels[j];
                 let w = table.eval(k * q.rh, (k * q.zsum).min(0.0));
                 // ∇_ξ of k𝒢⁺: horizontal −k 𝒢⁺_r (x_h−ξ_h)/R_h, vertical k(𝒢⁺ + 2/(kR₁)).
                 let wave_s = w.g * (k * pj.area);
@@ -244,7 +278,7 @@ impl<'m> Prepared<'m> {
     fn radiation_integrals(&self, phi: &Mat<Complex64>) -> [[Complex64; 6]; 6] {
         let rho = self.env.water_density_kg_m3;
         let mut out = [[Complex64::new(0.0, 0.0); 6]; 6];
-        for (p, panel) in self.mesh.panels.iter().enumerate() {
+        for (p, panel) in self.panels[..self.n_hull].iter().enumerate() {
             let nj = &self.normals[p];
             for (j, row) in out.iter_mut().enumerate() {
                 for (k, cell) in row.iter_mut().enumerate() {
@@ -292,7 +326,7 @@ impl<'m> Prepared<'m> {
         let nh = headings.len();
         // Incident wave at each panel: Φ₀ = −i(g/ω) e^{kz} e^{ik(x cos β + y sin β)}.
         let incident = |p: usize, beta: f64| {
-            let c = self.mesh.panels[p].centroid;
+            let c = self.panels[p].centroid;
             let phase = k * (c.x * beta.cos() + c.y * beta.sin());
             let e = (k * c.z).exp() * Complex64::new(phase.cos(), phase.sin());
             let phi0 = Complex64::new(0.0, -g / omega) * e;
@@ -301,7 +335,7 @@ impl<'m> Prepared<'m> {
                 phi0 * Complex64::new(0.0, k * beta.sin()),
                 phi0 * k,
             ];
-            let nrm = self.mesh.panels[p].normal;
+            let nrm = self.panels[p].normal;
             let dphi0_dn = grad[0] * nrm.x + grad[1] * nrm.y + grad[2] * nrm.z;
             (phi0, dphi0_dn, e * (rho * g))
         };
@@ -310,8 +344,10 @@ impl<'m> Prepared<'m> {
             for kk in 0..6 {
                 u[(p, kk)] = Complex64::new(self.normals[p][kk], 0.0);
             }
-            for (h, &beta) in headings.iter().enumerate() {
-                u[(p, 6 + h)] = -incident(p, beta).1;
+            if p < self.n_hull {
+                for (h, &beta) in headings.iter().enumerate() {
+                    u[(p, 6 + h)] = -incident(p, beta).1;
+                }
             }
         }
         let phi = self.solve(&s, &d, &u, omega)?;
@@ -326,9 +362,9 @@ impl<'m> Prepared<'m> {
             let mut x = [Complex64::new(0.0, 0.0); 6];
             let mut xh = [Complex64::new(0.0, 0.0); 6];
             let mut fk = [Complex64::new(0.0, 0.0); 6];
-            for p in 0..n {
+            for p in 0..self.n_hull {
                 let (phi0, dphi0_dn, p0) = incident(p, beta);
-                let area = self.mesh.panels[p].area;
+                let area = self.panels[p].area;
                 let nj = &self.normals[p];
                 for j in 0..6 {
                     let froude = -p0 * (nj[j] * area);

@@ -21,14 +21,10 @@ const HULME: [[f64; 5]; 4] = [
     [2.0, 0.3884, 0.1031, 0.2493, 0.3421], // surge B: Capytaine 3.0 direct, N = 1600
 ];
 
-fn solve(
-    n_polar: usize,
-    n_azimuth: usize,
-    kas: &[f64],
-) -> (Vec<FrequencyResult>, Prepared<'static>) {
+fn solve(n_polar: usize, n_azimuth: usize, kas: &[f64]) -> (Vec<FrequencyResult>, Prepared) {
     let env = Environment::default();
-    let mesh = Box::leak(Box::new(hemisphere(1.0, n_polar, n_azimuth)));
-    let prep = Prepared::new(mesh, &env, Vec3::zeros()).unwrap();
+    let mesh = hemisphere(1.0, n_polar, n_azimuth);
+    let prep = Prepared::new(&mesh, None, &env, Vec3::zeros()).unwrap();
     let omegas: Vec<f64> = kas
         .iter()
         .map(|ka| (ka * env.gravity_m_s2).sqrt())
@@ -155,4 +151,27 @@ fn heave_added_mass_converges_with_panel_count() {
     let (coarse, fine) = (err(6, 24), err(12, 48));
     // Direct method: about second order in panel size (4× the panels → ~4× smaller).
     assert!(fine < coarse / 2.5, "coarse {coarse:.2e} fine {fine:.2e}");
+}
+
+#[test]
+fn interior_lid_removes_the_irregular_frequency_near_ka_2_5() {
+    // Hulme heave A at ka = 2.5: 0.3988. The hull-only equation degrades near the
+    // hemisphere's first irregular frequency; the lid restores the accuracy.
+    use sim::bem::mesh::column_lid;
+    let env = Environment::default();
+    let omega = (2.5 * env.gravity_m_s2).sqrt();
+    let hull = hemisphere(1.0, 16, 64);
+    let lid = column_lid(0.0, 0.0, 1.0, 0.2);
+    let m = mass_scale();
+    let heave_a = |lid: Option<&sim::bem::mesh::Mesh>| {
+        let prep = Prepared::new(&hull, lid, &env, Vec3::zeros()).unwrap();
+        prep.solve_frequency(omega, &[0.0]).unwrap().added_mass[(2, 2)] / m
+    };
+    let err_without = (heave_a(None) / 0.3988 - 1.0).abs();
+    let err_with = (heave_a(Some(&lid)) / 0.3988 - 1.0).abs();
+    assert!(err_with < 0.005, "with lid: {err_with:.2e}");
+    assert!(
+        err_with < err_without / 2.0,
+        "lid {err_with:.2e} vs none {err_without:.2e}"
+    );
 }
