@@ -6,4 +6,5 @@
 
 mod bem;
 mod cli;
+mod hydro_io;
 mod mooring;

@@ -2,11 +2,13 @@
 //!
 //! Subcommands:
 //! - `statics`: quasi-static line tensions and the 6×6 mooring stiffness at zero offset;
-//! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion.
+//! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion;
+//! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`.
 
 use clap::{Parser, Subcommand};
 
 mod common;
+mod hydro;
 mod mooring;
 mod statics;
 
@@ -24,11 +26,17 @@ enum Command {
     Statics(statics::Args),
     /// Dynamic lines under a prescribed sinusoidal platform motion; writes t,T1,T2,T3.
     Mooring(mooring::Args),
+    /// BEM hydrodynamic database of the OC4 hull, written as WAMIT .1/.3/.hst files.
+    Hydro(hydro::HydroArgs),
+    /// The OC4 hull mesh as a WAMIT .gdf file.
+    Mesh(hydro::MeshArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Statics(args) => statics::run(&args),
         Command::Mooring(args) => mooring::run(&args),
+        Command::Hydro(args) => hydro::run_hydro(&args),
+        Command::Mesh(args) => hydro::run_mesh(&args),
     }
 }

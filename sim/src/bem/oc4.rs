@@ -1,0 +1,116 @@
+//! The BEM mesh of the OC4 DeepCwind semi-submersible (REFERENCE.md, OpenFAST
+//! HydroDyn member table): the large-volume members only.
+//!
+//! Meshed: the main column (D = 6.5 m, keel at −20 m), the three upper offset
+//! columns (D = 12 m, −14 m to the waterline) and the three base columns
+//! (D = 24 m, −20 m to −14 m) with their bottoms and the annular tops around the upper
+//! columns. Not meshed: the D = 1.6 m pontoons and braces, which carry Morison loads in
+//! the time domain (as in OpenFAST's HydroDyn model of this platform). Their volume,
+//! about 360 m³ (13,917 − 13,557 m³, REFERENCE.md and BEM.md §4), and the waterplane of
+//! the three braces that pierce z = 0 are therefore missing from the hydrostatics here:
+//! the mesh displaces 2.6 % less than the published 13,917 m³ and its C33 is
+//! 2.4 % below the OC4 report's 3.836e6 N/m (3.745e6 expected for the columns alone).
+
+use crate::bem::mesh::{
+    Mesh, Symmetry, annulus, azimuthal_divisions, column_lid, cylinder_wall, divisions,
+};
+
+/// Main column radius [m] (D = 6.5 m).
+pub const MAIN_COLUMN_RADIUS_M: f64 = 3.25;
+/// Draft of the main column and the base columns (keel) [m].
+pub const KEEL_DEPTH_M: f64 = 20.0;
+/// Upper offset column radius [m] (D = 12 m).
+pub const UPPER_COLUMN_RADIUS_M: f64 = 6.0;
+/// Base column radius [m] (D = 24 m).
+pub const BASE_COLUMN_RADIUS_M: f64 = 12.0;
+/// Depth of the top of the base columns [m].
+pub const BASE_COLUMN_TOP_DEPTH_M: f64 = 14.0;
+/// Offset-column axes [m] (x, y).
+pub const OFFSET_COLUMNS_M: [[f64; 2]; 3] = [[14.43376, 25.0], [-28.86751, 0.0], [14.43376, -25.0]];
+/// Default panel size [m]: the converged setting of the panel-size study (see
+/// BENCHMARKS.md "OC4 hydrodynamic database").
+pub const DEFAULT_PANEL_SIZE_M: f64 = 2.0;
+
+/// The OC4 hull mesh for a target panel size [m].
+pub fn oc4_hull(panel_size: f64) -> Mesh {
+    let mut mesh = Mesh::default();
+    let a = MAIN_COLUMN_RADIUS_M;
+    let n_main = azimuthal_divisions(a, panel_size);
+    mesh.extend(cylinder_wall(
+        0.0,
+        0.0,
+        a,
+        -KEEL_DEPTH_M,
+        0.0,
+        n_main,
+        divisions(KEEL_DEPTH_M, panel_size, 2),
+    ));
+    mesh.extend(annulus(
+        0.0,
+        0.0,
+        0.0,
+        a,
+        -KEEL_DEPTH_M,
+        -1.0,
+        n_main,
+        divisions(a, panel_size, 1),
+    ));
+    for [cx, cy] in OFFSET_COLUMNS_M {
+        let (ru, rb) = (UPPER_COLUMN_RADIUS_M, BASE_COLUMN_RADIUS_M);
+        let n_up = azimuthal_divisions(ru, panel_size);
+        let n_base = azimuthal_divisions(rb, panel_size);
+        let top = BASE_COLUMN_TOP_DEPTH_M;
+        mesh.extend(cylinder_wall(
+            cx,
+            cy,
+            ru,
+            -top,
+            0.0,
+            n_up,
+            divisions(top, panel_size, 2),
+        ));
+        mesh.extend(cylinder_wall(
+            cx,
+            cy,
+            rb,
+            -KEEL_DEPTH_M,
+            -top,
+            n_base,
+            divisions(KEEL_DEPTH_M - top, panel_size, 2),
+        ));
+        mesh.extend(annulus(
+            cx,
+            cy,
+            ru,
+            rb,
+            -top,
+            1.0,
+            n_base,
+            divisions(rb - ru, panel_size, 1),
+        ));
+        mesh.extend(annulus(
+            cx,
+            cy,
+            0.0,
+            rb,
+            -KEEL_DEPTH_M,
+            -1.0,
+            n_base,
+            divisions(rb, panel_size, 1),
+        ));
+    }
+    mesh.symmetry = Symmetry {
+        mirror_y: true,
+        rotation: 3,
+    };
+    mesh
+}
+
+/// Interior free-surface lids of the four surface-piercing columns.
+pub fn oc4_lid(panel_size: f64) -> Mesh {
+    let mut lid = column_lid(0.0, 0.0, MAIN_COLUMN_RADIUS_M, panel_size);
+    for [cx, cy] in OFFSET_COLUMNS_M {
+        lid.extend(column_lid(cx, cy, UPPER_COLUMN_RADIUS_M, panel_size));
+    }
+    lid
+}
