@@ -245,7 +245,7 @@ pub fn read(dir: &Path, stem: &str, rho: f64, g: f64) -> Result<HydroDatabase, W
     let rows3 = read_rows(&p3, 7)?;
     for row in &rows3 {
         let beta = row[1];
-        if !headings.iter().any(|&b| b == beta) {
+        if !headings.contains(&beta) {
             headings.push(beta);
         }
     }
