@@ -71,7 +71,7 @@ fn parse_omegas(spec: &str) -> anyhow::Result<Vec<f64>> {
 }
 
 fn check_panel_size(size: f64) -> anyhow::Result<()> {
-    if !(size.is_finite() && size >= 0.25 && size <= 20.0) {
+    if !(size.is_finite() && (0.25..=20.0).contains(&size)) {
         bail!("--panel-size must be between 0.25 and 20 m, got {size}");
     }
     Ok(())
