@@ -150,6 +150,30 @@ impl Mesh {
     }
 }
 
+/// How divisions are distributed along an edge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// Equal divisions.
+    Uniform,
+    /// Cosine clustering towards both ends (`(1 − cos(π i/n))/2`): refines sharp
+    /// edges and the waterline, where the potential varies fastest.
+    Cosine,
+    /// Sine clustering towards the far end only (`sin(π i/(2n))`): disc rims.
+    TowardsEnd,
+}
+
+impl Spacing {
+    /// Position `i/n` mapped to [0, 1].
+    pub fn at(self, i: usize, n: usize) -> f64 {
+        let t = i as f64 / n as f64;
+        match self {
+            Spacing::Uniform => t,
+            Spacing::Cosine => 0.5 * (1.0 - (PI * t).cos()),
+            Spacing::TowardsEnd => (0.5 * PI * t).sin(),
+        }
+    }
+}
+
 /// Equal-area radius of an N-gon replacing a circle of radius `a`.
 fn equal_area_radius(a: f64, n: usize) -> f64 {
     let theta = TAU / n as f64;
@@ -194,6 +218,7 @@ pub fn hemisphere(a: f64, n_polar: usize, n_azimuth: usize) -> Mesh {
 
 /// Wall of a vertical circular cylinder (axis through `(cx, cy)`) from `z0` to `z1`,
 /// normals pointing away from the axis, `n_azimuth` panels around, `n_vertical` up.
+#[allow(clippy::too_many_arguments)] // geometry of one wall, all scalars
 pub fn cylinder_wall(
     cx: f64,
     cy: f64,
@@ -202,12 +227,13 @@ pub fn cylinder_wall(
     z1: f64,
     n_azimuth: usize,
     n_vertical: usize,
+    spacing: Spacing,
 ) -> Mesh {
     let mut mesh = Mesh::default();
     let ra = equal_area_radius(a, n_azimuth);
     for i in 0..n_vertical {
-        let za = z0 + (z1 - z0) * i as f64 / n_vertical as f64;
-        let zb = z0 + (z1 - z0) * (i + 1) as f64 / n_vertical as f64;
+        let za = z0 + (z1 - z0) * spacing.at(i, n_vertical);
+        let zb = z0 + (z1 - z0) * spacing.at(i + 1, n_vertical);
         for j in 0..n_azimuth {
             let (p0, p1) = (
                 TAU * j as f64 / n_azimuth as f64,
@@ -236,6 +262,7 @@ pub fn annulus(
     normal_z_sign: f64,
     n_azimuth: usize,
     n_radial: usize,
+    spacing: Spacing,
 ) -> Mesh {
     let mut mesh = Mesh::default();
     let outer = equal_area_radius(r_outer, n_azimuth);
@@ -245,8 +272,8 @@ pub fn annulus(
         0.0
     };
     for i in 0..n_radial {
-        let ra = inner + (outer - inner) * i as f64 / n_radial as f64;
-        let rb = inner + (outer - inner) * (i + 1) as f64 / n_radial as f64;
+        let ra = inner + (outer - inner) * spacing.at(i, n_radial);
+        let rb = inner + (outer - inner) * spacing.at(i + 1, n_radial);
         for j in 0..n_azimuth {
             let (p0, p1) = (
                 TAU * j as f64 / n_azimuth as f64,
@@ -288,6 +315,7 @@ pub fn column_lid(cx: f64, cy: f64, a: f64, panel_size: f64) -> Mesh {
         -1.0,
         azimuthal_divisions(r, panel_size),
         divisions(r, panel_size, 1),
+        Spacing::Uniform,
     )
 }
 
@@ -313,6 +341,7 @@ pub fn truncated_cylinder(a: f64, draft: f64, panel_size: f64) -> Mesh {
         0.0,
         n_az,
         divisions(draft, panel_size, 1),
+        Spacing::Uniform,
     );
     mesh.extend(annulus(
         0.0,
@@ -323,6 +352,7 @@ pub fn truncated_cylinder(a: f64, draft: f64, panel_size: f64) -> Mesh {
         -1.0,
         n_az,
         divisions(a, panel_size, 1),
+        Spacing::Uniform,
     ));
     mesh.symmetry = Symmetry {
         mirror_y: true,

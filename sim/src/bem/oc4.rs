@@ -1,6 +1,9 @@
 //! The BEM mesh of the OC4 DeepCwind semi-submersible (REFERENCE.md, OpenFAST
 //! HydroDyn member table): the large-volume members only.
 //!
+//! Divisions cluster (cosine spacing) towards the waterline, the keel and the
+//! heave-plate rims, where the potential varies fastest (BEM.md §7 mesh rules).
+//!
 //! Meshed: the main column (D = 6.5 m, keel at −20 m), the three upper offset
 //! columns (D = 12 m, −14 m to the waterline) and the three base columns
 //! (D = 24 m, −20 m to −14 m) with their bottoms and the annular tops around the upper
@@ -11,6 +14,7 @@
 //! the mesh displaces 2.6 % less than the published 13,917 m³ and its C33 is
 //! 2.4 % below the OC4 report's 3.836e6 N/m (3.745e6 expected for the columns alone).
 
+use crate::bem::mesh::Spacing;
 use crate::bem::mesh::{
     Mesh, Symmetry, annulus, azimuthal_divisions, column_lid, cylinder_wall, divisions,
 };
@@ -44,6 +48,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
         0.0,
         n_main,
         divisions(KEEL_DEPTH_M, panel_size, 2),
+        Spacing::Cosine,
     ));
     mesh.extend(annulus(
         0.0,
@@ -54,6 +59,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
         -1.0,
         n_main,
         divisions(a, panel_size, 1),
+        Spacing::TowardsEnd,
     ));
     for [cx, cy] in OFFSET_COLUMNS_M {
         let (ru, rb) = (UPPER_COLUMN_RADIUS_M, BASE_COLUMN_RADIUS_M);
@@ -68,6 +74,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
             0.0,
             n_up,
             divisions(top, panel_size, 2),
+            Spacing::Cosine,
         ));
         mesh.extend(cylinder_wall(
             cx,
@@ -77,6 +84,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
             -top,
             n_base,
             divisions(KEEL_DEPTH_M - top, panel_size, 2),
+            Spacing::Cosine,
         ));
         mesh.extend(annulus(
             cx,
@@ -87,6 +95,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
             1.0,
             n_base,
             divisions(rb - ru, panel_size, 1),
+            Spacing::Cosine,
         ));
         mesh.extend(annulus(
             cx,
@@ -97,6 +106,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
             -1.0,
             n_base,
             divisions(rb, panel_size, 1),
+            Spacing::TowardsEnd,
         ));
     }
     mesh.symmetry = Symmetry {

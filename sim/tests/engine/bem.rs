@@ -175,3 +175,30 @@ fn interior_lid_removes_the_irregular_frequency_near_ka_2_5() {
         "lid {err_with:.2e} vs none {err_without:.2e}"
     );
 }
+
+#[test]
+fn deep_cylinder_surge_excitation_matches_maccamy_fuchs_in_deep_water() {
+    // MacCamy & Fuchs (1954): a surface-piercing vertical cylinder standing on the
+    // seabed feels |X₁| = 4ρgA tanh(kh) / (k² |H₁⁽¹⁾'(ka)|) per unit amplitude A. In
+    // deep water (tanh kh → 1) a cylinder of draft d with kd = 6 differs from it only by
+    // the pressure at its bottom, O(e^{−kd}) = 0.25 %. Finite depth itself is not yet
+    // implemented (see issue #3).
+    use sim::bem::mesh::truncated_cylinder;
+    use sim::bem::special::{j0, j1, y0, y1};
+    let env = Environment::default();
+    let (rho, g) = (env.water_density_kg_m3, env.gravity_m_s2);
+    let (a, ka) = (1.0, 1.0);
+    let k = ka / a;
+    let draft = 6.0 / k;
+    let hull = truncated_cylinder(a, draft, 0.16);
+    let prep = Prepared::new(&hull, None, &env, Vec3::zeros()).unwrap();
+    let r = prep.solve_frequency((g * k).sqrt(), &[0.0]).unwrap();
+    let dj1 = j0(ka) - j1(ka) / ka;
+    let dy1 = y0(ka) - y1(ka) / ka;
+    let mac_camy_fuchs = 4.0 * rho * g / (k * k * dj1.hypot(dy1));
+    let got = r.excitation[0][0].norm();
+    assert!(
+        (got / mac_camy_fuchs - 1.0).abs() < 0.03,
+        "{got:.1} vs {mac_camy_fuchs:.1}"
+    );
+}
