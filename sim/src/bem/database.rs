@@ -37,6 +37,12 @@ pub struct HydroDatabase {
     /// Buoyancy and waterplane restoring matrix (no body gravity), as in a WAMIT
     /// `.hst` of an OpenFAST model.
     pub restoring: Mat6,
+    /// Kochin functions of the radiation potentials per frequency, at
+    /// [`crate::bem::solver::kochin_angles`] (empty when read from WAMIT files, which do
+    /// not carry them).
+    pub kochin_radiation: Vec<Vec<[Complex64; 6]>>,
+    /// Kochin functions of the diffraction potential per frequency and heading.
+    pub kochin_diffraction: Vec<Vec<Vec<Complex64>>>,
 }
 
 impl HydroDatabase {
@@ -67,6 +73,11 @@ impl HydroDatabase {
             added_mass_inf: prep.limit_added_mass(-1.0)?,
             added_mass_zero: prep.limit_added_mass(1.0)?,
             restoring: hydrostatics.restoring_buoyancy,
+            kochin_radiation: results.iter().map(|r| r.kochin_radiation.clone()).collect(),
+            kochin_diffraction: results
+                .iter()
+                .map(|r| r.kochin_diffraction.clone())
+                .collect(),
         })
     }
 }

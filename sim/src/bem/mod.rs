@@ -6,6 +6,7 @@
 //! - [`green`]: free-surface Green function (reference evaluator and table) and the
 //!   exact Rankine panel integrals.
 //! - [`solver`]: the direct-formulation radiation/diffraction solver.
+//! - [`drift`]: mean drift force from the Kochin functions.
 //! - [`database`]: the hydrodynamic database of a hull.
 //! - [`gdf`]: WAMIT `.gdf` meshes.
 //! - [`wamit`]: WAMIT `.1`, `.3`, `.hst` files.
@@ -17,6 +18,7 @@
 //! are conjugated at that boundary.
 
 pub mod database;
+pub mod drift;
 pub mod gdf;
 pub mod green;
 pub mod hydrostatics;

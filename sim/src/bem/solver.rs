@@ -103,6 +103,23 @@ pub struct FrequencyResult {
     pub excitation_haskind: Vec<[Complex64; 6]>,
     /// Froude–Krylov part alone.
     pub froude_krylov: Vec<[Complex64; 6]>,
+    /// Far-field (Kochin) functions of the six unit-velocity radiation potentials at
+    /// the angles [`KOCHIN_ANGLES`] (see [`crate::bem::drift`] for the definition).
+    pub kochin_radiation: Vec<[Complex64; 6]>,
+    /// Kochin function of the diffraction potential, per heading, at the same angles.
+    pub kochin_diffraction: Vec<Vec<Complex64>>,
+}
+
+/// Number of far-field angles θ = 2π i / N at which Kochin functions are kept
+/// (the drift integrals are trapezoid sums over them: spectrally accurate for the
+/// smooth periodic integrands).
+pub const KOCHIN_ANGLES: usize = 72;
+
+/// The far-field angles θ_i [rad].
+pub fn kochin_angles() -> Vec<f64> {
+    (0..KOCHIN_ANGLES)
+        .map(|i| 2.0 * PI * i as f64 / KOCHIN_ANGLES as f64)
+        .collect()
 }
 
 /// Generalised normal of a panel about `reference`: `(n, (x − r₀) × n)`.
@@ -377,6 +394,35 @@ impl Prepared {
             haskind.push(xh);
             fk_all.push(fk);
         }
+        // Kochin functions H(θ) = (1/4π) ∫ (∂Φ/∂n − Φ ∂/∂n_ξ) e^{kζ − ik(ξ₁cosθ + ξ₂sinθ)} dS
+        // over the hull (Green's identity in the far field; the lid carries Φ = 0).
+        let angles = kochin_angles();
+        let mut kochin_radiation = Vec::with_capacity(angles.len());
+        let mut kochin_diffraction = vec![Vec::with_capacity(angles.len()); nh];
+        for &theta in &angles {
+            let (ct, st) = (theta.cos(), theta.sin());
+            let mut hr = [Complex64::new(0.0, 0.0); 6];
+            let mut hd = vec![Complex64::new(0.0, 0.0); nh];
+            for p in 0..self.n_hull {
+                let panel = &self.panels[p];
+                let c = panel.centroid;
+                let phase = -k * (c.x * ct + c.y * st);
+                let e = Complex64::new(phase.cos(), phase.sin()) * ((k * c.z).exp() * panel.area);
+                let n = panel.normal;
+                let dn = Complex64::new(n.z * k, -k * (n.x * ct + n.y * st)); // n·∇_ξ of E / E
+                for kk in 0..6 {
+                    hr[kk] += (u[(p, kk)] - phi[(p, kk)] * dn) * e;
+                }
+                for (h, value) in hd.iter_mut().enumerate() {
+                    *value += (u[(p, 6 + h)] - phi[(p, 6 + h)] * dn) * e;
+                }
+            }
+            let scale = 1.0 / (4.0 * PI);
+            kochin_radiation.push(hr.map(|v| v * scale));
+            for (h, value) in hd.into_iter().enumerate() {
+                kochin_diffraction[h].push(value * scale);
+            }
+        }
         Ok(FrequencyResult {
             omega,
             added_mass,
@@ -384,6 +430,8 @@ impl Prepared {
             excitation,
             excitation_haskind: haskind,
             froude_krylov: fk_all,
+            kochin_radiation,
+            kochin_diffraction,
         })
     }
 

@@ -286,6 +286,8 @@ pub fn read(dir: &Path, stem: &str, rho: f64, g: f64) -> Result<HydroDatabase, W
         added_mass_inf: a_inf,
         added_mass_zero: a_zero,
         restoring,
+        kochin_radiation: Vec::new(),
+        kochin_diffraction: Vec::new(),
     })
 }
 

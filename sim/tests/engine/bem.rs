@@ -202,3 +202,41 @@ fn deep_cylinder_surge_excitation_matches_maccamy_fuchs_in_deep_water() {
         "{got:.1} vs {mac_camy_fuchs:.1}"
     );
 }
+
+#[test]
+fn kochin_functions_conserve_energy_and_give_a_positive_mean_drift() {
+    use num_complex::Complex64;
+    use sim::bem::drift::{energy_balance_residual, mean_drift_force, total_kochin};
+    // A body that absorbs no energy scatters exactly what it removes from the incident
+    // wave: −ω Re H(β) = k² ∫|H|² dθ — for the fixed body and for the body moving freely
+    // (here in surge and heave) alike. This checks the Kochin functions' normalisation
+    // and phase, which the drift formula uses unchanged.
+    let env = Environment::default();
+    let (rho, g) = (env.water_density_kg_m3, env.gravity_m_s2);
+    let (results, _) = solve(12, 48, &[0.5, 1.0]);
+    for r in &results {
+        let w = r.omega;
+        let k = w * w / g;
+        let fixed = total_kochin(r, 0, &[Complex64::new(0.0, 0.0); 6]);
+        let e = energy_balance_residual(w, k, 0.0, &fixed);
+        assert!(e.abs() < 0.01, "fixed body energy residual {e:.2e}");
+        let m = mass_scale();
+        let c33 = rho * g * PI;
+        let mut motion = [Complex64::new(0.0, 0.0); 6];
+        for (j, c) in [(0, 0.0), (2, c33)] {
+            let impedance = Complex64::new(
+                -w * w * (m + r.added_mass[(j, j)]) + c,
+                -w * r.damping[(j, j)],
+            );
+            motion[j] = r.excitation[0][j] / impedance;
+        }
+        let free = total_kochin(r, 0, &motion);
+        let e = energy_balance_residual(w, k, 0.0, &free);
+        assert!(e.abs() < 0.01, "free body energy residual {e:.2e}");
+        // Waves push the fixed body along their direction, not sideways.
+        let [fx, fy] = mean_drift_force(w, k, rho, 0.0, &fixed);
+        assert!(fx > 0.0 && fy.abs() < 1e-6 * fx, "{fx} {fy}");
+        // Bounded by the total reflection of the waves hitting its 2a-wide waterline.
+        assert!(fx < rho * g * 2.0, "{fx}");
+    }
+}
