@@ -46,7 +46,11 @@ pub struct HydroDatabase {
 }
 
 impl HydroDatabase {
-    /// Solves the hull (with optional interior lid) at every frequency and heading.
+    /// Solves the hull (with optional interior lid) at every frequency and heading in
+    /// water of depth `depth_m` (`f64::INFINITY` for deep water).
+    ///
+    /// The ω → 0 and ω → ∞ limits are solved without the seabed (its static image
+    /// changes them by ~(size/2h)³, 1e-3 for the OC4 in 200 m).
     ///
     /// # Errors
     /// Invalid mesh or frequency, or a singular system.
@@ -54,17 +58,18 @@ impl HydroDatabase {
         hull: &Mesh,
         lid: Option<&Mesh>,
         env: &Environment,
+        depth_m: f64,
         omegas: &[f64],
         headings_rad: &[f64],
     ) -> Result<Self, BemError> {
         let reference = Vec3::zeros();
-        let prep = Prepared::new(hull, lid, env, reference)?;
+        let prep = Prepared::with_depth(hull, lid, env, reference, depth_m)?;
         let results = prep.solve_frequencies(omegas, headings_rad)?;
         let hydrostatics = Hydrostatics::of(hull, env, reference);
         Ok(Self {
             water_density_kg_m3: env.water_density_kg_m3,
             gravity_m_s2: env.gravity_m_s2,
-            water_depth_m: f64::INFINITY,
+            water_depth_m: depth_m,
             omegas: omegas.to_vec(),
             headings_rad: headings_rad.to_vec(),
             added_mass: results.iter().map(|r| r.added_mass).collect(),

@@ -1,5 +1,5 @@
-//! The frequency-domain radiation–diffraction solver (direct formulation, infinite
-//! depth, time factor `e^{−iωt}`, normals into the fluid).
+//! The frequency-domain radiation–diffraction solver (direct formulation, infinite or
+//! finite depth, time factor `e^{−iωt}`, normals into the fluid).
 //!
 //! Green's second identity with the free-surface Green function
 //! `G = −(1/4π)[1/R + 1/R₁ + k 𝒢⁺(k R_h, k(x₃+ξ₃))]` gives for the potential on the
@@ -14,7 +14,10 @@
 //! `A_jk + (i/ω) B_jk = −ρ ∫ φ̃_k n_j dS`, `X_j = −∫ p₀ n_j dS − iωρ ∫ Φ_D n_j dS`
 //! (Froude–Krylov + diffraction), and the Haskind excitation
 //! `X_j^H = −iωρ ∫ (Φ₀ n_j − φ̃_j ∂Φ₀/∂n) dS` as an independent check.
-//! The limits ω → 0 and ω → ∞ use the Rankine kernels `1/R ± 1/R₁` alone.
+//! The limits ω → 0 and ω → ∞ use the Rankine kernels `1/R ± 1/R₁` alone. In finite
+//! depth (below `kh = KH_DEEP`) the Green function of [`crate::bem::green::finite`]
+//! replaces the wave term, the seabed image is integrated exactly like the free-surface
+//! one, and the incident wave has the `cosh k(z+h)/cosh kh` profile.
 //! Frequencies are independent and solved in parallel (rayon), each with a
 //! single-threaded LU.
 
@@ -26,6 +29,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 use thiserror::Error;
 
+use crate::bem::green::finite::{FiniteDepth, KH_DEEP, wavenumber};
 use crate::bem::green::rankine::rankine_integral;
 use crate::bem::green::table::WaveTable;
 use crate::bem::mesh::{Mesh, Panel};
@@ -63,6 +67,11 @@ struct PairData {
     w: f64,
     /// `∫ ∂(1/R₁)/∂n_ξ dS`.
     w_image: f64,
+    /// `∫ 1/|x_s − ξ| dS`, `x_s` the image of the collocation point in the seabed
+    /// (finite depth only; 0 otherwise).
+    p_seabed: f64,
+    /// `∫ ∂(1/|x_s − ξ|)/∂n_ξ dS`.
+    w_seabed: f64,
     /// Horizontal distance between collocation point and panel centroid [m].
     rh: f64,
     /// `x₃ + ξ₃` [m] (≤ 0).
@@ -79,6 +88,12 @@ struct PairData {
 /// identity, which fails to be enforced at irregular frequencies without the lid;
 /// Lee, Newman & Zhu 1996). Pressures are integrated over hull panels only.
 pub struct Prepared {
+    /// Water depth [m] (infinite for deep water).
+    depth_m: f64,
+    /// Largest horizontal collocation–panel distance [m].
+    r_max: f64,
+    /// Deepest panel vertex below z = 0 [m].
+    depth_extent: f64,
     panels: Vec<Panel>,
     n_hull: usize,
     pairs: Vec<PairData>, // row-major: i * n + j
@@ -139,6 +154,25 @@ impl Prepared {
         env: &Environment,
         reference: Vec3,
     ) -> Result<Self, BemError> {
+        Self::with_depth(hull, lid, env, reference, f64::INFINITY)
+    }
+
+    /// As [`Self::new`] in water of depth `depth_m` (`f64::INFINITY` for deep water).
+    ///
+    /// # Errors
+    /// As [`Self::new`]; also a mesh reaching below the seabed.
+    pub fn with_depth(
+        hull: &Mesh,
+        lid: Option<&Mesh>,
+        env: &Environment,
+        reference: Vec3,
+        depth_m: f64,
+    ) -> Result<Self, BemError> {
+        if depth_m.is_nan() || depth_m <= 0.0 {
+            return Err(BemError::InvalidMesh(format!(
+                "water depth {depth_m} m must be > 0"
+            )));
+        }
         let mut panels = hull.panels.clone();
         let n_hull = panels.len();
         if let Some(lid) = lid {
@@ -164,7 +198,7 @@ impl Prepared {
                 "panel {k} lies above the free surface z = 0 or is degenerate; clip the hull first"
             )));
         }
-        let pairs = (0..n * n)
+        let pairs: Vec<PairData> = (0..n * n)
             .into_par_iter()
             .map(|idx| {
                 let (i, j) = (idx / n, idx % n);
@@ -173,6 +207,13 @@ impl Prepared {
                 let direct = rankine_integral(pj, &xi);
                 let image_point = Vec3::new(xi.x, xi.y, -xi.z);
                 let image = rankine_integral(pj, &image_point);
+                let (p_seabed, w_seabed) = if depth_m.is_finite() {
+                    let seabed_point = Vec3::new(xi.x, xi.y, -xi.z - 2.0 * depth_m);
+                    let sb = rankine_integral(pj, &seabed_point);
+                    (sb.potential, -pj.normal.dot(&sb.gradient))
+                } else {
+                    (0.0, 0.0)
+                };
                 let dh = Vec3::new(pj.centroid.x - xi.x, pj.centroid.y - xi.y, 0.0);
                 let rh = dh.norm();
                 let e = if rh > 0.0 {
@@ -187,6 +228,8 @@ impl Prepared {
                     p_image: image.potential,
                     // 1/R₁ = 1/|x' − ξ|: same formula at the mirrored field point.
                     w_image: -pj.normal.dot(&image.gradient),
+                    p_seabed,
+                    w_seabed,
                     rh,
                     zsum: xi.z + pj.centroid.z,
                     e,
@@ -205,7 +248,28 @@ impl Prepared {
                 }
             })
             .collect();
+        if depth_m.is_finite() {
+            if let Some(k) = mesh
+                .panels
+                .iter()
+                .position(|p| p.vertices.iter().any(|v| v.z < -depth_m - tol))
+            {
+                return Err(BemError::InvalidMesh(format!(
+                    "panel {k} lies below the seabed at z = {}",
+                    -depth_m
+                )));
+            }
+        }
+        let r_max = pairs.iter().map(|q: &PairData| q.rh).fold(0.0, f64::max);
+        let depth_extent = mesh
+            .panels
+            .iter()
+            .flat_map(|p| p.vertices.iter().map(|v| -v.z))
+            .fold(0.0, f64::max);
         Ok(Self {
+            depth_m,
+            r_max,
+            depth_extent,
             panels: mesh.panels,
             n_hull,
             pairs,
@@ -246,22 +310,56 @@ impl Prepared {
         (s, d)
     }
 
-    /// Assembles `(S, D)` with the free-surface Green function at wavenumber `k`.
-    fn wave_matrices(&self, k: f64) -> (Mat<Complex64>, Mat<Complex64>) {
+    /// Whether frequency ω is solved with the finite-depth Green function.
+    fn uses_finite_depth(&self, k: f64) -> bool {
+        self.depth_m.is_finite() && k * self.depth_m < KH_DEEP
+    }
+
+    /// Assembles `(S, D)` with the free-surface Green function at frequency `omega`
+    /// (wavenumber `k` of the dispersion relation).
+    fn wave_matrices(&self, omega: f64, k: f64) -> (Mat<Complex64>, Mat<Complex64>) {
         let n = self.len();
         let table = WaveTable::global();
         let c = -1.0 / (4.0 * PI);
         let mut s = Mat::<Complex64>::zeros(n, n);
         let mut d = Mat::<Complex64>::zeros(n, n);
+        let finite = self.uses_finite_depth(k).then(|| {
+            FiniteDepth::new(
+                omega,
+                self.env.gravity_m_s2,
+                self.depth_m,
+                self.r_max,
+                self.depth_extent,
+            )
+        });
         for i in 0..n {
+            let x3 = self.panels[i].centroid.z;
             for j in 0..n {
                 let q = &self.pairs[i * n + j];
                 let pj = &self.panels[j];
-                let w = table.eval(k * q.rh, (k * q.zsum).min(0.0));
-                // ∇_ξ of k𝒢⁺: horizontal −k 𝒢⁺_r (x_h−ξ_h)/R_h, vertical k(𝒢⁺ + 2/(kR₁)).
-                let wave_s = w.g * (k * pj.area);
-                let wave_d = (w.dg_dr * q.e + w.g * pj.normal.z) * (k * k * pj.area)
-                    + Complex64::new(2.0 * k * pj.normal.z * q.p_image, 0.0);
+                let (wave_s, wave_d) = match &finite {
+                    None => {
+                        let w = table.eval(k * q.rh, (k * q.zsum).min(0.0));
+                        // ∇_ξ of k𝒢⁺: horizontal −k 𝒢⁺_r (x_h−ξ_h)/R_h, vertical k(𝒢⁺ + 2/(kR₁)).
+                        (
+                            w.g * (k * pj.area),
+                            (w.dg_dr * q.e + w.g * pj.normal.z) * (k * k * pj.area)
+                                + Complex64::new(2.0 * k * pj.normal.z * q.p_image, 0.0),
+                        )
+                    }
+                    Some(fd) => {
+                        let t = fd.terms(table, q.rh, x3, pj.centroid.z);
+                        (
+                            t.value * pj.area + Complex64::new(q.p_seabed, 0.0),
+                            (t.d_dr * q.e + t.d_dxi3 * pj.normal.z) * pj.area
+                                + Complex64::new(
+                                    fd.image_derivative_weight() * pj.normal.z * q.p_image
+                                        + q.w_seabed,
+                                    0.0,
+                                ),
+                        )
+                    }
+                };
                 s[(i, j)] = Complex64::new(c * (q.p + q.p_image), 0.0) + wave_s * c;
                 let jump = if i == j { 0.5 } else { 0.0 };
                 d[(i, j)] = Complex64::new(jump + c * (q.w + q.w_image), 0.0) + wave_d * c;
@@ -337,20 +435,35 @@ impl Prepared {
             return Err(BemError::InvalidFrequency(omega));
         }
         let (g, rho) = (self.env.gravity_m_s2, self.env.water_density_kg_m3);
-        let k = omega * omega / g;
-        let (s, d) = self.wave_matrices(k);
+        let k = wavenumber(omega, g, self.depth_m);
+        let finite = self.uses_finite_depth(k);
+        let (s, d) = self.wave_matrices(omega, k);
+        let h = self.depth_m;
+        // Vertical profile of the incident wave and of its z-derivative / k:
+        // deep water e^{kz}; finite depth cosh k(z+h)/cosh kh, sinh k(z+h)/cosh kh.
+        let profile = |z: f64| {
+            if finite {
+                let ch = (k * h).cosh();
+                ((k * (z + h)).cosh() / ch, (k * (z + h)).sinh() / ch)
+            } else {
+                let e = (k * z).exp();
+                (e, e)
+            }
+        };
         let n = self.len();
         let nh = headings.len();
         // Incident wave at each panel: Φ₀ = −i(g/ω) e^{kz} e^{ik(x cos β + y sin β)}.
         let incident = |p: usize, beta: f64| {
             let c = self.panels[p].centroid;
             let phase = k * (c.x * beta.cos() + c.y * beta.sin());
-            let e = (k * c.z).exp() * Complex64::new(phase.cos(), phase.sin());
+            let (vertical, vertical_dz) = profile(c.z);
+            let wave = Complex64::new(phase.cos(), phase.sin());
+            let e = wave * vertical;
             let phi0 = Complex64::new(0.0, -g / omega) * e;
             let grad = [
                 phi0 * Complex64::new(0.0, k * beta.cos()),
                 phi0 * Complex64::new(0.0, k * beta.sin()),
-                phi0 * k,
+                Complex64::new(0.0, -g / omega) * wave * (k * vertical_dz),
             ];
             let nrm = self.panels[p].normal;
             let dphi0_dn = grad[0] * nrm.x + grad[1] * nrm.y + grad[2] * nrm.z;
@@ -396,7 +509,9 @@ impl Prepared {
         }
         // Kochin functions H(θ) = (1/4π) ∫ (∂Φ/∂n − Φ ∂/∂n_ξ) e^{kζ − ik(ξ₁cosθ + ξ₂sinθ)} dS
         // over the hull (Green's identity in the far field; the lid carries Φ = 0).
-        let angles = kochin_angles();
+        // Finite-depth frequencies keep no Kochin functions (the far-field expression
+        // above is the deep-water one).
+        let angles = if finite { Vec::new() } else { kochin_angles() };
         let mut kochin_radiation = Vec::with_capacity(angles.len());
         let mut kochin_diffraction = vec![Vec::with_capacity(angles.len()); nh];
         for &theta in &angles {

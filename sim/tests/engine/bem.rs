@@ -240,3 +240,78 @@ fn kochin_functions_conserve_energy_and_give_a_positive_mean_drift() {
         assert!(fx < rho * g * 2.0, "{fx}");
     }
 }
+
+/// Bottom-mounted surface-piercing cylinder of radius 1 in depth `h` (wall only).
+fn bottom_mounted_cylinder(h: f64, panel_size: f64) -> sim::bem::mesh::Mesh {
+    use sim::bem::mesh::{Spacing, azimuthal_divisions, cylinder_wall, divisions};
+    cylinder_wall(
+        0.0,
+        0.0,
+        1.0,
+        -h,
+        0.0,
+        azimuthal_divisions(1.0, panel_size),
+        divisions(h, panel_size, 2),
+        Spacing::Uniform,
+    )
+}
+
+#[test]
+fn bottom_mounted_cylinder_matches_maccamy_fuchs_in_finite_depth() {
+    // MacCamy & Fuchs (1954): |X₁| = 4ρg tanh(kh) / (k² |H₁⁽¹⁾'(ka)|), a = 1, h = 2.
+    use sim::bem::special::{j0, j1, y0, y1};
+    let env = Environment::default();
+    let (rho, g) = (env.water_density_kg_m3, env.gravity_m_s2);
+    let h = 2.0;
+    let hull = bottom_mounted_cylinder(h, 0.2);
+    let prep = Prepared::with_depth(&hull, None, &env, Vec3::zeros(), h).unwrap();
+    for k in [0.5_f64, 1.0, 1.5] {
+        let omega = (g * k * (k * h).tanh()).sqrt();
+        let r = prep.solve_frequency(omega, &[0.0]).unwrap();
+        let dh1 = (j0(k) - j1(k) / k).hypot(y0(k) - y1(k) / k);
+        let mac_camy_fuchs = 4.0 * rho * g * (k * h).tanh() / (k * k * dh1);
+        let got = r.excitation[0][0].norm();
+        assert!(
+            (got / mac_camy_fuchs - 1.0).abs() < 0.03,
+            "ka={k}: {got:.1} vs {mac_camy_fuchs:.1}"
+        );
+        // Radiation damping from the excitation in finite depth:
+        // B₁₁ = k/(8πρg c_g) · π|X₁|², c_g = (ω/2k)(1 + 2kh/sinh 2kh).
+        let cg = omega / (2.0 * k) * (1.0 + 2.0 * k * h / (2.0 * k * h).sinh());
+        let b11 = k / (8.0 * PI * rho * g * cg) * PI * got * got;
+        assert!(
+            (b11 / r.damping[(0, 0)] - 1.0).abs() < 0.02,
+            "ka={k}: {b11} vs {}",
+            r.damping[(0, 0)]
+        );
+        let xh = r.excitation_haskind[0][0].norm();
+        assert!((xh / got - 1.0).abs() < 0.01);
+    }
+}
+
+#[test]
+fn finite_depth_tends_to_deep_water_when_the_seabed_is_far() {
+    // Hemisphere in 30 m of water (30 radii) at kh = 8: the finite-depth function and
+    // the deep-water one must agree (seabed image effects ~ (a/2h)³ ≈ 5e-6, wave
+    // corrections ~ e^{−2kh} ≈ 1e-7).
+    let env = Environment::default();
+    let g = env.gravity_m_s2;
+    let hull = hemisphere(1.0, 8, 32);
+    let h = 30.0;
+    let deep = Prepared::new(&hull, None, &env, Vec3::zeros()).unwrap();
+    let finite = Prepared::with_depth(&hull, None, &env, Vec3::zeros(), h).unwrap();
+    let k = 8.0 / h;
+    let omega = (g * k * (k * h).tanh()).sqrt();
+    let a = deep.solve_frequency(omega, &[0.0]).unwrap();
+    let b = finite.solve_frequency(omega, &[0.0]).unwrap();
+    for (i, j) in [(0, 0), (2, 2), (0, 4), (4, 4)] {
+        let (x, y) = (a.added_mass[(i, j)], b.added_mass[(i, j)]);
+        assert!((x - y).abs() < 2e-3 * x.abs(), "A{i}{j}: {x} vs {y}");
+        let (x, y) = (a.damping[(i, j)], b.damping[(i, j)]);
+        assert!(
+            (x - y).abs() < 2e-3 * x.abs().max(1e-3 * a.damping.amax()),
+            "B{i}{j}: {x} vs {y}"
+        );
+    }
+    assert!((a.excitation[0][2].norm() / b.excitation[0][2].norm() - 1.0).abs() < 2e-3);
+}

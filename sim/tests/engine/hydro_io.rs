@@ -83,7 +83,15 @@ fn oc4_mesh_and_lid_lie_below_the_free_surface_with_outward_normals() {
 fn wamit_files_round_trip_to_the_printed_digits() {
     let env = Environment::default();
     let hull = hemisphere(1.0, 6, 24);
-    let db = HydroDatabase::compute(&hull, None, &env, &[0.8, 1.6, 2.4], &[0.0, 0.5]).unwrap();
+    let db = HydroDatabase::compute(
+        &hull,
+        None,
+        &env,
+        f64::INFINITY,
+        &[0.8, 1.6, 2.4],
+        &[0.0, 0.5],
+    )
+    .unwrap();
     let dir = temp_dir("wamit");
     wamit::write(&db, &dir, "hemi").unwrap();
     let back = wamit::read(&dir, "hemi", env.water_density_kg_m3, env.gravity_m_s2).unwrap();

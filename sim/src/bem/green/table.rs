@@ -18,7 +18,6 @@
 use std::sync::OnceLock;
 
 use num_complex::Complex64;
-use rayon::prelude::*;
 
 use super::exact::{RadialPart, WaveTerm, wave_term_exact};
 use crate::bem::quadrature::adaptive;
@@ -131,11 +130,14 @@ impl WaveTable {
             Z_FAR_RATIO,
             TABLE_Z_MAX,
         );
-        let values: Vec<[f64; 4]> = r.par_iter().flat_map_iter(|&ri| column(ri, &z)).collect();
+        // Sequential on purpose: the table is built lazily from inside rayon tasks, and a
+        // nested parallel build could steal a task that waits on this same OnceLock (a
+        // deadlock). It takes ~0.13 s once.
+        let values: Vec<[f64; 4]> = r.iter().flat_map(|&ri| column(ri, &z)).collect();
         Self { r, z, values }
     }
 
-    /// The process-wide table (built on first use, ~0.5 s on two cores).
+    /// The process-wide table (built on first use, ~0.13 s).
     pub fn global() -> &'static WaveTable {
         static TABLE: OnceLock<WaveTable> = OnceLock::new();
         TABLE.get_or_init(WaveTable::build)

@@ -31,8 +31,8 @@ pub struct HydroArgs {
     /// Wave headings [deg], comma separated (0 = towards +x).
     #[arg(long, value_delimiter = ',', default_value = "0")]
     headings: Vec<f64>,
-    /// Water depth [m] or `inf`. Only `inf` is implemented so far.
-    #[arg(long, default_value = "inf")]
+    /// Water depth [m] or `inf` (OC4 site: 200 m).
+    #[arg(long, default_value = "200")]
     depth: String,
     /// Use this WAMIT .gdf hull instead of the built-in OC4 mesh (no interior lid).
     #[arg(long)]
@@ -78,12 +78,17 @@ fn check_panel_size(size: f64) -> anyhow::Result<()> {
 }
 
 pub fn run_hydro(args: &HydroArgs) -> anyhow::Result<()> {
-    if args.depth != "inf" {
-        bail!(
-            "--depth {}: only infinite depth is implemented so far (use --depth inf)",
-            args.depth
-        );
-    }
+    let depth_m = if args.depth == "inf" {
+        f64::INFINITY
+    } else {
+        match args.depth.parse::<f64>() {
+            Ok(d) if d.is_finite() && d > 0.0 => d,
+            _ => bail!(
+                "--depth must be a positive number of metres or 'inf', got {}",
+                args.depth
+            ),
+        }
+    };
     let omegas = parse_omegas(&args.omega)?;
     if args.headings.iter().any(|h| !h.is_finite()) {
         bail!("--headings must be finite degrees");
@@ -121,16 +126,17 @@ pub fn run_hydro(args: &HydroArgs) -> anyhow::Result<()> {
         hs.restoring_buoyancy[(4, 4)],
     );
     let start = Instant::now();
-    let db = HydroDatabase::compute(&hull, lid.as_ref(), &env, &omegas, &headings)
+    let db = HydroDatabase::compute(&hull, lid.as_ref(), &env, depth_m, &omegas, &headings)
         .context("BEM solve failed")?;
     let wall = start.elapsed();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     wamit::write(&db, &args.out, "oc4").context("writing WAMIT files")?;
     println!(
-        "solved {} frequencies × {} headings in {:.2} s ({:.2} s per frequency on {} threads); wrote {}/oc4.{{1,3,hst}}",
+        "solved {} frequencies × {} headings (depth {}) in {:.2} s ({:.2} s per frequency on {} threads); wrote {}/oc4.{{1,3,hst}}",
         omegas.len(),
         headings.len(),
+        args.depth,
         wall.as_secs_f64(),
         wall.as_secs_f64() / omegas.len() as f64 * rayon::current_num_threads() as f64,
         rayon::current_num_threads(),
