@@ -96,7 +96,13 @@ pub struct Prepared {
     depth_extent: f64,
     panels: Vec<Panel>,
     n_hull: usize,
-    pairs: Vec<PairData>, // row-major: i * n + j
+    /// Pair data of the assembled rows, row-major: `row_index * n + j`.
+    pairs: Vec<PairData>,
+    /// The collocation rows assembled: every panel, or with mirror symmetry the
+    /// panels with y > 0 only (the other half follows by reflection).
+    rows: Vec<usize>,
+    /// Mirror image (about y = 0) of every panel, when the mesh has that symmetry.
+    mirror: Option<Vec<usize>>,
     /// Generalised normals `n_j` (6 per panel) about the reference point.
     normals: Vec<[f64; 6]>,
     env: Environment,
@@ -137,6 +143,41 @@ pub fn kochin_angles() -> Vec<f64> {
         .collect()
 }
 
+/// Centroid rounding [m] used to match mirror-image panels.
+const MIRROR_MATCH_M: f64 = 1e-6;
+
+/// The mirror image about y = 0 of every panel, if every panel has one (by centroid and
+/// normal) and none lies on the plane; otherwise `None`.
+fn mirror_map(panels: &[Panel]) -> Option<Vec<usize>> {
+    use std::collections::HashMap;
+    let key = |x: f64, y: f64, z: f64| {
+        (
+            (x / MIRROR_MATCH_M).round() as i64,
+            (y / MIRROR_MATCH_M).round() as i64,
+            (z / MIRROR_MATCH_M).round() as i64,
+        )
+    };
+    let index: HashMap<_, usize> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (key(p.centroid.x, p.centroid.y, p.centroid.z), i))
+        .collect();
+    let mut mirror = Vec::with_capacity(panels.len());
+    for p in panels {
+        if p.centroid.y.abs() < MIRROR_MATCH_M {
+            return None;
+        }
+        let j = *index.get(&key(p.centroid.x, -p.centroid.y, p.centroid.z))?;
+        let q = &panels[j];
+        let reflected = Vec3::new(p.normal.x, -p.normal.y, p.normal.z);
+        if (q.normal - reflected).norm() > 1e-9 || (q.area - p.area).abs() > 1e-9 * p.area {
+            return None;
+        }
+        mirror.push(j);
+    }
+    Some(mirror)
+}
+
 /// Generalised normal of a panel about `reference`: `(n, (x − r₀) × n)`.
 fn generalised_normal(n: &Vec3, x: &Vec3, reference: &Vec3) -> [f64; 6] {
     let m = (x - reference).cross(n);
@@ -168,6 +209,22 @@ impl Prepared {
         reference: Vec3,
         depth_m: f64,
     ) -> Result<Self, BemError> {
+        Self::with_options(hull, lid, env, reference, depth_m, true)
+    }
+
+    /// As [`Self::with_depth`], choosing whether a mirror symmetry about y = 0 (detected
+    /// from the panels) is exploited.
+    ///
+    /// # Errors
+    /// As [`Self::with_depth`].
+    pub fn with_options(
+        hull: &Mesh,
+        lid: Option<&Mesh>,
+        env: &Environment,
+        reference: Vec3,
+        depth_m: f64,
+        use_symmetry: bool,
+    ) -> Result<Self, BemError> {
         if depth_m.is_nan() || depth_m <= 0.0 {
             return Err(BemError::InvalidMesh(format!(
                 "water depth {depth_m} m must be > 0"
@@ -198,10 +255,21 @@ impl Prepared {
                 "panel {k} lies above the free surface z = 0 or is degenerate; clip the hull first"
             )));
         }
-        let pairs: Vec<PairData> = (0..n * n)
+        let mirror = if use_symmetry {
+            mirror_map(&mesh.panels)
+        } else {
+            None
+        };
+        let rows: Vec<usize> = match &mirror {
+            Some(_) => (0..n)
+                .filter(|&i| mesh.panels[i].centroid.y > 0.0)
+                .collect(),
+            None => (0..n).collect(),
+        };
+        let pairs: Vec<PairData> = (0..rows.len() * n)
             .into_par_iter()
             .map(|idx| {
-                let (i, j) = (idx / n, idx % n);
+                let (i, j) = (rows[idx / n], idx % n);
                 let xi = mesh.panels[i].centroid;
                 let pj = &mesh.panels[j];
                 let direct = rankine_integral(pj, &xi);
@@ -267,6 +335,8 @@ impl Prepared {
             .flat_map(|p| p.vertices.iter().map(|v| -v.z))
             .fold(0.0, f64::max);
         Ok(Self {
+            rows,
+            mirror,
             depth_m,
             r_max,
             depth_extent,
@@ -297,14 +367,15 @@ impl Prepared {
     /// `image_sign = +1` is the ω → 0 limit, `−1` the ω → ∞ limit.
     fn rankine_matrices(&self, image_sign: f64) -> (Mat<Complex64>, Mat<Complex64>) {
         let n = self.len();
+        let m = self.rows.len();
         let c = -1.0 / (4.0 * PI);
-        let s = Mat::from_fn(n, n, |i, j| {
-            let q = &self.pairs[i * n + j];
+        let s = Mat::from_fn(m, n, |r, j| {
+            let q = &self.pairs[r * n + j];
             Complex64::new(c * (q.p + image_sign * q.p_image), 0.0)
         });
-        let d = Mat::from_fn(n, n, |i, j| {
-            let q = &self.pairs[i * n + j];
-            let jump = if i == j { 0.5 } else { 0.0 };
+        let d = Mat::from_fn(m, n, |r, j| {
+            let q = &self.pairs[r * n + j];
+            let jump = if self.rows[r] == j { 0.5 } else { 0.0 };
             Complex64::new(jump + c * (q.w + image_sign * q.w_image), 0.0)
         });
         (s, d)
@@ -319,10 +390,11 @@ impl Prepared {
     /// (wavenumber `k` of the dispersion relation).
     fn wave_matrices(&self, omega: f64, k: f64) -> (Mat<Complex64>, Mat<Complex64>) {
         let n = self.len();
+        let m = self.rows.len();
         let table = WaveTable::global();
         let c = -1.0 / (4.0 * PI);
-        let mut s = Mat::<Complex64>::zeros(n, n);
-        let mut d = Mat::<Complex64>::zeros(n, n);
+        let mut s = Mat::<Complex64>::zeros(m, n);
+        let mut d = Mat::<Complex64>::zeros(m, n);
         let finite = self.uses_finite_depth(k).then(|| {
             FiniteDepth::new(
                 omega,
@@ -332,10 +404,10 @@ impl Prepared {
                 self.depth_extent,
             )
         });
-        for i in 0..n {
+        for (r, &i) in self.rows.iter().enumerate() {
             let x3 = self.panels[i].centroid.z;
             for j in 0..n {
-                let q = &self.pairs[i * n + j];
+                let q = &self.pairs[r * n + j];
                 let pj = &self.panels[j];
                 let (wave_s, wave_d) = match &finite {
                     None => {
@@ -360,15 +432,21 @@ impl Prepared {
                         )
                     }
                 };
-                s[(i, j)] = Complex64::new(c * (q.p + q.p_image), 0.0) + wave_s * c;
+                s[(r, j)] = Complex64::new(c * (q.p + q.p_image), 0.0) + wave_s * c;
                 let jump = if i == j { 0.5 } else { 0.0 };
-                d[(i, j)] = Complex64::new(jump + c * (q.w + q.w_image), 0.0) + wave_d * c;
+                d[(r, j)] = Complex64::new(jump + c * (q.w + q.w_image), 0.0) + wave_d * c;
             }
         }
         (s, d)
     }
 
-    /// Solves `D Φ = S U` for the columns of `u`.
+    /// Solves `D Φ = S U` for the columns of `u` from the assembled rows of `S` and `D`.
+    ///
+    /// With mirror symmetry (rows `A` = panels with y > 0, `B` their images) the system
+    /// is `[[P, Q], [Q, P]]` with `P = D[A, A]`, `Q = D[A, B]`, and the right-hand side of
+    /// the B rows is `S[A, :]` applied to the mirrored boundary data; it splits into
+    /// `(P + Q) Φ₊ = (r_A + r_B)/2`, `(P − Q) Φ₋ = (r_A − r_B)/2`, `Φ_A = Φ₊ + Φ₋`,
+    /// `Φ_B = Φ₊ − Φ₋`: two LUs of half size, a quarter of the work.
     fn solve(
         &self,
         s: &Mat<Complex64>,
@@ -376,9 +454,37 @@ impl Prepared {
         u: &Mat<Complex64>,
         omega: f64,
     ) -> Result<Mat<Complex64>, BemError> {
-        let rhs = s * u;
-        let lu = d.partial_piv_lu();
-        let phi = lu.solve(&rhs);
+        let phi = match &self.mirror {
+            None => d.partial_piv_lu().solve(s * u),
+            Some(mirror) => {
+                let n = self.len();
+                let m = self.rows.len();
+                let u_mirrored = Mat::from_fn(n, u.ncols(), |j, c| u[(mirror[j], c)]);
+                let r_a = s * u;
+                let r_b = s * &u_mirrored;
+                let plus = Mat::from_fn(m, m, |r, c| {
+                    d[(r, self.rows[c])] + d[(r, mirror[self.rows[c]])]
+                });
+                let minus = Mat::from_fn(m, m, |r, c| {
+                    d[(r, self.rows[c])] - d[(r, mirror[self.rows[c]])]
+                });
+                let half = Complex64::new(0.5, 0.0);
+                let rhs_plus =
+                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] + r_b[(r, c)]) * half);
+                let rhs_minus =
+                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] - r_b[(r, c)]) * half);
+                let x_plus = plus.partial_piv_lu().solve(&rhs_plus);
+                let x_minus = minus.partial_piv_lu().solve(&rhs_minus);
+                let mut phi = Mat::<Complex64>::zeros(n, u.ncols());
+                for (r, &i) in self.rows.iter().enumerate() {
+                    for c in 0..u.ncols() {
+                        phi[(i, c)] = x_plus[(r, c)] + x_minus[(r, c)];
+                        phi[(mirror[i], c)] = x_plus[(r, c)] - x_minus[(r, c)];
+                    }
+                }
+                phi
+            }
+        };
         if phi
             .col_iter()
             .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
@@ -387,6 +493,11 @@ impl Prepared {
             return Err(BemError::Singular { omega });
         }
         Ok(phi)
+    }
+
+    /// Whether the solve exploits the mirror symmetry y = 0.
+    pub fn uses_mirror_symmetry(&self) -> bool {
+        self.mirror.is_some()
     }
 
     /// `−ρ ∫ φ̃_k n_j dS` for the six unit-velocity potentials (columns 0..6 of `phi`).

@@ -315,3 +315,27 @@ fn finite_depth_tends_to_deep_water_when_the_seabed_is_far() {
     }
     assert!((a.excitation[0][2].norm() / b.excitation[0][2].norm() - 1.0).abs() < 2e-3);
 }
+
+#[test]
+fn mirror_symmetric_solve_equals_the_full_solve() {
+    // The OC4 hull with its lids is mirror symmetric about y = 0; the half-size solves
+    // must reproduce the full system's answer (oblique heading, finite depth included).
+    use sim::bem::oc4::{oc4_hull, oc4_lid};
+    let env = Environment::default();
+    let (hull, lid) = (oc4_hull(8.0), oc4_lid(8.0));
+    let half = Prepared::with_options(&hull, Some(&lid), &env, Vec3::zeros(), 200.0, true).unwrap();
+    let full =
+        Prepared::with_options(&hull, Some(&lid), &env, Vec3::zeros(), 200.0, false).unwrap();
+    assert!(half.uses_mirror_symmetry() && !full.uses_mirror_symmetry());
+    for omega in [0.3, 0.9] {
+        let a = half.solve_frequency(omega, &[0.5]).unwrap();
+        let b = full.solve_frequency(omega, &[0.5]).unwrap();
+        assert!((a.added_mass - b.added_mass).amax() < 1e-8 * b.added_mass.amax());
+        let db = (a.damping - b.damping).amax() / b.damping.amax();
+        assert!(db < 1e-6, "damping differs by {db:.2e}");
+        for j in 0..6 {
+            let scale = b.excitation[0].iter().map(|x| x.norm()).fold(0.0, f64::max);
+            assert!((a.excitation[0][j] - b.excitation[0][j]).norm() < 1e-8 * scale);
+        }
+    }
+}
