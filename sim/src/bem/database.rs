@@ -38,8 +38,8 @@ pub struct HydroDatabase {
     /// `.hst` of an OpenFAST model.
     pub restoring: Mat6,
     /// Kochin functions of the radiation potentials per frequency, at
-    /// [`crate::bem::solver::kochin_angles`] (empty when read from WAMIT files, which do
-    /// not carry them).
+    /// [`crate::bem::solver::kochin_angles`], deep or finite depth (empty when read
+    /// from WAMIT files, which do not carry them).
     pub kochin_radiation: Vec<Vec<[Complex64; 6]>>,
     /// Kochin functions of the diffraction potential per frequency and heading.
     pub kochin_diffraction: Vec<Vec<Vec<Complex64>>>,

@@ -125,9 +125,10 @@ pub struct FrequencyResult {
     /// Froude–Krylov part alone.
     pub froude_krylov: Vec<[Complex64; 6]>,
     /// Far-field (Kochin) functions of the six unit-velocity radiation potentials at
-    /// the angles [`KOCHIN_ANGLES`] (see [`crate::bem::drift`] for the definition).
+    /// the angles [`kochin_angles`] (see [`crate::bem::drift`] for the definition).
     pub kochin_radiation: Vec<[Complex64; 6]>,
-    /// Kochin function of the diffraction potential, per heading, at the same angles.
+    /// Kochin function of the diffraction potential, per heading, at the same angles
+    /// (vertical factor: the incident wave's profile, so finite depth is included).
     pub kochin_diffraction: Vec<Vec<Complex64>>,
 }
 
@@ -620,9 +621,9 @@ impl Prepared {
         }
         // Kochin functions H(θ) = (1/4π) ∫ (∂Φ/∂n − Φ ∂/∂n_ξ) e^{kζ − ik(ξ₁cosθ + ξ₂sinθ)} dS
         // over the hull (Green's identity in the far field; the lid carries Φ = 0).
-        // Finite-depth frequencies keep no Kochin functions (the far-field expression
-        // above is the deep-water one).
-        let angles = if finite { Vec::new() } else { kochin_angles() };
+        // In finite depth the vertical factor is the incident wave's
+        // cosh k(ζ+h)/cosh kh (see crate::bem::drift for the normalisation).
+        let angles = kochin_angles();
         let mut kochin_radiation = Vec::with_capacity(angles.len());
         let mut kochin_diffraction = vec![Vec::with_capacity(angles.len()); nh];
         for &theta in &angles {
@@ -633,14 +634,19 @@ impl Prepared {
                 let panel = &self.panels[p];
                 let c = panel.centroid;
                 let phase = -k * (c.x * ct + c.y * st);
-                let e = Complex64::new(phase.cos(), phase.sin()) * ((k * c.z).exp() * panel.area);
+                let wave = Complex64::new(phase.cos(), phase.sin()) * panel.area;
+                // E = f(ζ) e^{−ik(ξ·e_θ)} with the incident wave's vertical profile f.
+                let (vertical, vertical_dz) = profile(c.z);
+                let e = wave * vertical;
                 let n = panel.normal;
-                let dn = Complex64::new(n.z * k, -k * (n.x * ct + n.y * st)); // n·∇_ξ of E / E
+                // n·∇_ξ E
+                let dn_e = wave
+                    * Complex64::new(n.z * k * vertical_dz, -k * (n.x * ct + n.y * st) * vertical);
                 for kk in 0..6 {
-                    hr[kk] += (u[(p, kk)] - phi[(p, kk)] * dn) * e;
+                    hr[kk] += u[(p, kk)] * e - phi[(p, kk)] * dn_e;
                 }
                 for (h, value) in hd.iter_mut().enumerate() {
-                    *value += (u[(p, 6 + h)] - phi[(p, 6 + h)] * dn) * e;
+                    *value += u[(p, 6 + h)] * e - phi[(p, 6 + h)] * dn_e;
                 }
             }
             let scale = 1.0 / (4.0 * PI);

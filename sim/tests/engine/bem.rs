@@ -218,7 +218,7 @@ fn kochin_functions_conserve_energy_and_give_a_positive_mean_drift() {
         let w = r.omega;
         let k = w * w / g;
         let fixed = total_kochin(r, 0, &[Complex64::new(0.0, 0.0); 6]);
-        let e = energy_balance_residual(w, k, 0.0, &fixed);
+        let e = energy_balance_residual(w, k, f64::INFINITY, 0.0, &fixed);
         assert!(e.abs() < 0.01, "fixed body energy residual {e:.2e}");
         let m = mass_scale();
         let c33 = rho * g * PI;
@@ -231,10 +231,10 @@ fn kochin_functions_conserve_energy_and_give_a_positive_mean_drift() {
             motion[j] = r.excitation[0][j] / impedance;
         }
         let free = total_kochin(r, 0, &motion);
-        let e = energy_balance_residual(w, k, 0.0, &free);
+        let e = energy_balance_residual(w, k, f64::INFINITY, 0.0, &free);
         assert!(e.abs() < 0.01, "free body energy residual {e:.2e}");
         // Waves push the fixed body along their direction, not sideways.
-        let [fx, fy] = mean_drift_force(w, k, rho, 0.0, &fixed);
+        let [fx, fy] = mean_drift_force(w, k, f64::INFINITY, rho, 0.0, &fixed);
         assert!(fx > 0.0 && fy.abs() < 1e-6 * fx, "{fx} {fy}");
         // Bounded by the total reflection of the waves hitting its 2a-wide waterline.
         assert!(fx < rho * g * 2.0, "{fx}");
@@ -286,6 +286,15 @@ fn bottom_mounted_cylinder_matches_maccamy_fuchs_in_finite_depth() {
         );
         let xh = r.excitation_haskind[0][0].norm();
         assert!((xh / got - 1.0).abs() < 0.01);
+        // Finite-depth Kochin functions conserve energy for the fixed cylinder.
+        use num_complex::Complex64;
+        use sim::bem::drift::{energy_balance_residual, total_kochin};
+        let kochin = total_kochin(&r, 0, &[Complex64::new(0.0, 0.0); 6]);
+        let e = energy_balance_residual(omega, k, h, 0.0, &kochin);
+        assert!(
+            e.abs() < 0.02,
+            "ka={k}: finite-depth energy residual {e:.2e}"
+        );
     }
 }
 
