@@ -11,6 +11,9 @@
 //! - [`mooring`]: elastic catenary statics, lumped-mass line dynamics, the OC4 lines,
 //!   the mooring system's load and stiffness on the body.
 //! - [`motion`]: prescribed sinusoidal platform motion (for mooring-only runs).
+//! - [`radiation`]: Cummins radiation kernel K(t) and its convolution.
+//! - [`waves`]: JONSWAP spectrum and random-phase wave synthesis.
+//! - [`bem`]: boundary-element potential-flow hydrodynamics (frequency domain).
 //!
 //! # Conventions
 //! SI units; angles in radians inside the engine (degrees only at the CLI and file
@@ -35,3 +38,5 @@ pub mod math;
 pub mod mooring;
 pub mod motion;
 pub mod pose;
+pub mod radiation;
+pub mod waves;

@@ -8,3 +8,4 @@ mod bem;
 mod cli;
 mod hydro_io;
 mod mooring;
+mod radiation;
