@@ -11,6 +11,7 @@
 //! - [`mooring`]: elastic catenary statics, lumped-mass line dynamics, the OC4 lines,
 //!   the mooring system's load and stiffness on the body.
 //! - [`motion`]: prescribed sinusoidal platform motion (for mooring-only runs).
+//! - [`platform`]: mass model, Morison members and the time-domain case simulation.
 //! - [`radiation`]: Cummins radiation kernel K(t) and its convolution.
 //! - [`waves`]: JONSWAP spectrum and random-phase wave synthesis.
 //! - [`bem`]: boundary-element potential-flow hydrodynamics (frequency domain).
@@ -37,6 +38,7 @@ pub mod environment;
 pub mod math;
 pub mod mooring;
 pub mod motion;
+pub mod platform;
 pub mod pose;
 pub mod radiation;
 pub mod waves;

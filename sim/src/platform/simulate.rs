@@ -1,0 +1,518 @@
+//! One case in the time domain: the Cummins equation (paper eq. 7) of the rigid
+//! platform coupled to the three lumped-mass lines, in an irregular long-crested sea.
+//!
+//! ```text
+//! (M + A∞) ẍ + ∫₀^{T_K} K(τ) ẋ(t−τ) dτ + C x = F₀ + F_exc(t) + F_moor(t) + F_drag(t)
+//! ```
+//! `C` is the BEM buoyancy/waterplane restoring plus the body's gravity term (and the
+//! buoyancy of the Morison members the BEM mesh omits), `F₀` the still-water
+//! buoyancy-minus-weight, `K` the radiation kernel of [`crate::radiation`],
+//! `F_exc = Σ a_i |X(ω_i)| cos(ω_i t + ε_i − arg X)` (first order, `e^{−iωt}` data),
+//! `F_drag` the Morison drag of [`super::members`]. Start: the static equilibrium of
+//! the platform on the damaged lines (Newton on the 6 DOFs with the lines' own discrete
+//! static force), then a cosine ramp of the waves over [`RAMP_PERIODS`] peak periods.
+//!
+//! Integration: classic RK4 for the platform at the output step with the mooring force
+//! held over the step, then the lines advance over the same step (their own stable
+//! substeps) with the fairleads following a cubic Hermite interpolation of the platform
+//! motion; the memory convolution runs at the output step. Every step checks the state
+//! for finiteness and a diverging case stops with [`SimError::NonFinite`].
+//!
+//! Not yet included (see issue #4): mean and slowly varying second-order drift,
+//! current, and the small-angle approximation of angular velocity by Euler-angle rates.
+
+use num_complex::Complex64;
+use thiserror::Error;
+
+use crate::bem::database::HydroDatabase;
+use crate::bem::green::finite::wavenumber;
+use crate::environment::Environment;
+use crate::math::{Mat6, Vec3, Vec6};
+use crate::mooring::{DynamicMooring, LumpedLineParams, MooringError, MooringSystem};
+use crate::platform::mass::MassProperties;
+use crate::platform::members::{AxialPlate, Strip};
+use crate::platform::trace::Trace;
+use crate::pose::{BodyMotion, Pose};
+use crate::radiation::{RadiationKernel, RadiationMemory};
+use crate::waves::{Jonswap, WaveComponents, WaveError};
+
+/// Wave ramp length in peak periods.
+pub const RAMP_PERIODS: f64 = 2.0;
+/// Radiation memory length [s] (BEM.md §5.1: the OC4 kernels fall below 1 % of K(0)
+/// within 46 s).
+pub const MEMORY_S: f64 = 60.0;
+/// Wave components of the synthesis (one per bin over the database's band).
+pub const WAVE_COMPONENTS: usize = 300;
+/// Static-equilibrium Newton iterations.
+const EQUILIBRIUM_ITERATIONS: usize = 30;
+/// Equilibrium accepted when the largest residual force is below this [N] (moments:
+/// N·m) — 1e-7 of the platform weight.
+const EQUILIBRIUM_TOL_N: f64 = 10.0;
+
+/// Errors of a case simulation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// The mooring model failed.
+    #[error("mooring: {0}")]
+    Mooring(#[from] MooringError),
+    /// The sea state is invalid.
+    #[error("waves: {0}")]
+    Waves(#[from] WaveError),
+    /// Invalid case input.
+    #[error("invalid input: {0}")]
+    Invalid(String),
+    /// The static equilibrium was not found.
+    #[error("static equilibrium not found: residual {residual:.3e} after {iterations} iterations")]
+    Equilibrium {
+        /// Largest residual [N or N·m].
+        residual: f64,
+        /// Iterations made.
+        iterations: usize,
+    },
+    /// The platform state diverged.
+    #[error("simulation diverged at t = {t_s:.3} s in DOF {dof}")]
+    NonFinite {
+        /// Time [s].
+        t_s: f64,
+        /// DOF index (0 = surge … 5 = yaw, 6+ = line tension).
+        dof: usize,
+    },
+}
+
+/// Everything that defines the floating system of a campaign.
+#[derive(Debug, Clone)]
+pub struct CaseModel {
+    /// Environment.
+    pub env: Environment,
+    /// Water depth [m] (for the wave kinematics).
+    pub depth_m: f64,
+    /// Frequency-domain hydrodynamics of the hull.
+    pub hydro: HydroDatabase,
+    /// Displaced volume of the BEM hull [m³].
+    pub hull_volume_m3: f64,
+    /// Rigid-body mass properties.
+    pub mass: MassProperties,
+    /// Buoyant volume of Morison members not in the BEM mesh [m³] and its centroid height.
+    pub member_volume_m3: f64,
+    /// Height of that volume's centroid [m].
+    pub member_volume_z_m: f64,
+    /// Drag strips.
+    pub strips: Vec<Strip>,
+    /// Heave plates.
+    pub plates: Vec<AxialPlate>,
+    /// Mooring system (intact: reductions are applied per case).
+    pub mooring: MooringSystem,
+    /// Line discretisation.
+    pub line_params: LumpedLineParams,
+}
+
+/// The wave input of one case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeaInput {
+    /// Significant height [m].
+    pub hs_m: f64,
+    /// Peak period [s].
+    pub tp_s: f64,
+    /// JONSWAP γ.
+    pub gamma: f64,
+    /// Heading [rad].
+    pub heading_rad: f64,
+    /// Phase seed.
+    pub seed: u64,
+}
+
+impl CaseModel {
+    /// Linear hydrostatic-plus-gravity restoring about the origin and the still-water
+    /// force at zero displacement.
+    fn restoring(&self) -> (Mat6, Vec6) {
+        let rg = self.env.water_density_kg_m3 * self.env.gravity_m_s2;
+        let mut c = self.hydro.restoring;
+        let mg = self.mass.mass_kg * self.env.gravity_m_s2;
+        let g = self.mass.cog_m;
+        c[(3, 3)] -= mg * g.z;
+        c[(4, 4)] -= mg * g.z;
+        c[(3, 5)] += mg * g.x;
+        c[(4, 5)] += mg * g.y;
+        // Buoyancy of the members outside the mesh: a point buoyancy at its centroid.
+        let b = rg * self.member_volume_m3;
+        c[(3, 3)] += b * self.member_volume_z_m;
+        c[(4, 4)] += b * self.member_volume_z_m;
+        let volume = self.hull_volume_m3 + self.member_volume_m3;
+        let mut f0 = Vec6::zeros();
+        f0[2] = rg * volume - mg;
+        // Moments of weight about the origin (buoyancy centre on the axis for OC4).
+        f0[3] = -mg * g.y;
+        f0[4] = mg * g.x;
+        (c, f0)
+    }
+}
+
+/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for heading index 0; zero
+/// outside the database's band.
+fn excitation_at(db: &HydroDatabase, omega: f64) -> [Complex64; 6] {
+    let w = &db.omegas;
+    let zero = [Complex64::new(0.0, 0.0); 6];
+    if w.is_empty() || omega < w[0] || omega > w[w.len() - 1] {
+        return zero;
+    }
+    let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
+    let f = if w[i] > w[i - 1] {
+        (omega - w[i - 1]) / (w[i] - w[i - 1])
+    } else {
+        0.0
+    };
+    let (a, b) = (&db.excitation[i - 1][0], &db.excitation[i][0]);
+    std::array::from_fn(|j| a[j] * (1.0 - f) + b[j] * f)
+}
+
+/// `cosh k(z+h)/sinh kh` and `sinh k(z+h)/sinh kh`, stable for large kh.
+fn velocity_profiles(k: f64, z: f64, h: f64) -> (f64, f64) {
+    if !h.is_finite() || k * h > 30.0 {
+        let e = (k * z).exp();
+        return (e, e);
+    }
+    let s = (k * h).sinh();
+    ((k * (z + h)).cosh() / s, (k * (z + h)).sinh() / s)
+}
+
+/// Water velocity time series at every strip and plate (mean positions), every `dt`.
+struct Kinematics {
+    /// `[point][step]` velocity [m/s], earth frame.
+    velocity: Vec<Vec<Vec3>>,
+}
+
+impl Kinematics {
+    fn new(
+        points: &[Vec3],
+        waves: &WaveComponents,
+        depth: f64,
+        g: f64,
+        dt: f64,
+        steps: usize,
+        ramp_s: f64,
+    ) -> Self {
+        let dir = Vec3::new(waves.heading_rad.cos(), waves.heading_rad.sin(), 0.0);
+        let velocity = points
+            .iter()
+            .map(|p| {
+                // Complex coefficients per component: u_h and w as Re{c · e^{−i(ωt+ε)}}.
+                let coeffs: Vec<(Complex64, Complex64, Complex64)> = waves
+                    .omega
+                    .iter()
+                    .zip(&waves.amplitude)
+                    .zip(&waves.phase)
+                    .map(|((&w, &a), &e)| {
+                        let k = wavenumber(w, g, depth);
+                        let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
+                        let kx = k * p.dot(&dir);
+                        let space = Complex64::new(kx.cos(), kx.sin());
+                        let start = Complex64::new(e.cos(), -e.sin());
+                        let step = Complex64::new((w * dt).cos(), -(w * dt).sin());
+                        (
+                            space * start * (a * w * ch),
+                            space * start * Complex64::new(0.0, a * w * sh),
+                            step,
+                        )
+                    })
+                    .collect();
+                let mut phasors: Vec<Complex64> = vec![Complex64::new(1.0, 0.0); coeffs.len()];
+                (0..=steps)
+                    .map(|n| {
+                        let (mut uh, mut wz) = (0.0, 0.0);
+                        for (ph, (cu, cw, step)) in phasors.iter_mut().zip(&coeffs) {
+                            uh += (cu * *ph).re;
+                            wz += (cw * *ph).re;
+                            *ph *= step;
+                        }
+                        let r = ramp(n as f64 * dt, ramp_s);
+                        (dir * uh + Vec3::z() * wz) * r
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { velocity }
+    }
+}
+
+/// Cosine ramp from 0 to 1 over `ramp_s`.
+fn ramp(t: f64, ramp_s: f64) -> f64 {
+    if t >= ramp_s || ramp_s <= 0.0 {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * t / ramp_s).cos())
+    }
+}
+
+/// Morison drag load on the body (force and moment about the body origin).
+fn drag_load(model: &CaseModel, pose: &Pose, vel: &Vec6, water: &[Vec3]) -> Vec6 {
+    let rot = pose.rotation();
+    let v0 = Vec3::new(vel[0], vel[1], vel[2]);
+    let w = Vec3::new(vel[3], vel[4], vel[5]);
+    let mut load = Vec6::zeros();
+    let mut add = |r: Vec3, f: Vec3| {
+        let m = r.cross(&f);
+        for a in 0..3 {
+            load[a] += f[a];
+            load[a + 3] += m[a];
+        }
+    };
+    for (s, u) in model.strips.iter().zip(water) {
+        let r = rot * s.point_m;
+        let axis = rot * s.axis;
+        let rel = u - (v0 + w.cross(&r));
+        let normal = rel - axis * rel.dot(&axis);
+        add(r, normal * (s.drag_factor * normal.norm()));
+    }
+    for (p, u) in model.plates.iter().zip(&water[model.strips.len()..]) {
+        let r = rot * p.point_m;
+        let axis = rot * p.axis;
+        let along = (u - (v0 + w.cross(&r))).dot(&axis);
+        add(r, axis * (p.drag_factor * along.abs() * along));
+    }
+    load
+}
+
+/// Static equilibrium pose of the platform on `mooring` in still water.
+pub fn static_equilibrium(model: &CaseModel, mooring: &MooringSystem) -> Result<Pose, SimError> {
+    let (c, f0) = model.restoring();
+    let mut x = Vec6::zeros();
+    let mut worst = f64::INFINITY;
+    for _ in 0..EQUILIBRIUM_ITERATIONS {
+        let pose = Pose::from_dofs(&x);
+        let lines = DynamicMooring::at_rest(mooring, &pose, model.line_params)?;
+        let residual = f0 - c * x + lines.body_load(&pose);
+        worst = residual.amax();
+        if worst < EQUILIBRIUM_TOL_N {
+            return Ok(pose);
+        }
+        let k = c + mooring.stiffness_matrix(&pose)?;
+        let dx = k.try_inverse().ok_or(SimError::Equilibrium {
+            residual: worst,
+            iterations: 0,
+        })? * residual;
+        x += dx;
+    }
+    Err(SimError::Equilibrium {
+        residual: worst,
+        iterations: EQUILIBRIUM_ITERATIONS,
+    })
+}
+
+/// Simulates one case: `reductions` of lines 1–3 (fractions), the sea, `duration_s`
+/// sampled every `dt_s`.
+pub fn simulate(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    sea: &SeaInput,
+    duration_s: f64,
+    dt_s: f64,
+) -> Result<Trace, SimError> {
+    if !(dt_s > 0.0 && duration_s >= dt_s && duration_s.is_finite()) {
+        return Err(SimError::Invalid(format!(
+            "duration {duration_s} s / dt {dt_s} s"
+        )));
+    }
+    let g = model.env.gravity_m_s2;
+    let mut mooring = model.mooring.clone();
+    mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
+    let pose0 = static_equilibrium(model, &mooring)?;
+    let steps = (duration_s / dt_s).round() as usize;
+    // Waves over the database band.
+    let spectrum = Jonswap::new(sea.hs_m, sea.tp_s, sea.gamma)?;
+    let (w_lo, w_hi) = (
+        model.hydro.omegas.first().copied().unwrap_or(0.1),
+        model.hydro.omegas.last().copied().unwrap_or(2.0),
+    );
+    let waves = WaveComponents::synthesise(
+        &spectrum,
+        w_lo,
+        w_hi,
+        WAVE_COMPONENTS,
+        sea.heading_rad,
+        sea.seed,
+    )?;
+    let ramp_s = RAMP_PERIODS * sea.tp_s;
+    // Excitation at half steps.
+    let xs: Vec<[Complex64; 6]> = waves
+        .omega
+        .iter()
+        .map(|&w| excitation_at(&model.hydro, w))
+        .collect();
+    let excitation: Vec<Vec6> = (0..=2 * steps)
+        .map(|n| {
+            let t = n as f64 * 0.5 * dt_s;
+            let mut f = Vec6::zeros();
+            for (((w, a), e), x) in waves
+                .omega
+                .iter()
+                .zip(&waves.amplitude)
+                .zip(&waves.phase)
+                .zip(&xs)
+            {
+                let p = Complex64::new((w * t + e).cos(), -(w * t + e).sin());
+                for j in 0..6 {
+                    f[j] += a * (x[j] * p).re;
+                }
+            }
+            f * ramp(t, ramp_s)
+        })
+        .collect();
+    let points: Vec<Vec3> = model
+        .strips
+        .iter()
+        .map(|s| s.point_m)
+        .chain(model.plates.iter().map(|p| p.point_m))
+        .map(|p| pose0.transform_point(&p))
+        .collect();
+    let kin = Kinematics::new(&points, &waves, model.depth_m, g, dt_s, steps, ramp_s);
+    let water_at = |n: usize| -> Vec<Vec3> { kin.velocity.iter().map(|v| v[n]).collect() };
+    let kernel =
+        RadiationKernel::from_damping(&model.hydro.omegas, &model.hydro.damping, dt_s, MEMORY_S);
+    let mut memory = RadiationMemory::new(kernel);
+    let (c, f0) = model.restoring();
+    let inertia = model.mass.matrix + model.hydro.added_mass_inf;
+    let inv = inertia
+        .try_inverse()
+        .ok_or_else(|| SimError::Invalid("singular mass matrix".into()))?;
+    let mut lines = DynamicMooring::at_rest(&mooring, &pose0, model.line_params)?;
+    let mut x = pose0.to_dofs();
+    let mut v = Vec6::zeros();
+    let mut trace = Trace::with_capacity(dt_s, steps + 1);
+    let record = |trace: &mut Trace, x: &Vec6, lines: &DynamicMooring| {
+        let t = lines.fairlead_tensions_n();
+        trace.push([
+            x[0],
+            x[1],
+            x[2],
+            x[3].to_degrees(),
+            x[4].to_degrees(),
+            x[5].to_degrees(),
+            t[0],
+            t[1],
+            t[2],
+        ]);
+    };
+    record(&mut trace, &x, &lines);
+    for n in 0..steps {
+        let t0 = n as f64 * dt_s;
+        let f_moor = lines.body_load(&Pose::from_dofs(&x));
+        let (w0, w1) = (water_at(n), water_at(n + 1));
+        let w_mid: Vec<Vec3> = w0.iter().zip(&w1).map(|(a, b)| (a + b) * 0.5).collect();
+        let accel = |xs: &Vec6, vs: &Vec6, half: usize, water: &[Vec3]| -> Vec6 {
+            let pose = Pose::from_dofs(xs);
+            let f = f0 - c * xs + f_moor + excitation[2 * n + half] - memory.force(vs)
+                + drag_load(model, &pose, vs, water);
+            inv * f
+        };
+        let k1v = accel(&x, &v, 0, &w0);
+        let k1x = v;
+        let k2v = accel(
+            &(x + k1x * (0.5 * dt_s)),
+            &(v + k1v * (0.5 * dt_s)),
+            1,
+            &w_mid,
+        );
+        let k2x = v + k1v * (0.5 * dt_s);
+        let k3v = accel(
+            &(x + k2x * (0.5 * dt_s)),
+            &(v + k2v * (0.5 * dt_s)),
+            1,
+            &w_mid,
+        );
+        let k3x = v + k2v * (0.5 * dt_s);
+        let k4v = accel(&(x + k3x * dt_s), &(v + k3v * dt_s), 2, &w1);
+        let k4x = v + k3v * dt_s;
+        let x1 = x + (k1x + k2x * 2.0 + k3x * 2.0 + k4x) * (dt_s / 6.0);
+        let v1 = v + (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt_s / 6.0);
+        if let Some(dof) = (0..6).find(|&j| !x1[j].is_finite() || !v1[j].is_finite()) {
+            return Err(SimError::NonFinite {
+                t_s: t0 + dt_s,
+                dof,
+            });
+        }
+        // Fairleads follow the cubic Hermite interpolant of the platform motion.
+        let (xa, va, xb, vb) = (x, v, x1, v1);
+        let motion = move |t: f64| {
+            let s = ((t - t0) / dt_s).clamp(0.0, 1.0);
+            let (s2, s3) = (s * s, s * s * s);
+            let (h00, h10, h01, h11) = (
+                2.0 * s3 - 3.0 * s2 + 1.0,
+                s3 - 2.0 * s2 + s,
+                -2.0 * s3 + 3.0 * s2,
+                s3 - s2,
+            );
+            let (d00, d10, d01, d11) = (
+                6.0 * s2 - 6.0 * s,
+                3.0 * s2 - 4.0 * s + 1.0,
+                -6.0 * s2 + 6.0 * s,
+                3.0 * s2 - 2.0 * s,
+            );
+            let (a00, a10, a01, a11) = (
+                12.0 * s - 6.0,
+                6.0 * s - 4.0,
+                -12.0 * s + 6.0,
+                6.0 * s - 2.0,
+            );
+            let pos = xa * h00 + va * (h10 * dt_s) + xb * h01 + vb * (h11 * dt_s);
+            let vel = (xa * d00 + xb * d01) / dt_s + va * d10 + vb * d11;
+            let acc = (xa * a00 + xb * a01) / (dt_s * dt_s) + (va * a10 + vb * a11) / dt_s;
+            BodyMotion {
+                pose: Pose::from_dofs(&pos),
+                velocity: vel,
+                acceleration: acc,
+            }
+        };
+        lines.step_to(t0 + dt_s, &motion)?;
+        x = x1;
+        v = v1;
+        memory.push(&v);
+        record(&mut trace, &x, &lines);
+    }
+    Ok(trace)
+}
+
+/// Builds the OC4 case model of REFERENCE.md from a hydrodynamic database of the
+/// `oc4_hull(panel_size)` mesh in depth `depth_m`.
+pub fn oc4_model(
+    hydro: HydroDatabase,
+    hull_volume_m3: f64,
+    depth_m: f64,
+    segments: usize,
+    with_turbine: bool,
+) -> CaseModel {
+    use crate::platform::mass::oc4_mass;
+    use crate::platform::members::{oc4_heave_plates, oc4_members, strips};
+    let env = Environment::default();
+    let rho = env.water_density_kg_m3;
+    let members = oc4_members();
+    let all_strips = strips(&members, rho);
+    // Buoyancy of the slender members (not in the BEM mesh): their submerged volume.
+    let slender: Vec<(f64, f64)> = members
+        .iter()
+        .filter(|m| m.diameter_m < 2.0)
+        .flat_map(|m| {
+            let area = std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0;
+            strips(std::slice::from_ref(m), rho)
+                .into_iter()
+                .map(move |s| (area * s.length_m, s.point_m.z))
+        })
+        .collect();
+    let member_volume_m3: f64 = slender.iter().map(|(v, _)| v).sum();
+    let member_volume_z_m = slender.iter().map(|(v, z)| v * z).sum::<f64>() / member_volume_m3;
+    CaseModel {
+        env,
+        depth_m,
+        hydro,
+        hull_volume_m3,
+        mass: oc4_mass(with_turbine),
+        member_volume_m3,
+        member_volume_z_m,
+        strips: all_strips,
+        plates: oc4_heave_plates(rho),
+        mooring: MooringSystem::oc4_intact(),
+        line_params: LumpedLineParams {
+            segments,
+            ..LumpedLineParams::default()
+        },
+    }
+}
