@@ -2,7 +2,7 @@
 //! frequency domain, from the built-in solver or from WAMIT files.
 
 use num_complex::Complex64;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::bem::hydrostatics::Hydrostatics;
 use crate::bem::mesh::Mesh;
@@ -12,7 +12,7 @@ use crate::math::{Mat6, Vec3};
 
 /// Frequency-domain hydrodynamic coefficients of a rigid hull about a reference point
 /// (the body origin). Complex amplitudes use the solver's `e^{−iωt}` convention.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HydroDatabase {
     /// Water density [kg/m³] and gravity [m/s²] the data were computed with.
     pub water_density_kg_m3: f64,
@@ -85,4 +85,85 @@ impl HydroDatabase {
                 .collect(),
         })
     }
+}
+
+/// Inputs that define a built-in OC4 database; their hash names its cache file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Oc4HydroKey {
+    /// Panel size [m].
+    pub panel_size_m: f64,
+    /// Water depth [m].
+    pub depth_m: f64,
+    /// Frequencies [rad/s].
+    pub omegas: Vec<f64>,
+    /// Headings [rad].
+    pub headings_rad: Vec<f64>,
+    /// Solver version: bump when the numerics change so stale caches are not reused.
+    pub solver_version: u32,
+}
+
+/// Version of the BEM numerics stored in cache keys.
+pub const SOLVER_VERSION: u32 = 1;
+
+/// FNV-1a 64-bit hash (stable across platforms and Rust versions, unlike `DefaultHasher`).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+impl Oc4HydroKey {
+    /// Cache file name for this key.
+    pub fn file_name(&self) -> String {
+        let json = serde_json::to_vec(self).unwrap_or_default();
+        format!("oc4-hydro-{:016x}.json", fnv1a(&json))
+    }
+}
+
+/// The OC4 database for `key`, from `cache_dir` if present there, else solved (with the
+/// interior lids) and stored. Returns the database and the hull volume [m³].
+///
+/// # Errors
+/// A failed solve; cache read/write problems are not errors (the database is then
+/// recomputed or simply not stored).
+pub fn oc4_database_cached(
+    key: &Oc4HydroKey,
+    cache_dir: Option<&std::path::Path>,
+) -> Result<(HydroDatabase, f64), BemError> {
+    use crate::bem::oc4::{oc4_hull, oc4_lid};
+    let env = Environment::default();
+    let hull = oc4_hull(key.panel_size_m);
+    let volume = Hydrostatics::of(&hull, &env, Vec3::zeros()).volume_m3;
+    let path = cache_dir.map(|d| d.join(key.file_name()));
+    if let Some(p) = &path {
+        if let Ok(text) = std::fs::read(p) {
+            if let Ok(db) = serde_json::from_slice::<HydroDatabase>(&text) {
+                return Ok((db, volume));
+            }
+        }
+    }
+    let lid = oc4_lid(key.panel_size_m);
+    let db = HydroDatabase::compute(
+        &hull,
+        Some(&lid),
+        &env,
+        key.depth_m,
+        &key.omegas,
+        &key.headings_rad,
+    )?;
+    if let (Some(p), Ok(json)) = (&path, serde_json::to_vec(&db)) {
+        if let Some(dir) = p.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        // Write to a temporary name then rename, so a concurrent reader never sees a
+        // partial file.
+        let tmp = p.with_extension("json.tmp");
+        if std::fs::write(&tmp, json).is_ok() {
+            let _ = std::fs::rename(&tmp, p);
+        }
+    }
+    Ok((db, volume))
 }

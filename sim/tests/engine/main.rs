@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod bem;
+mod case;
 mod cli;
 mod hydro_io;
 mod mooring;

@@ -3,10 +3,12 @@
 //! Subcommands:
 //! - `statics`: quasi-static line tensions and the 6×6 mooring stiffness at zero offset;
 //! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion;
-//! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`.
+//! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`;
+//! - `case`: one time-domain case, the 9-channel trace as CSV.
 
 use clap::{Parser, Subcommand};
 
+mod case;
 mod common;
 mod hydro;
 mod mooring;
@@ -30,6 +32,8 @@ enum Command {
     Hydro(hydro::HydroArgs),
     /// The OC4 hull mesh as a WAMIT .gdf file.
     Mesh(hydro::MeshArgs),
+    /// One time-domain case (irregular waves, damaged lines); writes the 9-channel trace.
+    Case(case::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -38,5 +42,6 @@ fn main() -> anyhow::Result<()> {
         Command::Mooring(args) => mooring::run(&args),
         Command::Hydro(args) => hydro::run_hydro(&args),
         Command::Mesh(args) => hydro::run_mesh(&args),
+        Command::Case(args) => case::run(&args),
     }
 }

@@ -1,0 +1,105 @@
+//! The time-domain case on a coarse OC4 database (8 m panels keep the test fast).
+
+use std::sync::OnceLock;
+
+use proto::Reductions;
+use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
+use sim::platform::simulate::{CaseModel, SeaInput, SimError, oc4_model, simulate};
+
+/// Calm water must hold the equilibrium: the issue allows 1 mm in 100 s.
+const CALM_DRIFT_M: f64 = 1e-3;
+
+fn model() -> &'static CaseModel {
+    static MODEL: OnceLock<CaseModel> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let key = Oc4HydroKey {
+            panel_size_m: 8.0,
+            depth_m: 200.0,
+            omegas: (1..=20).map(|i| 0.1 * f64::from(i)).collect(),
+            headings_rad: vec![0.0],
+            solver_version: SOLVER_VERSION,
+        };
+        let (db, volume) = oc4_database_cached(&key, None).unwrap();
+        oc4_model(db, volume, 200.0, 10, true)
+    })
+}
+
+fn sea(hs_m: f64) -> SeaInput {
+    SeaInput {
+        hs_m,
+        tp_s: 10.0,
+        gamma: 2.87,
+        heading_rad: 0.0,
+        seed: 7,
+    }
+}
+
+#[test]
+fn calm_water_at_equilibrium_stays_at_rest() {
+    let trace = simulate(model(), &Reductions::INTACT, &sea(0.0), 100.0, 0.05).unwrap();
+    assert_eq!(trace.len(), 2001);
+    for c in 0..3 {
+        let first = f64::from(trace.channels[c][0]);
+        let drift = trace.channels[c]
+            .iter()
+            .map(|v| (f64::from(*v) - first).abs())
+            .fold(0.0, f64::max);
+        assert!(drift < CALM_DRIFT_M, "channel {c} drifted {drift} m");
+    }
+    // The intact platform with tower and RNA floats at its design draft (REFERENCE.md).
+    assert!(f64::from(trace.channels[2][0]).abs() < 0.05);
+}
+
+#[test]
+fn line_2_stiffness_loss_moves_the_platform_downwave_and_slackens_line_2() {
+    // Line 2 is the upwind line on −x: softening it lets the platform drift to +x and
+    // lowers its mean tension (REFERENCE.md; the paper identifies line 2 best).
+    let intact = simulate(model(), &Reductions::INTACT, &sea(6.0), 150.0, 0.05).unwrap();
+    let damaged = simulate(
+        model(),
+        &Reductions::from_fractions([0.0, 0.9, 0.0]).unwrap(),
+        &sea(6.0),
+        150.0,
+        0.05,
+    )
+    .unwrap();
+    let from = 600; // after the 20 s ramp and its transient
+    assert!(
+        damaged.mean(0, from) > intact.mean(0, from) + 1.0,
+        "surge {} vs {}",
+        damaged.mean(0, from),
+        intact.mean(0, from)
+    );
+    assert!(damaged.mean(7, from) < 0.95 * intact.mean(7, from));
+    // Waves actually move the platform.
+    let spread = |c: usize| {
+        let s = &intact.channels[c][from..];
+        s.iter().copied().fold(f32::MIN, f32::max) - s.iter().copied().fold(f32::MAX, f32::min)
+    };
+    assert!(
+        spread(2) > 0.2 && spread(4) > 0.2,
+        "heave {} pitch {}",
+        spread(2),
+        spread(4)
+    );
+}
+
+#[test]
+fn same_case_twice_gives_identical_bits() {
+    let r = Reductions::from_fractions([0.3, 0.0, 0.6]).unwrap();
+    let a = simulate(model(), &r, &sea(6.0), 30.0, 0.05).unwrap();
+    let b = simulate(model(), &r, &sea(6.0), 30.0, 0.05).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn bad_durations_are_errors() {
+    assert!(matches!(
+        simulate(model(), &Reductions::INTACT, &sea(6.0), 0.0, 0.05),
+        Err(SimError::Invalid(_))
+    ));
+    assert!(matches!(
+        simulate(model(), &Reductions::INTACT, &sea(-1.0), 10.0, 0.05),
+        Err(SimError::Waves(_))
+    ));
+}
