@@ -18,9 +18,10 @@ use crate::math::{Mat6, Vec6};
 
 /// Fraction of the frequency band over which `B(ω)` is tapered to zero.
 pub const TAPER_FRACTION: f64 = 0.2;
-/// Kernel entries whose peak is below this fraction of the largest diagonal peak (in
-/// the same units) are dropped from the convolution.
-const NEGLIGIBLE_KERNEL_REL: f64 = 1e-6;
+/// Kernel entries whose peak is below this fraction of the geometric mean of the two
+/// diagonal peaks are dropped from the convolution (mesh-noise couplings such as
+/// surge–heave of a symmetric hull).
+const NEGLIGIBLE_KERNEL_REL: f64 = 1e-3;
 
 /// `K(t)` sampled every `dt` on `[0, T_K]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,16 +177,44 @@ impl RadiationMemory {
     /// The memory force with `current` as the newest velocity (trapezoid rule,
     /// `current` at τ = 0, the stored history at τ = dt, 2dt, …).
     pub fn force(&self, current: &Vec6) -> Vec6 {
-        let n = self.history.len();
-        let dt = self.kernel.dt_s;
+        self.history_force() + self.instantaneous_force(current)
+    }
+
+    /// The τ = 0 term `½ K(0) ẋ dt` of the trapezoid sum, for the current velocity.
+    pub fn instantaneous_force(&self, current: &Vec6) -> Vec6 {
         let mut mu = Vec6::zeros();
         for &(i, j) in &self.kernel.pairs {
-            let mut sum = 0.5 * self.kernel.samples[0][(i, j)] * current[j];
+            mu[i] += 0.5 * self.kernel.samples[0][(i, j)] * current[j] * self.kernel.dt_s;
+        }
+        mu
+    }
+
+    /// The part of the memory force from the stored history (τ ≥ dt): constant within
+    /// one step, so an integrator computes it once per step.
+    pub fn history_force(&self) -> Vec6 {
+        let n = self.history.len();
+        let dt = self.kernel.dt_s;
+        // Lag m (1..n) sits at index (head + n + 1 − m) mod n: lags 1..=head are the
+        // indices head−1 down to 0, lags head+1..n−1 are n−1 down to head+1.
+        let mut mu = Vec6::zeros();
+        for &(i, j) in &self.kernel.pairs {
+            let k = &self.kernel.samples;
+            let mut sum = 0.0;
             for m in 1..n {
-                let idx = (self.head + n + 1 - m) % n;
-                let w = if m + 1 == n { 0.5 } else { 1.0 };
-                sum += w * self.kernel.samples[m][(i, j)] * self.history[idx][j];
+                let idx = if m <= self.head {
+                    self.head - m
+                } else {
+                    self.head + n - m
+                };
+                sum += k[m][(i, j)] * self.history[idx][j];
             }
+            // Trapezoid end weight on the oldest sample.
+            let last = if n - 1 <= self.head {
+                self.head - (n - 1)
+            } else {
+                self.head + 1
+            };
+            sum -= 0.5 * k[n - 1][(i, j)] * self.history[last][j];
             mu[i] += sum * dt;
         }
         mu

@@ -41,8 +41,11 @@ pub const RAMP_PERIODS: f64 = 2.0;
 /// Radiation memory length [s] (BEM.md §5.1: the OC4 kernels fall below 1 % of K(0)
 /// within 46 s).
 pub const MEMORY_S: f64 = 60.0;
-/// Wave components of the synthesis (one per bin over the database's band).
-pub const WAVE_COMPONENTS: usize = 300;
+/// Wave components of the synthesis (one per bin over the energetic band).
+pub const WAVE_COMPONENTS: usize = 200;
+/// The synthesis band starts at this fraction of the peak frequency (JONSWAP holds
+/// < 1e-4 of its energy below 0.6 ω_p) and ends at the database's last frequency.
+const BAND_START_PEAK_FRACTION: f64 = 0.6;
 /// Static-equilibrium Newton iterations.
 const EQUILIBRIUM_ITERATIONS: usize = 30;
 /// Equilibrium accepted when the largest residual force is below this [N] (moments:
@@ -175,11 +178,16 @@ fn velocity_profiles(k: f64, z: f64, h: f64) -> (f64, f64) {
     ((k * (z + h)).cosh() / s, (k * (z + h)).sinh() / s)
 }
 
-/// Water velocity time series at every strip and plate (mean positions), every `dt`.
+/// Water velocity at every strip and plate (mean positions), sampled every
+/// [`KINEMATICS_STRIDE`] output steps and interpolated linearly in between (the
+/// shortest significant wave period, ~3 s, spans 30 samples at 0.1 s: < 0.6 % error).
 struct Kinematics {
-    /// `[point][step]` velocity [m/s], earth frame.
+    /// `[point][sample]` velocity [m/s], earth frame.
     velocity: Vec<Vec<Vec3>>,
 }
+
+/// Output steps between wave-kinematics samples.
+const KINEMATICS_STRIDE: usize = 2;
 
 impl Kinematics {
     fn new(
@@ -187,50 +195,69 @@ impl Kinematics {
         waves: &WaveComponents,
         depth: f64,
         g: f64,
-        dt: f64,
-        steps: usize,
+        dt_out: f64,
+        steps_out: usize,
         ramp_s: f64,
     ) -> Self {
+        let dt = dt_out * KINEMATICS_STRIDE as f64;
+        let steps = steps_out.div_ceil(KINEMATICS_STRIDE);
         let dir = Vec3::new(waves.heading_rad.cos(), waves.heading_rad.sin(), 0.0);
-        let velocity = points
+        let nc = waves.omega.len();
+        // Per point and component: u_h and w as Re{c · p(t)} with the shared phasor
+        // p_i(t) = e^{−i(ω_i t + ε_i)}, stored as split real/imaginary parts.
+        let mut cu = vec![(0.0, 0.0); points.len() * nc];
+        let mut cw = vec![(0.0, 0.0); points.len() * nc];
+        for (ip, p) in points.iter().enumerate() {
+            for (ic, (&w, &a)) in waves.omega.iter().zip(&waves.amplitude).enumerate() {
+                let k = wavenumber(w, g, depth);
+                let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
+                let kx = k * p.dot(&dir);
+                let space = Complex64::new(kx.cos(), kx.sin());
+                let u = space * (a * w * ch);
+                let v = space * Complex64::new(0.0, a * w * sh);
+                cu[ip * nc + ic] = (u.re, u.im);
+                cw[ip * nc + ic] = (v.re, v.im);
+            }
+        }
+        let mut phasors: Vec<Complex64> = waves
+            .phase
             .iter()
-            .map(|p| {
-                // Complex coefficients per component: u_h and w as Re{c · e^{−i(ωt+ε)}}.
-                let coeffs: Vec<(Complex64, Complex64, Complex64)> = waves
-                    .omega
-                    .iter()
-                    .zip(&waves.amplitude)
-                    .zip(&waves.phase)
-                    .map(|((&w, &a), &e)| {
-                        let k = wavenumber(w, g, depth);
-                        let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
-                        let kx = k * p.dot(&dir);
-                        let space = Complex64::new(kx.cos(), kx.sin());
-                        let start = Complex64::new(e.cos(), -e.sin());
-                        let step = Complex64::new((w * dt).cos(), -(w * dt).sin());
-                        (
-                            space * start * (a * w * ch),
-                            space * start * Complex64::new(0.0, a * w * sh),
-                            step,
-                        )
-                    })
-                    .collect();
-                let mut phasors: Vec<Complex64> = vec![Complex64::new(1.0, 0.0); coeffs.len()];
-                (0..=steps)
-                    .map(|n| {
-                        let (mut uh, mut wz) = (0.0, 0.0);
-                        for (ph, (cu, cw, step)) in phasors.iter_mut().zip(&coeffs) {
-                            uh += (cu * *ph).re;
-                            wz += (cw * *ph).re;
-                            *ph *= step;
-                        }
-                        let r = ramp(n as f64 * dt, ramp_s);
-                        (dir * uh + Vec3::z() * wz) * r
-                    })
-                    .collect()
-            })
+            .map(|e| Complex64::new(e.cos(), -e.sin()))
             .collect();
+        let rotation: Vec<Complex64> = waves
+            .omega
+            .iter()
+            .map(|w| Complex64::new((w * dt).cos(), -(w * dt).sin()))
+            .collect();
+        let mut velocity = vec![Vec::with_capacity(steps + 1); points.len()];
+        for n in 0..=steps {
+            let r = ramp(n as f64 * dt, ramp_s);
+            for (ip, out) in velocity.iter_mut().enumerate() {
+                let (mut uh, mut wz) = (0.0, 0.0);
+                let row_u = &cu[ip * nc..(ip + 1) * nc];
+                let row_w = &cw[ip * nc..(ip + 1) * nc];
+                for ((pu, pw), ph) in row_u.iter().zip(row_w).zip(&phasors) {
+                    uh += pu.0 * ph.re - pu.1 * ph.im;
+                    wz += pw.0 * ph.re - pw.1 * ph.im;
+                }
+                out.push((dir * uh + Vec3::z() * wz) * r);
+            }
+            for (ph, rot) in phasors.iter_mut().zip(&rotation) {
+                *ph *= rot;
+            }
+        }
         Self { velocity }
+    }
+
+    /// Velocity of point `ip` at output step `n` (linear between samples).
+    fn at(&self, ip: usize, n: usize) -> Vec3 {
+        let (i, r) = (n / KINEMATICS_STRIDE, n % KINEMATICS_STRIDE);
+        let v = &self.velocity[ip];
+        if r == 0 || i + 1 >= v.len() {
+            return v[i.min(v.len() - 1)];
+        }
+        let f = r as f64 / KINEMATICS_STRIDE as f64;
+        v[i] * (1.0 - f) + v[i + 1] * f
     }
 }
 
@@ -319,10 +346,14 @@ pub fn simulate(
     let steps = (duration_s / dt_s).round() as usize;
     // Waves over the database band.
     let spectrum = Jonswap::new(sea.hs_m, sea.tp_s, sea.gamma)?;
-    let (w_lo, w_hi) = (
+    let (db_lo, db_hi) = (
         model.hydro.omegas.first().copied().unwrap_or(0.1),
         model.hydro.omegas.last().copied().unwrap_or(2.0),
     );
+    let w_lo = db_lo
+        .max(BAND_START_PEAK_FRACTION * spectrum.peak_omega())
+        .min(0.5 * db_hi);
+    let w_hi = db_hi;
     let waves = WaveComponents::synthesise(
         &spectrum,
         w_lo,
@@ -338,23 +369,33 @@ pub fn simulate(
         .iter()
         .map(|&w| excitation_at(&model.hydro, w))
         .collect();
+    let half_rotation: Vec<Complex64> = waves
+        .omega
+        .iter()
+        .map(|w| Complex64::new((0.5 * w * dt_s).cos(), -(0.5 * w * dt_s).sin()))
+        .collect();
+    let mut phasors: Vec<Complex64> = waves
+        .phase
+        .iter()
+        .map(|e| Complex64::new(e.cos(), -e.sin()))
+        .collect();
+    let coeffs: Vec<[Complex64; 6]> = xs
+        .iter()
+        .zip(&waves.amplitude)
+        .map(|(x, a)| x.map(|v| v * *a))
+        .collect();
     let excitation: Vec<Vec6> = (0..=2 * steps)
         .map(|n| {
-            let t = n as f64 * 0.5 * dt_s;
             let mut f = Vec6::zeros();
-            for (((w, a), e), x) in waves
-                .omega
-                .iter()
-                .zip(&waves.amplitude)
-                .zip(&waves.phase)
-                .zip(&xs)
-            {
-                let p = Complex64::new((w * t + e).cos(), -(w * t + e).sin());
+            for (c, p) in coeffs.iter().zip(&phasors) {
                 for j in 0..6 {
-                    f[j] += a * (x[j] * p).re;
+                    f[j] += (c[j] * p).re;
                 }
             }
-            f * ramp(t, ramp_s)
+            for (p, r) in phasors.iter_mut().zip(&half_rotation) {
+                *p *= r;
+            }
+            f * ramp(n as f64 * 0.5 * dt_s, ramp_s)
         })
         .collect();
     let points: Vec<Vec3> = model
@@ -365,7 +406,7 @@ pub fn simulate(
         .map(|p| pose0.transform_point(&p))
         .collect();
     let kin = Kinematics::new(&points, &waves, model.depth_m, g, dt_s, steps, ramp_s);
-    let water_at = |n: usize| -> Vec<Vec3> { kin.velocity.iter().map(|v| v[n]).collect() };
+    let water_at = |n: usize| -> Vec<Vec3> { (0..points.len()).map(|ip| kin.at(ip, n)).collect() };
     let kernel =
         RadiationKernel::from_damping(&model.hydro.omegas, &model.hydro.damping, dt_s, MEMORY_S);
     let mut memory = RadiationMemory::new(kernel);
@@ -396,11 +437,14 @@ pub fn simulate(
     for n in 0..steps {
         let t0 = n as f64 * dt_s;
         let f_moor = lines.body_load(&Pose::from_dofs(&x));
+        let mu_history = memory.history_force();
         let (w0, w1) = (water_at(n), water_at(n + 1));
         let w_mid: Vec<Vec3> = w0.iter().zip(&w1).map(|(a, b)| (a + b) * 0.5).collect();
         let accel = |xs: &Vec6, vs: &Vec6, half: usize, water: &[Vec3]| -> Vec6 {
             let pose = Pose::from_dofs(xs);
-            let f = f0 - c * xs + f_moor + excitation[2 * n + half] - memory.force(vs)
+            let f = f0 - c * xs + f_moor + excitation[2 * n + half]
+                - mu_history
+                - memory.instantaneous_force(vs)
                 + drag_load(model, &pose, vs, water);
             inv * f
         };
