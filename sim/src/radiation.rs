@@ -194,19 +194,19 @@ impl RadiationMemory {
     pub fn history_force(&self) -> Vec6 {
         let n = self.history.len();
         let dt = self.kernel.dt_s;
-        // Lag m (1..n) sits at index (head + n + 1 − m) mod n: lags 1..=head are the
-        // indices head−1 down to 0, lags head+1..n−1 are n−1 down to head+1.
+        // history[head] is the velocity at the current time (the τ = 0 term, which the
+        // caller supplies at its stage velocity); lag m ≥ 1 sits at (head − m) mod n.
         let mut mu = Vec6::zeros();
         for &(i, j) in &self.kernel.pairs {
             let k = &self.kernel.samples;
             let mut sum = 0.0;
-            for m in 1..n {
+            for (m, km) in k.iter().enumerate().skip(1) {
                 let idx = if m <= self.head {
                     self.head - m
                 } else {
                     self.head + n - m
                 };
-                sum += k[m][(i, j)] * self.history[idx][j];
+                sum += km[(i, j)] * self.history[idx][j];
             }
             // Trapezoid end weight on the oldest sample.
             let last = if n - 1 <= self.head {
