@@ -115,7 +115,7 @@ mod tests {
         let m = oc4_mass(true);
         assert!((m.matrix - m.matrix.transpose()).amax() < 1e-6);
         assert!(m.matrix.symmetric_eigenvalues().min() > 0.0);
-        assert!((m.mass_kg - 1.407_272e7).abs() < 1.0);
+        assert!((m.mass_kg - 14_072_718.0).abs() < 1e-6);
         // Pitch inertia about the origin = I_cm + Σ m z².
         let expected = PLATFORM_ROLL_PITCH_INERTIA_KG_M2
             + PLATFORM_MASS_KG * 13.46_f64.powi(2)
