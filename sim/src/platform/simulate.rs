@@ -334,6 +334,21 @@ pub fn simulate(
     duration_s: f64,
     dt_s: f64,
 ) -> Result<Trace, SimError> {
+    simulate_from(model, reductions, sea, duration_s, dt_s, &Vec6::zeros())
+}
+
+/// As [`simulate`], released at rest from the static equilibrium displaced by
+/// `initial_offset` (surge, sway, heave [m], roll, pitch, yaw [rad]) — a free-decay
+/// test when the sea is calm. The lines start in their static shape at the displaced
+/// pose.
+pub fn simulate_from(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    sea: &SeaInput,
+    duration_s: f64,
+    dt_s: f64,
+    initial_offset: &Vec6,
+) -> Result<Trace, SimError> {
     if !(dt_s > 0.0 && duration_s >= dt_s && duration_s.is_finite()) {
         return Err(SimError::Invalid(format!(
             "duration {duration_s} s / dt {dt_s} s"
@@ -415,8 +430,9 @@ pub fn simulate(
     let inv = inertia
         .try_inverse()
         .ok_or_else(|| SimError::Invalid("singular mass matrix".into()))?;
-    let mut lines = DynamicMooring::at_rest(&mooring, &pose0, model.line_params)?;
-    let mut x = pose0.to_dofs();
+    let start = Pose::from_dofs(&(pose0.to_dofs() + initial_offset));
+    let mut lines = DynamicMooring::at_rest(&mooring, &start, model.line_params)?;
+    let mut x = start.to_dofs();
     let mut v = Vec6::zeros();
     let mut trace = Trace::with_capacity(dt_s, steps + 1);
     let record = |trace: &mut Trace, x: &Vec6, lines: &DynamicMooring| {
@@ -559,4 +575,44 @@ pub fn oc4_model(
             ..LumpedLineParams::default()
         },
     }
+}
+
+/// Natural period and damping ratio of a free-decay record `y(t)` sampled every `dt`:
+/// the mean spacing of successive upward mean-crossings (after the first) and the
+/// logarithmic decrement of successive peaks. `None` if fewer than two cycles.
+pub fn decay_period_and_damping(y: &[f32], dt: f64) -> Option<(f64, f64)> {
+    let n = y.len();
+    if n < 4 {
+        return None;
+    }
+    let tail = &y[n * 3 / 4..];
+    let mean = tail.iter().map(|v| f64::from(*v)).sum::<f64>() / tail.len() as f64;
+    let d: Vec<f64> = y.iter().map(|v| f64::from(*v) - mean).collect();
+    let mut ups = Vec::new();
+    for k in 1..n {
+        if d[k - 1] < 0.0 && d[k] >= 0.0 {
+            // Linear interpolation of the crossing time.
+            ups.push((k as f64 - d[k] / (d[k] - d[k - 1])) * dt);
+        }
+    }
+    if ups.len() < 3 {
+        return None;
+    }
+    let period = (ups[ups.len() - 1] - ups[1]) / (ups.len() - 2) as f64;
+    // Peaks between successive up-crossings.
+    let peaks: Vec<f64> = ups
+        .windows(2)
+        .map(|w| {
+            let (a, b) = ((w[0] / dt) as usize, ((w[1] / dt) as usize).min(n - 1));
+            d[a..=b].iter().copied().fold(f64::MIN, f64::max)
+        })
+        .collect();
+    let decrement = if peaks.len() >= 2 && peaks[0] > 0.0 && peaks[1] > 0.0 {
+        (peaks[0] / peaks[1]).ln()
+    } else {
+        0.0
+    };
+    let zeta = decrement
+        / (4.0 * std::f64::consts::PI * std::f64::consts::PI + decrement * decrement).sqrt();
+    Some((period, zeta))
 }

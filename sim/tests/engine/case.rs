@@ -103,3 +103,35 @@ fn bad_durations_are_errors() {
         Err(SimError::Waves(_))
     ));
 }
+
+#[test]
+fn heave_free_decay_period_matches_the_frequency_domain_prediction() {
+    // T = 2π √((M + A33(ω_n)) / (C33 + K33)), iterated on ω_n with the database's A33;
+    // viscous heave-plate damping lengthens the damped period by 1/√(1 − ζ²), which the
+    // measured ζ corrects. Tolerance 2 % (issue #4).
+    use sim::math::Vec6;
+    use sim::platform::simulate::{decay_period_and_damping, simulate_from, static_equilibrium};
+    let m = model();
+    let mut offset = Vec6::zeros();
+    offset[2] = 1.0;
+    let trace = simulate_from(m, &Reductions::INTACT, &sea(0.0), 200.0, 0.05, &offset).unwrap();
+    let (period, zeta) = decay_period_and_damping(&trace.channels[2], 0.05).unwrap();
+    let undamped = period * (1.0 - zeta * zeta).sqrt();
+    let pose = static_equilibrium(m, &m.mooring).unwrap();
+    let k33 = m.mooring.stiffness_matrix(&pose).unwrap()[(2, 2)];
+    let c33 = m.hydro.restoring[(2, 2)];
+    let mass = m.mass.matrix[(2, 2)];
+    let mut omega: f64 = 0.35;
+    for _ in 0..20 {
+        let w = &m.hydro.omegas;
+        let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
+        let f = (omega - w[i - 1]) / (w[i] - w[i - 1]);
+        let a33 = m.hydro.added_mass[i - 1][(2, 2)] * (1.0 - f) + m.hydro.added_mass[i][(2, 2)] * f;
+        omega = ((c33 + k33) / (mass + a33)).sqrt();
+    }
+    let expected = 2.0 * std::f64::consts::PI / omega;
+    assert!(
+        (undamped / expected - 1.0).abs() < 0.02,
+        "decay {undamped:.3} s (ζ {zeta:.3}) vs {expected:.3} s"
+    );
+}

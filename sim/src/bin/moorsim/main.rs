@@ -4,12 +4,14 @@
 //! - `statics`: quasi-static line tensions and the 6×6 mooring stiffness at zero offset;
 //! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion;
 //! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`;
-//! - `case`: one time-domain case, the 9-channel trace as CSV.
+//! - `case`: one time-domain case, the 9-channel trace as CSV;
+//! - `decay`: free decay in still water, natural period and damping.
 
 use clap::{Parser, Subcommand};
 
 mod case;
 mod common;
+mod decay;
 mod hydro;
 mod mooring;
 mod statics;
@@ -34,6 +36,8 @@ enum Command {
     Mesh(hydro::MeshArgs),
     /// One time-domain case (irregular waves, damaged lines); writes the 9-channel trace.
     Case(case::Args),
+    /// Free decay in still water from an initial offset; prints period and damping.
+    Decay(decay::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -43,5 +47,6 @@ fn main() -> anyhow::Result<()> {
         Command::Hydro(args) => hydro::run_hydro(&args),
         Command::Mesh(args) => hydro::run_mesh(&args),
         Command::Case(args) => case::run(&args),
+        Command::Decay(args) => decay::run(&args),
     }
 }

@@ -1,0 +1,113 @@
+//! `moorsim decay`: free decay of the moored OC4 platform in still water.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use serde::Serialize;
+use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
+use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
+use sim::math::Vec6;
+use sim::motion::Dof;
+use sim::platform::simulate::{SeaInput, decay_period_and_damping, oc4_model, simulate_from};
+
+/// Arguments of `moorsim decay`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The displaced DOF: surge, sway, heave, roll, pitch or yaw.
+    #[arg(long)]
+    dof: Dof,
+    /// Initial offset [m] or [deg].
+    #[arg(long)]
+    offset: f64,
+    /// Simulated duration [s].
+    #[arg(long, default_value_t = 600.0)]
+    duration: f64,
+    /// Output step [s].
+    #[arg(long, default_value_t = 0.05)]
+    dt: f64,
+    /// Stiffness reductions of lines 1, 2, 3.
+    #[arg(long, value_delimiter = ',', default_value = "0,0,0")]
+    reductions: Vec<f64>,
+    /// Lumped-mass segments per line.
+    #[arg(long, default_value_t = 20)]
+    segments: usize,
+    /// BEM panel size [m].
+    #[arg(long = "panel-size", default_value_t = DEFAULT_PANEL_SIZE_M)]
+    panel_size_m: f64,
+    /// Hydrodynamic database cache.
+    #[arg(long = "cache-dir", default_value = ".moorfarm-cache")]
+    cache_dir: PathBuf,
+    /// Output CSV of the 9-channel trace.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the estimate as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Estimate {
+    dof: &'static str,
+    period_s: f64,
+    damping_ratio: f64,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if !args.offset.is_finite() || args.offset == 0.0 {
+        bail!("--offset must be a non-zero number");
+    }
+    let reductions =
+        proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
+    let key = Oc4HydroKey {
+        panel_size_m: args.panel_size_m,
+        depth_m: sim::environment::OC4_WATER_DEPTH_M,
+        omegas: (1..=40).map(|i| 0.05 * f64::from(i)).collect(),
+        headings_rad: vec![0.0],
+        solver_version: SOLVER_VERSION,
+    };
+    let (hydro, volume) =
+        oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
+    let model = oc4_model(
+        hydro,
+        volume,
+        sim::environment::OC4_WATER_DEPTH_M,
+        args.segments,
+        true,
+    );
+    let mut offset = Vec6::zeros();
+    offset[args.dof.index()] = if args.dof.is_rotation() {
+        args.offset.to_radians()
+    } else {
+        args.offset
+    };
+    let calm = SeaInput {
+        hs_m: 0.0,
+        tp_s: 10.0,
+        gamma: 1.0,
+        heading_rad: 0.0,
+        seed: 0,
+    };
+    let trace = simulate_from(&model, &reductions, &calm, args.duration, args.dt, &offset)
+        .context("decay simulation failed")?;
+    std::fs::write(&args.out, trace.to_csv())
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let (period, zeta) = decay_period_and_damping(&trace.channels[args.dof.index()], args.dt)
+        .context("fewer than two oscillation cycles: lengthen --duration")?;
+    let estimate = Estimate {
+        dof: args.dof.name(),
+        period_s: period,
+        damping_ratio: zeta,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&estimate)?);
+    } else {
+        println!(
+            "{} free decay: natural period {:.2} s, damping ratio {:.3} (first cycle); wrote {}",
+            estimate.dof,
+            period,
+            zeta,
+            args.out.display()
+        );
+    }
+    Ok(())
+}
