@@ -115,7 +115,24 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
+/// The default frequency grid of the OC4 database [rad/s]: 0.05 to 2.0 in 0.05 steps.
+pub fn default_omegas() -> Vec<f64> {
+    (1..=40).map(|i| 0.05 * f64::from(i)).collect()
+}
+
 impl Oc4HydroKey {
+    /// The key of the standard database: default frequencies, one heading, the
+    /// current solver version.
+    pub fn standard(panel_size_m: f64, depth_m: f64, heading_rad: f64) -> Self {
+        Self {
+            panel_size_m,
+            depth_m,
+            omegas: default_omegas(),
+            headings_rad: vec![heading_rad],
+            solver_version: SOLVER_VERSION,
+        }
+    }
+
     /// Cache file name for this key.
     pub fn file_name(&self) -> String {
         let json = serde_json::to_vec(self).unwrap_or_default();

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
+use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
 use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::platform::simulate::{SeaInput, oc4_model, simulate};
 
@@ -76,13 +76,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !(args.depth.is_finite() && args.depth > 20.0) {
         bail!("--depth must exceed the 20 m draft");
     }
-    let key = Oc4HydroKey {
-        panel_size_m: args.panel_size_m,
-        depth_m: args.depth,
-        omegas: (1..=40).map(|i| 0.05 * f64::from(i)).collect(),
-        headings_rad: vec![args.heading.to_radians()],
-        solver_version: SOLVER_VERSION,
-    };
+    let key = Oc4HydroKey::standard(args.panel_size_m, args.depth, args.heading.to_radians());
     let start = Instant::now();
     let (hydro, volume) =
         oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
+use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
 use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::math::Vec6;
 use sim::motion::Dof;
@@ -58,13 +58,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let reductions =
         proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
-    let key = Oc4HydroKey {
-        panel_size_m: args.panel_size_m,
-        depth_m: sim::environment::OC4_WATER_DEPTH_M,
-        omegas: (1..=40).map(|i| 0.05 * f64::from(i)).collect(),
-        headings_rad: vec![0.0],
-        solver_version: SOLVER_VERSION,
-    };
+    let key = Oc4HydroKey::standard(args.panel_size_m, sim::environment::OC4_WATER_DEPTH_M, 0.0);
     let (hydro, volume) =
         oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
     let model = oc4_model(
