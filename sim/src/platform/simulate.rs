@@ -150,8 +150,8 @@ impl CaseModel {
     }
 }
 
-/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for heading index 0; zero
-/// outside the database's band.
+/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for the database's first
+/// heading (the case's sea must travel in that direction); zero outside the band.
 fn excitation_at(db: &HydroDatabase, omega: f64) -> [Complex64; 6] {
     let w = &db.omegas;
     let zero = [Complex64::new(0.0, 0.0); 6];

@@ -86,7 +86,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         hs_m: args.hs,
         tp_s: args.tp,
         gamma: args.gamma,
-        heading_rad: 0.0, // the database was solved for this heading only
+        heading_rad: args.heading.to_radians(), // the database is solved for this heading
         seed: args.seed,
     };
     let start = Instant::now();
