@@ -184,6 +184,16 @@ impl WaveComponents {
         })
     }
 
+    /// One regular wave `η(0, t) = a cos ωt`.
+    pub fn regular(amplitude_m: f64, omega: f64, heading_rad: f64) -> Self {
+        Self {
+            omega: vec![omega],
+            amplitude: vec![amplitude_m],
+            phase: vec![0.0],
+            heading_rad,
+        }
+    }
+
     /// Wave elevation at the origin [m].
     pub fn elevation(&self, t: f64) -> f64 {
         self.omega

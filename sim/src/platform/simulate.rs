@@ -349,6 +349,45 @@ pub fn simulate_from(
     dt_s: f64,
     initial_offset: &Vec6,
 ) -> Result<Trace, SimError> {
+    // Waves over the energetic part of the database band.
+    let spectrum = Jonswap::new(sea.hs_m, sea.tp_s, sea.gamma)?;
+    let (db_lo, db_hi) = (
+        model.hydro.omegas.first().copied().unwrap_or(0.1),
+        model.hydro.omegas.last().copied().unwrap_or(2.0),
+    );
+    let w_lo = db_lo
+        .max(BAND_START_PEAK_FRACTION * spectrum.peak_omega())
+        .min(0.5 * db_hi);
+    let waves = WaveComponents::synthesise(
+        &spectrum,
+        w_lo,
+        db_hi,
+        WAVE_COMPONENTS,
+        sea.heading_rad,
+        sea.seed,
+    )?;
+    simulate_waves(
+        model,
+        reductions,
+        &waves,
+        RAMP_PERIODS * sea.tp_s,
+        duration_s,
+        dt_s,
+        initial_offset,
+    )
+}
+
+/// The simulation core for any set of wave components (a single one gives regular
+/// waves), ramped in over `ramp_s`.
+pub fn simulate_waves(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    waves: &WaveComponents,
+    ramp_s: f64,
+    duration_s: f64,
+    dt_s: f64,
+    initial_offset: &Vec6,
+) -> Result<Trace, SimError> {
     if !(dt_s > 0.0 && duration_s >= dt_s && duration_s.is_finite()) {
         return Err(SimError::Invalid(format!(
             "duration {duration_s} s / dt {dt_s} s"
@@ -359,25 +398,6 @@ pub fn simulate_from(
     mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
     let pose0 = static_equilibrium(model, &mooring)?;
     let steps = (duration_s / dt_s).round() as usize;
-    // Waves over the database band.
-    let spectrum = Jonswap::new(sea.hs_m, sea.tp_s, sea.gamma)?;
-    let (db_lo, db_hi) = (
-        model.hydro.omegas.first().copied().unwrap_or(0.1),
-        model.hydro.omegas.last().copied().unwrap_or(2.0),
-    );
-    let w_lo = db_lo
-        .max(BAND_START_PEAK_FRACTION * spectrum.peak_omega())
-        .min(0.5 * db_hi);
-    let w_hi = db_hi;
-    let waves = WaveComponents::synthesise(
-        &spectrum,
-        w_lo,
-        w_hi,
-        WAVE_COMPONENTS,
-        sea.heading_rad,
-        sea.seed,
-    )?;
-    let ramp_s = RAMP_PERIODS * sea.tp_s;
     // Excitation at half steps.
     let xs: Vec<[Complex64; 6]> = waves
         .omega
@@ -420,7 +440,7 @@ pub fn simulate_from(
         .chain(model.plates.iter().map(|p| p.point_m))
         .map(|p| pose0.transform_point(&p))
         .collect();
-    let kin = Kinematics::new(&points, &waves, model.depth_m, g, dt_s, steps, ramp_s);
+    let kin = Kinematics::new(&points, waves, model.depth_m, g, dt_s, steps, ramp_s);
     let water_at = |n: usize| -> Vec<Vec3> { (0..points.len()).map(|ip| kin.at(ip, n)).collect() };
     let kernel =
         RadiationKernel::from_damping(&model.hydro.omegas, &model.hydro.damping, dt_s, MEMORY_S);
@@ -615,4 +635,62 @@ pub fn decay_period_and_damping(y: &[f32], dt: f64) -> Option<(f64, f64)> {
     let zeta = decrement
         / (4.0 * std::f64::consts::PI * std::f64::consts::PI + decrement * decrement).sqrt();
     Some((period, zeta))
+}
+
+/// Frequency-domain response amplitude operator at `omega` for heading index 0:
+/// `ξ = [−ω²(M + A(ω)) − iωB(ω) + C + K_moor]⁻¹ X(ω)` (potential flow, linearised
+/// mooring stiffness at the static equilibrium, no viscous damping), `e^{−iωt}`.
+///
+/// # Errors
+/// The static equilibrium or the mooring stiffness fails; `None`-like singular system
+/// is reported as [`SimError::Invalid`].
+pub fn frequency_domain_rao(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    omega: f64,
+) -> Result<[Complex64; 6], SimError> {
+    let mut mooring = model.mooring.clone();
+    mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
+    let pose = static_equilibrium(model, &mooring)?;
+    let k_moor = mooring.stiffness_matrix(&pose)?;
+    let (c, _) = model.restoring();
+    let w = &model.hydro.omegas;
+    let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
+    let f = ((omega - w[i - 1]) / (w[i] - w[i - 1])).clamp(0.0, 1.0);
+    let a = model.hydro.added_mass[i - 1] * (1.0 - f) + model.hydro.added_mass[i] * f;
+    let b = model.hydro.damping[i - 1] * (1.0 - f) + model.hydro.damping[i] * f;
+    let x = excitation_at(&model.hydro, omega);
+    let mut z = nalgebra::Matrix6::<Complex64>::zeros();
+    for r in 0..6 {
+        for col in 0..6 {
+            let real = -omega * omega * (model.mass.matrix[(r, col)] + a[(r, col)])
+                + c[(r, col)]
+                + k_moor[(r, col)];
+            z[(r, col)] = Complex64::new(real, -omega * b[(r, col)]);
+        }
+    }
+    let rhs = nalgebra::Vector6::<Complex64>::from_iterator(x);
+    let xi = z
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| SimError::Invalid("singular frequency-domain impedance".into()))?;
+    Ok(std::array::from_fn(|j| xi[j]))
+}
+
+/// Amplitude of the component at `omega` in `y` (least-squares fit of
+/// `a cos ωt + b sin ωt + c` over samples `from..`), sampled every `dt`.
+pub fn harmonic_amplitude(y: &[f32], dt: f64, omega: f64, from: usize) -> f64 {
+    // Normal equations of the 3-parameter fit.
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for (k, v) in y.iter().enumerate().skip(from) {
+        let t = k as f64 * dt;
+        let row = nalgebra::Vector3::new((omega * t).cos(), (omega * t).sin(), 1.0);
+        ata += row * row.transpose();
+        atb += row * f64::from(*v);
+    }
+    match ata.lu().solve(&atb) {
+        Some(p) => p[0].hypot(p[1]),
+        None => 0.0,
+    }
 }

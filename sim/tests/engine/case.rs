@@ -135,3 +135,44 @@ fn heave_free_decay_period_matches_the_frequency_domain_prediction() {
         "decay {undamped:.3} s (ζ {zeta:.3}) vs {expected:.3} s"
     );
 }
+
+#[test]
+fn small_regular_waves_reproduce_the_frequency_domain_rao() {
+    // Heave and pitch within 3 % of [−ω²(M+A) − iωB + C + K_moor]⁻¹ X at ω = 0.6 and
+    // 0.8 rad/s, away from the heave (0.36) and pitch (0.25 rad/s) resonances, in waves
+    // small enough (0.1 m) for the quadratic drag to be negligible; surge too, away from
+    // its 113 s resonance. A 60 s ramp keeps the start-up transients of the natural
+    // modes small, and the fit window starts at 200 s, after they have decayed.
+    use sim::math::Vec6;
+    use sim::platform::simulate::{frequency_domain_rao, harmonic_amplitude, simulate_waves};
+    use sim::waves::WaveComponents;
+    let m = model();
+    let a = 0.1;
+    for omega in [0.6, 0.8] {
+        let waves = WaveComponents::regular(a, omega, 0.0);
+        let trace = simulate_waves(
+            m,
+            &Reductions::INTACT,
+            &waves,
+            60.0,
+            400.0,
+            0.05,
+            &Vec6::zeros(),
+        )
+        .unwrap();
+        let rao = frequency_domain_rao(m, &Reductions::INTACT, omega).unwrap();
+        let from = 4000;
+        for (dof, scale, tol) in [
+            (2, 1.0, 0.03),
+            (4, 180.0 / std::f64::consts::PI, 0.03),
+            (0, 1.0, 0.05),
+        ] {
+            let td = harmonic_amplitude(&trace.channels[dof], 0.05, omega, from) / a;
+            let fd = rao[dof].norm() * scale;
+            assert!(
+                (td / fd - 1.0).abs() < tol,
+                "ω={omega} dof {dof}: time domain {td:.4} vs frequency domain {fd:.4}"
+            );
+        }
+    }
+}

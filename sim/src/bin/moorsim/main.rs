@@ -5,7 +5,8 @@
 //! - `mooring`: the dynamic lines driven by a prescribed sinusoidal platform motion;
 //! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`;
 //! - `case`: one time-domain case, the 9-channel trace as CSV;
-//! - `decay`: free decay in still water, natural period and damping.
+//! - `decay`: free decay in still water, natural period and damping;
+//! - `rao`: regular-wave response, time domain next to frequency domain.
 
 use clap::{Parser, Subcommand};
 
@@ -14,6 +15,7 @@ mod common;
 mod decay;
 mod hydro;
 mod mooring;
+mod rao;
 mod statics;
 
 /// moorfarm physics engine.
@@ -38,6 +40,8 @@ enum Command {
     Case(case::Args),
     /// Free decay in still water from an initial offset; prints period and damping.
     Decay(decay::Args),
+    /// Regular-wave response from the time domain next to the frequency-domain RAO.
+    Rao(rao::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -48,5 +52,6 @@ fn main() -> anyhow::Result<()> {
         Command::Mesh(args) => hydro::run_mesh(&args),
         Command::Case(args) => case::run(&args),
         Command::Decay(args) => decay::run(&args),
+        Command::Rao(args) => rao::run(&args),
     }
 }
