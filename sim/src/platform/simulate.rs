@@ -18,8 +18,12 @@
 //! motion; the memory convolution runs at the output step. Every step checks the state
 //! for finiteness and a diverging case stops with [`SimError::NonFinite`].
 //!
-//! Not yet included (see issue #4): mean and slowly varying second-order drift,
-//! current, and the small-angle approximation of angular velocity by Euler-angle rates.
+//! Second order: mean and slowly varying drift in surge and sway by Newman's
+//! approximation, from mean drift coefficients computed with the far-field formula and
+//! the frequency-domain RAOs ([`mean_drift_coefficients`]).
+//!
+//! Not yet included (see issue #4): current, drift yaw moment; angular velocity is
+//! approximated by Euler-angle rates (small angles).
 
 use num_complex::Complex64;
 use thiserror::Error;
@@ -107,6 +111,9 @@ pub struct CaseModel {
     pub mooring: MooringSystem,
     /// Line discretisation.
     pub line_params: LumpedLineParams,
+    /// Include the mean and slowly varying second-order drift in surge and sway
+    /// (Newman's approximation) when the database has Kochin functions.
+    pub include_drift: bool,
 }
 
 /// The wave input of one case.
@@ -433,6 +440,50 @@ pub fn simulate_waves(
             f * ramp(n as f64 * 0.5 * dt_s, ramp_s)
         })
         .collect();
+    // Second-order drift, Newman's approximation per direction d:
+    // F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)],
+    // s_i = sign D_i, whose mean is Σ a_i² D_i.
+    let drift_coeffs = if model.include_drift {
+        mean_drift_coefficients(model, reductions)?
+    } else {
+        Vec::new()
+    };
+    let drift: Vec<[f64; 2]> = if drift_coeffs.is_empty() {
+        Vec::new()
+    } else {
+        let interp = |w: f64, d: usize| {
+            let om = &model.hydro.omegas;
+            let i = om.partition_point(|&x| x <= w).clamp(1, om.len() - 1);
+            let f = ((w - om[i - 1]) / (om[i] - om[i - 1])).clamp(0.0, 1.0);
+            drift_coeffs[i - 1][d] * (1.0 - f) + drift_coeffs[i][d] * f
+        };
+        let roots: Vec<[(f64, f64); 2]> = waves
+            .omega
+            .iter()
+            .zip(&waves.amplitude)
+            .map(|(&w, &a)| {
+                [0, 1].map(|d| {
+                    let c = interp(w, d);
+                    (a * c.signum() * c.abs().sqrt(), a * c.abs().sqrt())
+                })
+            })
+            .collect();
+        (0..=2 * steps)
+            .map(|n| {
+                let t = n as f64 * 0.5 * dt_s;
+                let mut sums = [(0.0, 0.0); 2];
+                for ((w, e), r) in waves.omega.iter().zip(&waves.phase).zip(&roots) {
+                    let c = (w * t + e).cos();
+                    for d in 0..2 {
+                        sums[d].0 += r[d].0 * c;
+                        sums[d].1 += r[d].1 * c;
+                    }
+                }
+                let ramped = ramp(t, ramp_s);
+                [0, 1].map(|d| 2.0 * sums[d].0 * sums[d].1 * ramped)
+            })
+            .collect()
+    };
     let points: Vec<Vec3> = model
         .strips
         .iter()
@@ -478,7 +529,12 @@ pub fn simulate_waves(
         let w_mid: Vec<Vec3> = w0.iter().zip(&w1).map(|(a, b)| (a + b) * 0.5).collect();
         let accel = |xs: &Vec6, vs: &Vec6, half: usize, water: &[Vec3]| -> Vec6 {
             let pose = Pose::from_dofs(xs);
-            let f = f0 - c * xs + f_moor + excitation[2 * n + half]
+            let mut second_order = Vec6::zeros();
+            if let Some(d) = drift.get(2 * n + half) {
+                second_order[0] = d[0];
+                second_order[1] = d[1];
+            }
+            let f = f0 - c * xs + f_moor + excitation[2 * n + half] + second_order
                 - mu_history
                 - memory.instantaneous_force(vs)
                 + drag_load(model, &pose, vs, water);
@@ -594,6 +650,7 @@ pub fn oc4_model(
             segments,
             ..LumpedLineParams::default()
         },
+        include_drift: true,
     }
 }
 
@@ -675,6 +732,51 @@ pub fn frequency_domain_rao(
         .solve(&rhs)
         .ok_or_else(|| SimError::Invalid("singular frequency-domain impedance".into()))?;
     Ok(std::array::from_fn(|j| xi[j]))
+}
+
+/// Mean drift coefficients `D(ω) = (F̄_x, F̄_y)/a²` [N/m²] at the database frequencies
+/// for heading index 0, with the body moving with its frequency-domain RAO (far-field
+/// formula of [`crate::bem::drift`]); empty when the database has no Kochin functions.
+///
+/// # Errors
+/// As [`frequency_domain_rao`].
+pub fn mean_drift_coefficients(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+) -> Result<Vec<[f64; 2]>, SimError> {
+    use crate::bem::drift::{mean_drift_force, total_kochin};
+    let db = &model.hydro;
+    if db.kochin_radiation.len() != db.omegas.len() || db.kochin_diffraction.is_empty() {
+        return Ok(Vec::new());
+    }
+    let heading = db.headings_rad.first().copied().unwrap_or(0.0);
+    db.omegas
+        .iter()
+        .enumerate()
+        .map(|(i, &omega)| {
+            let motion = frequency_domain_rao(model, reductions, omega)?;
+            let result = crate::bem::solver::FrequencyResult {
+                omega,
+                added_mass: db.added_mass[i],
+                damping: db.damping[i],
+                excitation: db.excitation[i].clone(),
+                excitation_haskind: Vec::new(),
+                froude_krylov: Vec::new(),
+                kochin_radiation: db.kochin_radiation[i].clone(),
+                kochin_diffraction: db.kochin_diffraction[i].clone(),
+            };
+            let kochin = total_kochin(&result, 0, &motion);
+            let k = wavenumber(omega, model.env.gravity_m_s2, db.water_depth_m);
+            Ok(mean_drift_force(
+                omega,
+                k,
+                db.water_depth_m,
+                model.env.water_density_kg_m3,
+                heading,
+                &kochin,
+            ))
+        })
+        .collect()
 }
 
 /// Amplitude of the component at `omega` in `y` (least-squares fit of

@@ -176,3 +176,26 @@ fn small_regular_waves_reproduce_the_frequency_domain_rao() {
         }
     }
 }
+
+#[test]
+fn second_order_drift_pushes_the_platform_downwave() {
+    // Mean drift coefficients (far field, moving body) push along the waves and not
+    // sideways in head seas; with them on, the mean surge offset grows by about the
+    // mean drift force over the surge stiffness (≈ 1.3 m for Hs 6 m on the 2 m mesh).
+    use sim::platform::simulate::mean_drift_coefficients;
+    let m = model();
+    let d = mean_drift_coefficients(m, &Reductions::INTACT).unwrap();
+    assert_eq!(d.len(), m.hydro.omegas.len());
+    for (w, c) in m.hydro.omegas.iter().zip(&d) {
+        if *w >= 0.6 {
+            assert!(c[0] > 0.0, "ω={w}: D_x = {}", c[0]);
+            assert!(c[1].abs() < 1e-6 * c[0], "ω={w}: D_y = {}", c[1]);
+        }
+    }
+    let mut without = m.clone();
+    without.include_drift = false;
+    let on = simulate(m, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
+    let off = simulate(&without, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
+    let shift = on.mean(0, 2000) - off.mean(0, 2000);
+    assert!(shift > 0.3, "drift moved the mean surge by {shift} m");
+}
