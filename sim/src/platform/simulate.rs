@@ -706,11 +706,25 @@ pub fn frequency_domain_rao(
     reductions: &proto::Reductions,
     omega: f64,
 ) -> Result<[Complex64; 6], SimError> {
+    rao_with_stiffness(model, &linear_stiffness(model, reductions)?, omega)
+}
+
+/// Hydrostatic-plus-gravity restoring and the linearised mooring stiffness at the
+/// static equilibrium on the damaged lines.
+fn linear_stiffness(model: &CaseModel, reductions: &proto::Reductions) -> Result<Mat6, SimError> {
     let mut mooring = model.mooring.clone();
     mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
     let pose = static_equilibrium(model, &mooring)?;
-    let k_moor = mooring.stiffness_matrix(&pose)?;
     let (c, _) = model.restoring();
+    Ok(c + mooring.stiffness_matrix(&pose)?)
+}
+
+/// The RAO at `omega` for a given total linear stiffness.
+fn rao_with_stiffness(
+    model: &CaseModel,
+    stiffness: &Mat6,
+    omega: f64,
+) -> Result<[Complex64; 6], SimError> {
     let w = &model.hydro.omegas;
     let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
     let f = ((omega - w[i - 1]) / (w[i] - w[i - 1])).clamp(0.0, 1.0);
@@ -720,9 +734,8 @@ pub fn frequency_domain_rao(
     let mut z = nalgebra::Matrix6::<Complex64>::zeros();
     for r in 0..6 {
         for col in 0..6 {
-            let real = -omega * omega * (model.mass.matrix[(r, col)] + a[(r, col)])
-                + c[(r, col)]
-                + k_moor[(r, col)];
+            let real =
+                -omega * omega * (model.mass.matrix[(r, col)] + a[(r, col)]) + stiffness[(r, col)];
             z[(r, col)] = Complex64::new(real, -omega * b[(r, col)]);
         }
     }
@@ -750,11 +763,12 @@ pub fn mean_drift_coefficients(
         return Ok(Vec::new());
     }
     let heading = db.headings_rad.first().copied().unwrap_or(0.0);
+    let stiffness = linear_stiffness(model, reductions)?;
     db.omegas
         .iter()
         .enumerate()
         .map(|(i, &omega)| {
-            let motion = frequency_domain_rao(model, reductions, omega)?;
+            let motion = rao_with_stiffness(model, &stiffness, omega)?;
             let result = crate::bem::solver::FrequencyResult {
                 omega,
                 added_mass: db.added_mass[i],
