@@ -306,6 +306,17 @@ fn drag_load(model: &CaseModel, pose: &Pose, vel: &Vec6, water: &[Vec3]) -> Vec6
     load
 }
 
+/// The model's mooring with line i's axial stiffness multiplied by `1 − r_i` (a model
+/// with fewer lines — or none — uses the first reductions only).
+fn damaged_mooring(model: &CaseModel, reductions: &proto::Reductions) -> MooringSystem {
+    let mut mooring = model.mooring.clone();
+    let factors = reductions.stiffness_factors();
+    mooring.stiffness_factors = (0..mooring.lines.len())
+        .map(|i| factors.get(i).copied().unwrap_or(1.0))
+        .collect();
+    mooring
+}
+
 /// Static equilibrium pose of the platform on `mooring` in still water.
 pub fn static_equilibrium(model: &CaseModel, mooring: &MooringSystem) -> Result<Pose, SimError> {
     let (c, f0) = model.restoring();
@@ -319,7 +330,15 @@ pub fn static_equilibrium(model: &CaseModel, mooring: &MooringSystem) -> Result<
         if worst < EQUILIBRIUM_TOL_N {
             return Ok(pose);
         }
-        let k = c + mooring.stiffness_matrix(&pose)?;
+        let mut k = c + mooring.stiffness_matrix(&pose)?;
+        // Free DOFs (no restoring, e.g. surge of an unmoored body) carry no residual:
+        // a tiny diagonal keeps the Newton matrix invertible without moving them.
+        let scale = k.amax();
+        for i in 0..6 {
+            if k[(i, i)].abs() < 1e-12 * scale {
+                k[(i, i)] = 1e-12 * scale;
+            }
+        }
         let dx = k.try_inverse().ok_or(SimError::Equilibrium {
             residual: worst,
             iterations: 0,
@@ -401,8 +420,7 @@ pub fn simulate_waves(
         )));
     }
     let g = model.env.gravity_m_s2;
-    let mut mooring = model.mooring.clone();
-    mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
+    let mooring = damaged_mooring(model, reductions);
     let pose0 = static_equilibrium(model, &mooring)?;
     let steps = (duration_s / dt_s).round() as usize;
     // Excitation at half steps.
@@ -507,7 +525,8 @@ pub fn simulate_waves(
     let mut v = Vec6::zeros();
     let mut trace = Trace::with_capacity(dt_s, steps + 1);
     let record = |trace: &mut Trace, x: &Vec6, lines: &DynamicMooring| {
-        let t = lines.fairlead_tensions_n();
+        let mut t = lines.fairlead_tensions_n();
+        t.resize(3, 0.0); // an unmoored model records zero tensions
         trace.push([
             x[0],
             x[1],
@@ -712,8 +731,7 @@ pub fn frequency_domain_rao(
 /// Hydrostatic-plus-gravity restoring and the linearised mooring stiffness at the
 /// static equilibrium on the damaged lines.
 fn linear_stiffness(model: &CaseModel, reductions: &proto::Reductions) -> Result<Mat6, SimError> {
-    let mut mooring = model.mooring.clone();
-    mooring.stiffness_factors = reductions.stiffness_factors().to_vec();
+    let mooring = damaged_mooring(model, reductions);
     let pose = static_equilibrium(model, &mooring)?;
     let (c, _) = model.restoring();
     Ok(c + mooring.stiffness_matrix(&pose)?)

@@ -199,3 +199,45 @@ fn second_order_drift_pushes_the_platform_downwave() {
     let shift = on.mean(0, 2000) - off.mean(0, 2000);
     assert!(shift > 0.3, "drift moved the mean surge by {shift} m");
 }
+
+#[test]
+fn undamped_unmoored_free_oscillation_conserves_energy_to_the_integrators_order() {
+    // No lines, no drag, no radiation damping, no drift: a conservative linear
+    // oscillator. RK4's global error is O(h⁴): halving the step must shrink the error
+    // against the exact solution by well over 8× (16× ideally), and the amplitude
+    // (energy) stays that of the release.
+    use sim::math::Vec6;
+    use sim::platform::simulate::simulate_from;
+    let mut free = model().clone();
+    free.mooring.lines.clear();
+    free.mooring.stiffness_factors.clear();
+    free.strips.clear();
+    free.plates.clear();
+    free.include_drift = false;
+    for b in &mut free.hydro.damping {
+        *b = sim::math::Mat6::zeros();
+    }
+    let mut offset = Vec6::zeros();
+    offset[2] = 2.0;
+    // Heave decouples (C35 = M35 = 0 by symmetry): the exact motion is
+    // x_eq + 2 cos(ω t) with ω² = C33/(M33 + A∞33).
+    let omega = (free.hydro.restoring[(2, 2)]
+        / (free.mass.matrix[(2, 2)] + free.hydro.added_mass_inf[(2, 2)]))
+        .sqrt();
+    let error = |dt: f64| {
+        let trace =
+            simulate_from(&free, &Reductions::INTACT, &sea(0.0), 400.0, dt, &offset).unwrap();
+        let eq = f64::from(trace.channels[2][0]) - 2.0;
+        trace.channels[2]
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (f64::from(*x) - eq - 2.0 * (omega * k as f64 * dt).cos()).abs())
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (error(0.4), error(0.2));
+    assert!(
+        coarse > 0.0 && fine < coarse / 8.0,
+        "max heave error {coarse:.2e} m at 0.4 s, {fine:.2e} m at 0.2 s"
+    );
+    assert!(fine < 1e-3, "{fine}");
+}
