@@ -6,12 +6,14 @@
 //! - `hydro`: the BEM database as WAMIT files; `mesh`: the hull mesh as `.gdf`;
 //! - `case`: one time-domain case, the 9-channel trace as CSV;
 //! - `decay`: free decay in still water, natural period and damping;
-//! - `rao`: regular-wave response, time domain next to frequency domain.
+//! - `rao`: regular-wave response, time domain next to frequency domain;
+//! - `convergence`: the paper's Fig. 4 study (dt, segments, panel size).
 
 use clap::{Parser, Subcommand};
 
 mod case;
 mod common;
+mod convergence;
 mod decay;
 mod hydro;
 mod mooring;
@@ -42,6 +44,9 @@ enum Command {
     Decay(decay::Args),
     /// Regular-wave response from the time domain next to the frequency-domain RAO.
     Rao(rao::Args),
+    /// The paper's Fig. 4: line-2 tension change between neighbouring dt, segment
+    /// counts or panel sizes, with the cost of each.
+    Convergence(convergence::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -53,5 +58,6 @@ fn main() -> anyhow::Result<()> {
         Command::Case(args) => case::run(&args),
         Command::Decay(args) => decay::run(&args),
         Command::Rao(args) => rao::run(&args),
+        Command::Convergence(args) => convergence::run(&args),
     }
 }
