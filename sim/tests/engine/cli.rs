@@ -91,14 +91,28 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
     let cache = dir.join("cache");
     let trace = dir.join("trace.csv");
     let out = Command::new(env!("CARGO_BIN_EXE_moorsim"))
-        .args(["case", "--reductions", "0,0.5,0", "--duration", "20", "--panel-size", "8", "--segments", "10"])
+        .args([
+            "case",
+            "--reductions",
+            "0,0.5,0",
+            "--duration",
+            "20",
+            "--panel-size",
+            "8",
+            "--segments",
+            "10",
+        ])
         .arg("--cache-dir")
         .arg(&cache)
         .arg("--out")
         .arg(&trace)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let csv = std::fs::read_to_string(&trace).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows[0], "t,surge,sway,heave,roll,pitch,yaw,T1,T2,T3");
@@ -107,14 +121,31 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
     // The database was cached: a second run reuses it.
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1);
     let decay = Command::new(env!("CARGO_BIN_EXE_moorsim"))
-        .args(["decay", "--dof", "heave", "--offset", "1", "--duration", "80", "--panel-size", "8", "--segments", "10", "--json"])
+        .args([
+            "decay",
+            "--dof",
+            "heave",
+            "--offset",
+            "1",
+            "--duration",
+            "80",
+            "--panel-size",
+            "8",
+            "--segments",
+            "10",
+            "--json",
+        ])
         .arg("--cache-dir")
         .arg(&cache)
         .arg("--out")
         .arg(dir.join("decay.csv"))
         .output()
         .unwrap();
-    assert!(decay.status.success(), "{}", String::from_utf8_lossy(&decay.stderr));
+    assert!(
+        decay.status.success(),
+        "{}",
+        String::from_utf8_lossy(&decay.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&decay.stdout).unwrap();
     let period = v["period_s"].as_f64().unwrap();
     assert!((15.0..20.0).contains(&period), "heave period {period}");
