@@ -4,9 +4,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
 use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
-use sim::platform::simulate::{SeaInput, oc4_model, simulate};
+use sim::platform::simulate::{SeaInput, simulate};
 
 /// Arguments of `moorsim case`.
 #[derive(Debug, clap::Args)]
@@ -76,12 +75,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !(args.depth.is_finite() && args.depth > 20.0) {
         bail!("--depth must exceed the 20 m draft");
     }
-    let key = Oc4HydroKey::standard(args.panel_size_m, args.depth, args.heading.to_radians());
     let start = Instant::now();
-    let (hydro, volume) =
-        oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
+    let model = crate::common::oc4_case_model(
+        args.panel_size_m,
+        args.depth,
+        args.heading.to_radians(),
+        args.segments,
+        &args.cache_dir,
+    )?;
     let hydro_s = start.elapsed().as_secs_f64();
-    let model = oc4_model(hydro, volume, args.depth, args.segments, true);
     let sea = SeaInput {
         hs_m: args.hs,
         tp_s: args.tp,

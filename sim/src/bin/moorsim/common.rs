@@ -30,3 +30,20 @@ impl MooringModelArgs {
         Ok(system)
     }
 }
+
+/// The OC4 case model with the standard hydrodynamic database for `panel_size_m`,
+/// `depth_m` and `heading_rad`, from `cache_dir` or solved and cached there.
+pub fn oc4_case_model(
+    panel_size_m: f64,
+    depth_m: f64,
+    heading_rad: f64,
+    segments: usize,
+    cache_dir: &std::path::Path,
+) -> anyhow::Result<sim::platform::simulate::CaseModel> {
+    let key = sim::bem::database::Oc4HydroKey::standard(panel_size_m, depth_m, heading_rad);
+    let (hydro, volume) =
+        sim::bem::database::oc4_database_cached(&key, Some(cache_dir)).context("BEM database")?;
+    Ok(sim::platform::simulate::oc4_model(
+        hydro, volume, depth_m, segments, true,
+    ))
+}

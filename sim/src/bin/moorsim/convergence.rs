@@ -11,8 +11,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
-use sim::platform::simulate::{SeaInput, oc4_model, simulate};
+use sim::platform::simulate::{SeaInput, simulate};
 
 /// Which parameter the study varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -91,16 +90,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             Study::Segments => (BASE_DT_S, value.round() as usize, BASE_PANEL_M),
             Study::PanelSize => (BASE_DT_S, BASE_SEGMENTS, value),
         };
-        let key = Oc4HydroKey::standard(panel, sim::environment::OC4_WATER_DEPTH_M, 0.0);
-        let (hydro, volume) =
-            oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
-        let model = oc4_model(
-            hydro,
-            volume,
+        let model = crate::common::oc4_case_model(
+            panel,
             sim::environment::OC4_WATER_DEPTH_M,
+            0.0,
             segments,
-            true,
-        );
+            &args.cache_dir,
+        )?;
         let start = Instant::now();
         let trace = simulate(&model, &proto::Reductions::INTACT, &sea, args.duration, dt)
             .with_context(|| format!("run with {value}"))?;

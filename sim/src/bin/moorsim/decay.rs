@@ -4,11 +4,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
 use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{SeaInput, decay_period_and_damping, oc4_model, simulate_from};
+use sim::platform::simulate::{SeaInput, decay_period_and_damping, simulate_from};
 
 /// Arguments of `moorsim decay`.
 #[derive(Debug, clap::Args)]
@@ -58,16 +57,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let reductions =
         proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
-    let key = Oc4HydroKey::standard(args.panel_size_m, sim::environment::OC4_WATER_DEPTH_M, 0.0);
-    let (hydro, volume) =
-        oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
-    let model = oc4_model(
-        hydro,
-        volume,
+    let model = crate::common::oc4_case_model(
+        args.panel_size_m,
         sim::environment::OC4_WATER_DEPTH_M,
+        0.0,
         args.segments,
-        true,
-    );
+        &args.cache_dir,
+    )?;
     let mut offset = Vec6::zeros();
     offset[args.dof.index()] = if args.dof.is_rotation() {
         args.offset.to_radians()

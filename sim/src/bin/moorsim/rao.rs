@@ -5,13 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
 use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{
-    frequency_domain_rao, harmonic_amplitude, oc4_model, simulate_waves,
-};
+use sim::platform::simulate::{frequency_domain_rao, harmonic_amplitude, simulate_waves};
 use sim::waves::WaveComponents;
 
 /// Arguments of `moorsim rao`.
@@ -63,10 +60,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             2.0 * RAMP_S
         );
     }
-    let key = Oc4HydroKey::standard(args.panel_size_m, sim::environment::OC4_WATER_DEPTH_M, 0.0);
-    let (hydro, volume) =
-        oc4_database_cached(&key, Some(&args.cache_dir)).context("BEM database")?;
-    let model = oc4_model(hydro, volume, sim::environment::OC4_WATER_DEPTH_M, 20, true);
+    let model = crate::common::oc4_case_model(
+        args.panel_size_m,
+        sim::environment::OC4_WATER_DEPTH_M,
+        0.0,
+        20,
+        &args.cache_dir,
+    )?;
     let intact = proto::Reductions::INTACT;
     let (scale, unit) = if args.dof.is_rotation() {
         (180.0 / std::f64::consts::PI, "deg/m")
