@@ -1,9 +1,7 @@
 //! The `moorsim` binary end to end.
 
-use std::process::Command;
-
 fn moorsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_moorsim"))
+    super::moorsim_cmd()
         .args(args)
         .output()
         .expect("moorsim runs")
@@ -90,28 +88,23 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
     std::fs::create_dir_all(&dir).unwrap();
     let cache = dir.join("cache");
     let trace = dir.join("trace.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_moorsim"))
-        .args([
-            "case",
-            "--reductions",
-            "0,0.5,0",
-            "--duration",
-            "20",
-            "--panel-size",
-            "8",
-            "--segments",
-            "10",
-        ])
-        .arg("--cache-dir")
-        .arg(&cache)
-        .arg("--out")
-        .arg(&trace)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "case",
+                "--reductions",
+                "0,0.5,0",
+                "--duration",
+                "20",
+                "--panel-size",
+                "8",
+                "--segments",
+                "10",
+            ])
+            .arg("--cache-dir")
+            .arg(&cache)
+            .arg("--out")
+            .arg(&trace),
     );
     let csv = std::fs::read_to_string(&trace).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
@@ -120,37 +113,32 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
     assert!(rows[1..].iter().all(|r| r.split(',').count() == 10));
     // The database was cached: a second run reuses it.
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1);
-    let decay = Command::new(env!("CARGO_BIN_EXE_moorsim"))
-        .args([
-            "decay",
-            "--dof",
-            "heave",
-            "--offset",
-            "1",
-            "--duration",
-            "80",
-            "--panel-size",
-            "8",
-            "--segments",
-            "10",
-            "--json",
-        ])
-        .arg("--cache-dir")
-        .arg(&cache)
-        .arg("--out")
-        .arg(dir.join("decay.csv"))
-        .output()
-        .unwrap();
-    assert!(
-        decay.status.success(),
-        "{}",
-        String::from_utf8_lossy(&decay.stderr)
+    let decay = super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "decay",
+                "--dof",
+                "heave",
+                "--offset",
+                "1",
+                "--duration",
+                "80",
+                "--panel-size",
+                "8",
+                "--segments",
+                "10",
+                "--json",
+            ])
+            .arg("--cache-dir")
+            .arg(&cache)
+            .arg("--out")
+            .arg(dir.join("decay.csv")),
     );
     let v: serde_json::Value = serde_json::from_slice(&decay.stdout).unwrap();
     let period = v["period_s"].as_f64().unwrap();
     assert!((15.0..20.0).contains(&period), "heave period {period}");
     // Bad input is refused.
-    let bad = Command::new(env!("CARGO_BIN_EXE_moorsim"))
+    let bad = super::moorsim_cmd()
         .args(["case", "--reductions", "0,2,0", "--out"])
         .arg(&trace)
         .output()

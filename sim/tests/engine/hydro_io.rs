@@ -1,7 +1,5 @@
 //! OC4 hull hydrostatics, WAMIT and GDF round trips, and the `moorsim hydro`/`mesh` CLI.
 
-use std::process::Command;
-
 use sim::bem::database::HydroDatabase;
 use sim::bem::gdf::{read_gdf, write_gdf};
 use sim::bem::hydrostatics::{Hydrostatics, MassModel};
@@ -158,24 +156,19 @@ fn gdf_round_trip_keeps_every_panel() {
 #[test]
 fn hydro_cli_writes_the_three_wamit_files() {
     let dir = temp_dir("hydro-cli");
-    let out = Command::new(env!("CARGO_BIN_EXE_moorsim"))
-        .args([
-            "hydro",
-            "--panel-size",
-            "6",
-            "--omega",
-            "0.4:0.8:0.4",
-            "--headings",
-            "0,30",
-        ])
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "hydro",
+                "--panel-size",
+                "6",
+                "--omega",
+                "0.4:0.8:0.4",
+                "--headings",
+                "0,30",
+            ])
+            .arg("--out")
+            .arg(&dir),
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -187,7 +180,7 @@ fn hydro_cli_writes_the_three_wamit_files() {
     assert_eq!(db.headings_rad.len(), 2);
     assert!(db.added_mass[0][(2, 2)] > 0.0 && db.damping[1][(0, 0)] > 0.0);
     // Bad input is refused with a reason.
-    let bad = Command::new(env!("CARGO_BIN_EXE_moorsim"))
+    let bad = super::moorsim_cmd()
         .args(["hydro", "--omega", "2:1:0.1", "--out"])
         .arg(&dir)
         .output()

@@ -10,3 +10,19 @@ mod cli;
 mod hydro_io;
 mod mooring;
 mod radiation;
+
+/// A `Command` for the `moorsim` binary under test.
+fn moorsim_cmd() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_moorsim"))
+}
+
+/// Runs `cmd`, asserting it succeeds (its stderr in the failure message).
+fn run_ok(cmd: &mut std::process::Command) -> std::process::Output {
+    let out = cmd.output().expect("moorsim runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
