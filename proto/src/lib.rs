@@ -10,6 +10,8 @@
 //! - [`case`]: [`Case`], one simulation of the campaign, and its [`CaseKind`].
 //! - [`sea_state`]: [`SeaState`], the irregular long-crested sea of a campaign.
 //! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
+//! - [`trace`]: [`Trace`], the 9-channel response of one case, and its binary and
+//!   CSV encodings.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
 //!   Latin-hypercube sampling.
 //! - [`error`]: [`ProtoError`], what validation of raw input can reject.
@@ -33,9 +35,11 @@ pub mod error;
 pub mod reduction;
 pub mod sea_state;
 pub mod settings;
+pub mod trace;
 
 pub use case::{Case, CaseKind};
 pub use error::ProtoError;
 pub use reduction::{LINE_COUNT, Reductions, StiffnessReduction};
 pub use sea_state::SeaState;
 pub use settings::SimSettings;
+pub use trace::{Trace, TraceFormatError};

@@ -27,6 +27,7 @@ fn case_900s_default(bencher: divan::Bencher) {
         gamma: 2.87,
         heading_rad: 0.0,
         seed: 20_140_601,
+        ..SeaInput::default()
     };
     let reductions = proto::Reductions::from_fractions([0.2, 0.5, 0.0]).unwrap_or_default();
     bencher.bench(|| simulate(&m, &reductions, &sea, 900.0, 0.05));

@@ -11,6 +11,8 @@
 //! - [`mooring`]: elastic catenary statics, lumped-mass line dynamics, the OC4 lines,
 //!   the mooring system's load and stiffness on the body.
 //! - [`motion`]: prescribed sinusoidal platform motion (for mooring-only runs).
+//! - [`model`]: the model file (TOML): hull, masses, members, lines; builds a
+//!   case model with its cached hydrodynamic database.
 //! - [`platform`]: mass model, Morison members and the time-domain case simulation.
 //! - [`radiation`]: Cummins radiation kernel K(t) and its convolution.
 //! - [`waves`]: JONSWAP spectrum and random-phase wave synthesis.
@@ -36,6 +38,7 @@
 pub mod bem;
 pub mod environment;
 pub mod math;
+pub mod model;
 pub mod mooring;
 pub mod motion;
 pub mod platform;

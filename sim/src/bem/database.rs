@@ -106,7 +106,7 @@ pub struct Oc4HydroKey {
 pub const SOLVER_VERSION: u32 = 1;
 
 /// FNV-1a 64-bit hash (stable across platforms and Rust versions, unlike `DefaultHasher`).
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= u64::from(*b);
@@ -115,9 +115,20 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
+/// Frequency step of the default OC4 database [rad/s].
+pub const DEFAULT_OMEGA_STEP_RAD_S: f64 = 0.05;
+/// Frequencies of the default OC4 database: 0.05 to 2.0 rad/s (wave periods down to
+/// 3.1 s, beyond the Tp = 10 s JONSWAP's energetic band).
+pub const DEFAULT_OMEGA_COUNT: usize = 40;
+
+/// `i·step` for `i = 1..=count` [rad/s].
+pub fn uniform_omegas(step: f64, count: usize) -> Vec<f64> {
+    (1..=count).map(|i| step * i as f64).collect()
+}
+
 /// The default frequency grid of the OC4 database [rad/s]: 0.05 to 2.0 in 0.05 steps.
 pub fn default_omegas() -> Vec<f64> {
-    (1..=40).map(|i| 0.05 * f64::from(i)).collect()
+    uniform_omegas(DEFAULT_OMEGA_STEP_RAD_S, DEFAULT_OMEGA_COUNT)
 }
 
 impl Oc4HydroKey {
@@ -155,12 +166,8 @@ pub fn oc4_database_cached(
     let hull = oc4_hull(key.panel_size_m);
     let volume = Hydrostatics::of(&hull, &env, Vec3::zeros()).volume_m3;
     let path = cache_dir.map(|d| d.join(key.file_name()));
-    if let Some(p) = &path {
-        if let Ok(text) = std::fs::read(p) {
-            if let Ok(db) = serde_json::from_slice::<HydroDatabase>(&text) {
-                return Ok((db, volume));
-            }
-        }
+    if let Some(db) = path.as_deref().and_then(read_cache) {
+        return Ok((db, volume));
     }
     let lid = oc4_lid(key.panel_size_m);
     let db = HydroDatabase::compute(
@@ -171,16 +178,36 @@ pub fn oc4_database_cached(
         &key.omegas,
         &key.headings_rad,
     )?;
-    if let (Some(p), Ok(json)) = (&path, serde_json::to_vec(&db)) {
-        if let Some(dir) = p.parent() {
-            let _ = std::fs::create_dir_all(dir);
-        }
-        // Write to a temporary name then rename, so a concurrent reader never sees a
-        // partial file.
-        let tmp = p.with_extension("json.tmp");
-        if std::fs::write(&tmp, json).is_ok() {
-            let _ = std::fs::rename(&tmp, p);
-        }
+    if let Some(p) = &path {
+        write_cache(p, &db);
     }
     Ok((db, volume))
+}
+
+/// A cached database at `path`, if there is a readable one.
+pub fn read_cache(path: &std::path::Path) -> Option<HydroDatabase> {
+    let bytes = std::fs::read(path).ok()?;
+    serde_json::from_slice(&bytes).ok()
+}
+
+/// Stores `db` at `path` (best effort: a cache that cannot be written only costs a
+/// recomputation). Written to a temporary name unique to this process and thread, then
+/// renamed, so concurrent readers and writers never see a partial file.
+pub fn write_cache(path: &std::path::Path, db: &HydroDatabase) {
+    let Ok(json) = serde_json::to_vec(db) else {
+        return;
+    };
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let unique = format!(
+        "tmp-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    )
+    .replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "");
+    let tmp = path.with_extension(unique);
+    if std::fs::write(&tmp, json).is_ok() && std::fs::rename(&tmp, path).is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
 }

@@ -299,6 +299,20 @@ impl DynamicMooring {
         )
     }
 
+    /// Sets every line's clock to `t` [s] (after a settling run).
+    pub fn reset_time(&mut self, t: f64) {
+        for line in &mut self.lines {
+            line.set_time_s(t);
+        }
+    }
+
+    /// Sets a uniform current [m/s] (earth frame) seen by every line's drag.
+    pub fn set_current(&mut self, current: Vec3) {
+        for line in &mut self.lines {
+            line.set_current(current);
+        }
+    }
+
     /// Fairlead tension of each line [N].
     pub fn fairlead_tensions_n(&self) -> Vec<f64> {
         self.lines

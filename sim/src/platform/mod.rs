@@ -4,9 +4,9 @@
 //! - [`mass`]: rigid-body mass matrix of platform, tower and RNA.
 //! - [`members`]: Morison drag strips and heave plates.
 //! - [`simulate`]: static equilibrium and the time integration of one case.
-//! - [`trace`]: the 9-channel output.
+//! - [`trace`]: the 9-channel output (defined in `proto`, re-exported here).
 
 pub mod mass;
 pub mod members;
 pub mod simulate;
-pub mod trace;
+pub use proto::trace;

@@ -22,8 +22,15 @@
 //! approximation, from mean drift coefficients computed with the far-field formula and
 //! the frequency-domain RAOs ([`mean_drift_coefficients`]).
 //!
-//! Not yet included (see issue #4): current, drift yaw moment; angular velocity is
-//! approximated by Euler-angle rates (small angles).
+//! Current: uniform over depth, added to the water velocity of every Morison strip and
+//! plate and seen by the lines' drag; the hull's drag in the current is part of the
+//! static equilibrium. The wave heading must be one of the database's headings
+//! ([`heading_index`]).
+//!
+//! Approximations (documented in ARCHITECTURE.md): no drift yaw moment; angular
+//! velocity approximated by Euler-angle rates (small angles); wave kinematics at the
+//! members' mean positions, none above z = 0 (no stretching); no wave–current
+//! interaction (Doppler shift).
 
 use num_complex::Complex64;
 use thiserror::Error;
@@ -129,6 +136,61 @@ pub struct SeaInput {
     pub heading_rad: f64,
     /// Phase seed.
     pub seed: u64,
+    /// Uniform current speed [m/s] (0: none).
+    pub current_m_s: f64,
+    /// Direction the current flows towards [rad], 0 = +x.
+    pub current_heading_rad: f64,
+}
+
+impl SeaInput {
+    /// The engine's view of a campaign's sea state (degrees to radians).
+    pub fn from_state(state: &proto::SeaState) -> Self {
+        Self {
+            hs_m: state.hs_m,
+            tp_s: state.tp_s,
+            gamma: state.gamma,
+            heading_rad: state.heading_deg.to_radians(),
+            seed: state.seed,
+            current_m_s: state.current_m_s,
+            current_heading_rad: state.current_heading_deg.to_radians(),
+        }
+    }
+
+    /// The current velocity [m/s], earth frame.
+    pub fn current_velocity(&self) -> Vec3 {
+        let (s, c) = self.current_heading_rad.sin_cos();
+        Vec3::new(c, s, 0.0) * self.current_m_s
+    }
+}
+
+impl Default for SeaInput {
+    /// The default campaign sea state (REFERENCE.md).
+    fn default() -> Self {
+        Self::from_state(&proto::SeaState::default())
+    }
+}
+
+/// What drives the platform: wave components (one for regular waves), the time over
+/// which they are ramped in, and a uniform current.
+#[derive(Debug, Clone)]
+pub struct Forcing {
+    /// The wave components.
+    pub waves: WaveComponents,
+    /// Cosine ramp length of the waves [s].
+    pub ramp_s: f64,
+    /// Uniform current [m/s], earth frame, constant over depth.
+    pub current_m_s: Vec3,
+}
+
+impl Forcing {
+    /// Waves without current.
+    pub fn waves(waves: WaveComponents, ramp_s: f64) -> Self {
+        Self {
+            waves,
+            ramp_s,
+            current_m_s: Vec3::zeros(),
+        }
+    }
 }
 
 impl CaseModel {
@@ -157,9 +219,37 @@ impl CaseModel {
     }
 }
 
-/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for the database's first
-/// heading (the case's sea must travel in that direction); zero outside the band.
-fn excitation_at(db: &HydroDatabase, omega: f64) -> [Complex64; 6] {
+/// Headings closer than this [rad] are the same heading (database files round them).
+const HEADING_TOL_RAD: f64 = 1e-4;
+
+/// Index of the database heading equal to `heading_rad` (modulo 2π).
+///
+/// # Errors
+/// [`SimError::Invalid`] naming the database's headings when none matches: the
+/// database must be solved for the sea's direction.
+pub fn heading_index(db: &HydroDatabase, heading_rad: f64) -> Result<usize, SimError> {
+    let tau = std::f64::consts::TAU;
+    db.headings_rad
+        .iter()
+        .position(|h| {
+            let d = (h - heading_rad).rem_euclid(tau);
+            d.min(tau - d) < HEADING_TOL_RAD
+        })
+        .ok_or_else(|| {
+            SimError::Invalid(format!(
+                "wave heading {:.3} deg is not in the hydrodynamic database (headings {:?} deg)",
+                heading_rad.to_degrees(),
+                db.headings_rad
+                    .iter()
+                    .map(|h| (h.to_degrees() * 1e3).round() / 1e3)
+                    .collect::<Vec<_>>()
+            ))
+        })
+}
+
+/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for database heading
+/// `heading`; zero outside the band.
+fn excitation_at(db: &HydroDatabase, omega: f64, heading: usize) -> [Complex64; 6] {
     let w = &db.omegas;
     let zero = [Complex64::new(0.0, 0.0); 6];
     if w.is_empty() || omega < w[0] || omega > w[w.len() - 1] {
@@ -171,7 +261,7 @@ fn excitation_at(db: &HydroDatabase, omega: f64) -> [Complex64; 6] {
     } else {
         0.0
     };
-    let (a, b) = (&db.excitation[i - 1][0], &db.excitation[i][0]);
+    let (a, b) = (&db.excitation[i - 1][heading], &db.excitation[i][heading]);
     std::array::from_fn(|j| a[j] * (1.0 - f) + b[j] * f)
 }
 
@@ -319,13 +409,79 @@ fn damaged_mooring(model: &CaseModel, reductions: &proto::Reductions) -> Mooring
 
 /// Static equilibrium pose of the platform on `mooring` in still water.
 pub fn static_equilibrium(model: &CaseModel, mooring: &MooringSystem) -> Result<Pose, SimError> {
+    static_equilibrium_in(model, mooring, &Vec3::zeros())
+}
+
+/// Simulated time [s] over which the lines settle in a current with the body held
+/// still (their drag-dominated transverse response decays within ~30 s).
+pub const CURRENT_SETTLE_S: f64 = 90.0;
+/// Outer iterations of the equilibrium in a current (the lines' current-drag
+/// correction depends only weakly on the pose: two refinements suffice).
+const CURRENT_ITERATIONS: usize = 3;
+
+/// The dynamic lines at `pose`, in their still-water static shape, then — in a
+/// current — settled for [`CURRENT_SETTLE_S`] with the body held still.
+fn lines_at(
+    model: &CaseModel,
+    mooring: &MooringSystem,
+    pose: &Pose,
+    current: &Vec3,
+) -> Result<DynamicMooring, SimError> {
+    let mut lines = DynamicMooring::at_rest(mooring, pose, model.line_params)?;
+    if current.norm() > 0.0 {
+        lines.set_current(*current);
+        let still = BodyMotion {
+            pose: *pose,
+            velocity: Vec6::zeros(),
+            acceleration: Vec6::zeros(),
+        };
+        lines.step_to(CURRENT_SETTLE_S, &|_| still)?;
+        lines.reset_time(0.0);
+    }
+    Ok(lines)
+}
+
+/// Static equilibrium pose of the platform on `mooring` in a uniform `current` [m/s]:
+/// the hull's Morison drag in the current and the lines' current drag are part of the
+/// mean load. The lines' drag enters as the difference between their settled load in
+/// the current and their still-water static load, refreshed at each outer iteration.
+pub fn static_equilibrium_in(
+    model: &CaseModel,
+    mooring: &MooringSystem,
+    current: &Vec3,
+) -> Result<Pose, SimError> {
+    let mut correction = Vec6::zeros();
+    let mut pose = equilibrium_with(model, mooring, current, &correction)?;
+    if current.norm() == 0.0 || mooring.lines.is_empty() {
+        return Ok(pose);
+    }
+    for _ in 0..CURRENT_ITERATIONS {
+        let settled = lines_at(model, mooring, &pose, current)?.body_load(&pose);
+        let quiet = DynamicMooring::at_rest(mooring, &pose, model.line_params)?.body_load(&pose);
+        correction = settled - quiet;
+        pose = equilibrium_with(model, mooring, current, &correction)?;
+    }
+    Ok(pose)
+}
+
+/// Newton on the 6 DOFs with a constant extra load `extra` [N, N·m].
+fn equilibrium_with(
+    model: &CaseModel,
+    mooring: &MooringSystem,
+    current: &Vec3,
+    extra: &Vec6,
+) -> Result<Pose, SimError> {
     let (c, f0) = model.restoring();
+    let water = vec![*current; model.strips.len() + model.plates.len()];
     let mut x = Vec6::zeros();
     let mut worst = f64::INFINITY;
     for _ in 0..EQUILIBRIUM_ITERATIONS {
         let pose = Pose::from_dofs(&x);
         let lines = DynamicMooring::at_rest(mooring, &pose, model.line_params)?;
-        let residual = f0 - c * x + lines.body_load(&pose);
+        let residual = f0 - c * x
+            + lines.body_load(&pose)
+            + drag_load(model, &pose, &Vec6::zeros(), &water)
+            + extra;
         worst = residual.amax();
         if worst < EQUILIBRIUM_TOL_N {
             return Ok(pose);
@@ -392,11 +548,15 @@ pub fn simulate_from(
         sea.heading_rad,
         sea.seed,
     )?;
+    let forcing = Forcing {
+        waves,
+        ramp_s: RAMP_PERIODS * sea.tp_s,
+        current_m_s: sea.current_velocity(),
+    };
     simulate_waves(
         model,
         reductions,
-        &waves,
-        RAMP_PERIODS * sea.tp_s,
+        &forcing,
         duration_s,
         dt_s,
         initial_offset,
@@ -404,12 +564,11 @@ pub fn simulate_from(
 }
 
 /// The simulation core for any set of wave components (a single one gives regular
-/// waves), ramped in over `ramp_s`.
+/// waves), ramped in over `forcing.ramp_s`, and a uniform current.
 pub fn simulate_waves(
     model: &CaseModel,
     reductions: &proto::Reductions,
-    waves: &WaveComponents,
-    ramp_s: f64,
+    forcing: &Forcing,
     duration_s: f64,
     dt_s: f64,
     initial_offset: &Vec6,
@@ -419,15 +578,20 @@ pub fn simulate_waves(
             "duration {duration_s} s / dt {dt_s} s"
         )));
     }
+    let (waves, ramp_s, current) = (&forcing.waves, forcing.ramp_s, forcing.current_m_s);
+    if !(current.iter().all(|c| c.is_finite()) && ramp_s.is_finite()) {
+        return Err(SimError::Invalid("current and ramp must be finite".into()));
+    }
     let g = model.env.gravity_m_s2;
+    let heading = heading_index(&model.hydro, waves.heading_rad)?;
     let mooring = damaged_mooring(model, reductions);
-    let pose0 = static_equilibrium(model, &mooring)?;
+    let pose0 = static_equilibrium_in(model, &mooring, &current)?;
     let steps = (duration_s / dt_s).round() as usize;
     // Excitation at half steps.
     let xs: Vec<[Complex64; 6]> = waves
         .omega
         .iter()
-        .map(|&w| excitation_at(&model.hydro, w))
+        .map(|&w| excitation_at(&model.hydro, w, heading))
         .collect();
     let half_rotation: Vec<Complex64> = waves
         .omega
@@ -462,7 +626,7 @@ pub fn simulate_waves(
     // F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)],
     // s_i = sign D_i, whose mean is Σ a_i² D_i.
     let drift_coeffs = if model.include_drift {
-        mean_drift_coefficients(model, reductions)?
+        drift_coefficients_for(model, reductions, heading)?
     } else {
         Vec::new()
     };
@@ -510,7 +674,11 @@ pub fn simulate_waves(
         .map(|p| pose0.transform_point(&p))
         .collect();
     let kin = Kinematics::new(&points, waves, model.depth_m, g, dt_s, steps, ramp_s);
-    let water_at = |n: usize| -> Vec<Vec3> { (0..points.len()).map(|ip| kin.at(ip, n)).collect() };
+    let water_at = |n: usize| -> Vec<Vec3> {
+        (0..points.len())
+            .map(|ip| kin.at(ip, n) + current)
+            .collect()
+    };
     let kernel =
         RadiationKernel::from_damping(&model.hydro.omegas, &model.hydro.damping, dt_s, MEMORY_S);
     let mut memory = RadiationMemory::new(kernel);
@@ -520,7 +688,7 @@ pub fn simulate_waves(
         .try_inverse()
         .ok_or_else(|| SimError::Invalid("singular mass matrix".into()))?;
     let start = Pose::from_dofs(&(pose0.to_dofs() + initial_offset));
-    let mut lines = DynamicMooring::at_rest(&mooring, &start, model.line_params)?;
+    let mut lines = lines_at(model, &mooring, &start, &current)?;
     let mut x = start.to_dofs();
     let mut v = Vec6::zeros();
     let mut trace = Trace::with_capacity(dt_s, steps + 1);
@@ -626,7 +794,8 @@ pub fn simulate_waves(
     Ok(trace)
 }
 
-/// Builds the OC4 case model of REFERENCE.md from a hydrodynamic database of the
+/// Builds the OC4 case model of REFERENCE.md ([`crate::model::ModelSpec::oc4`], or
+/// its platform-only variant) from a hydrodynamic database of the
 /// `oc4_hull(panel_size)` mesh in depth `depth_m`.
 pub fn oc4_model(
     hydro: HydroDatabase,
@@ -635,42 +804,14 @@ pub fn oc4_model(
     segments: usize,
     with_turbine: bool,
 ) -> CaseModel {
-    use crate::platform::mass::oc4_mass;
-    use crate::platform::members::{oc4_heave_plates, oc4_members, strips};
-    let env = Environment::default();
-    let rho = env.water_density_kg_m3;
-    let members = oc4_members();
-    let all_strips = strips(&members, rho);
-    // Buoyancy of the slender members (not in the BEM mesh): their submerged volume.
-    let slender: Vec<(f64, f64)> = members
-        .iter()
-        .filter(|m| m.diameter_m < 2.0)
-        .flat_map(|m| {
-            let area = std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0;
-            strips(std::slice::from_ref(m), rho)
-                .into_iter()
-                .map(move |s| (area * s.length_m, s.point_m.z))
-        })
-        .collect();
-    let member_volume_m3: f64 = slender.iter().map(|(v, _)| v).sum();
-    let member_volume_z_m = slender.iter().map(|(v, z)| v * z).sum::<f64>() / member_volume_m3;
-    CaseModel {
-        env,
-        depth_m,
-        hydro,
-        hull_volume_m3,
-        mass: oc4_mass(with_turbine),
-        member_volume_m3,
-        member_volume_z_m,
-        strips: all_strips,
-        plates: oc4_heave_plates(rho),
-        mooring: MooringSystem::oc4_intact(),
-        line_params: LumpedLineParams {
-            segments,
-            ..LumpedLineParams::default()
-        },
-        include_drift: true,
-    }
+    let spec = if with_turbine {
+        crate::model::ModelSpec::oc4()
+    } else {
+        crate::model::ModelSpec::oc4_platform_only()
+    };
+    let mut model = spec.assemble(hydro, hull_volume_m3, segments);
+    model.depth_m = depth_m;
+    model
 }
 
 /// Natural period and damping ratio of a free-decay record `y(t)` sampled every `dt`:
@@ -725,7 +866,7 @@ pub fn frequency_domain_rao(
     reductions: &proto::Reductions,
     omega: f64,
 ) -> Result<[Complex64; 6], SimError> {
-    rao_with_stiffness(model, &linear_stiffness(model, reductions)?, omega)
+    rao_with_stiffness(model, &linear_stiffness(model, reductions)?, omega, 0)
 }
 
 /// Hydrostatic-plus-gravity restoring and the linearised mooring stiffness at the
@@ -737,18 +878,19 @@ fn linear_stiffness(model: &CaseModel, reductions: &proto::Reductions) -> Result
     Ok(c + mooring.stiffness_matrix(&pose)?)
 }
 
-/// The RAO at `omega` for a given total linear stiffness.
+/// The RAO at `omega` for a given total linear stiffness and database heading index.
 fn rao_with_stiffness(
     model: &CaseModel,
     stiffness: &Mat6,
     omega: f64,
+    heading: usize,
 ) -> Result<[Complex64; 6], SimError> {
     let w = &model.hydro.omegas;
     let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
     let f = ((omega - w[i - 1]) / (w[i] - w[i - 1])).clamp(0.0, 1.0);
     let a = model.hydro.added_mass[i - 1] * (1.0 - f) + model.hydro.added_mass[i] * f;
     let b = model.hydro.damping[i - 1] * (1.0 - f) + model.hydro.damping[i] * f;
-    let x = excitation_at(&model.hydro, omega);
+    let x = excitation_at(&model.hydro, omega, heading);
     let mut z = nalgebra::Matrix6::<Complex64>::zeros();
     for r in 0..6 {
         for col in 0..6 {
@@ -775,18 +917,27 @@ pub fn mean_drift_coefficients(
     model: &CaseModel,
     reductions: &proto::Reductions,
 ) -> Result<Vec<[f64; 2]>, SimError> {
+    drift_coefficients_for(model, reductions, 0)
+}
+
+/// [`mean_drift_coefficients`] for database heading index `ih`.
+fn drift_coefficients_for(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    ih: usize,
+) -> Result<Vec<[f64; 2]>, SimError> {
     use crate::bem::drift::{mean_drift_force, total_kochin};
     let db = &model.hydro;
     if db.kochin_radiation.len() != db.omegas.len() || db.kochin_diffraction.is_empty() {
         return Ok(Vec::new());
     }
-    let heading = db.headings_rad.first().copied().unwrap_or(0.0);
+    let heading = db.headings_rad.get(ih).copied().unwrap_or(0.0);
     let stiffness = linear_stiffness(model, reductions)?;
     db.omegas
         .iter()
         .enumerate()
         .map(|(i, &omega)| {
-            let motion = rao_with_stiffness(model, &stiffness, omega)?;
+            let motion = rao_with_stiffness(model, &stiffness, omega, ih)?;
             let result = crate::bem::solver::FrequencyResult {
                 omega,
                 added_mass: db.added_mass[i],
@@ -797,7 +948,7 @@ pub fn mean_drift_coefficients(
                 kochin_radiation: db.kochin_radiation[i].clone(),
                 kochin_diffraction: db.kochin_diffraction[i].clone(),
             };
-            let kochin = total_kochin(&result, 0, &motion);
+            let kochin = total_kochin(&result, ih, &motion);
             let k = wavenumber(omega, model.env.gravity_m_s2, db.water_depth_m);
             Ok(mean_drift_force(
                 omega,

@@ -31,6 +31,7 @@ fn sea(hs_m: f64) -> SeaInput {
         gamma: 2.87,
         heading_rad: 0.0,
         seed: 7,
+        ..SeaInput::default()
     }
 }
 
@@ -144,7 +145,9 @@ fn small_regular_waves_reproduce_the_frequency_domain_rao() {
     // its 113 s resonance. A 60 s ramp keeps the start-up transients of the natural
     // modes small, and the fit window starts at 200 s, after they have decayed.
     use sim::math::Vec6;
-    use sim::platform::simulate::{frequency_domain_rao, harmonic_amplitude, simulate_waves};
+    use sim::platform::simulate::{
+        Forcing, frequency_domain_rao, harmonic_amplitude, simulate_waves,
+    };
     use sim::waves::WaveComponents;
     let m = model();
     let a = 0.1;
@@ -153,8 +156,7 @@ fn small_regular_waves_reproduce_the_frequency_domain_rao() {
         let trace = simulate_waves(
             m,
             &Reductions::INTACT,
-            &waves,
-            60.0,
+            &Forcing::waves(waves, 60.0),
             400.0,
             0.05,
             &Vec6::zeros(),
@@ -240,4 +242,75 @@ fn undamped_unmoored_free_oscillation_conserves_energy_to_the_integrators_order(
         "max heave error {coarse:.2e} m at 0.4 s, {fine:.2e} m at 0.2 s"
     );
     assert!(fine < 1e-3, "{fine}");
+}
+
+#[test]
+fn current_pushes_the_platform_downstream_onto_the_upstream_line() {
+    // 1 m/s along +x: the hull's Morison drag ½ρ C_d D |U|U summed over the wetted
+    // members (≈ 0.3 MN on the 8 m-model strips) moves the mean surge downstream by
+    // about F/K11 (K11 ≈ 7e4 N/m: several metres); line 2, anchored upstream on −x,
+    // takes the load and lines 1 and 3 slacken.
+    let m = model();
+    let calm = sea(0.0);
+    let with_current = SeaInput {
+        current_m_s: 1.0,
+        ..calm
+    };
+    let still = simulate(m, &Reductions::INTACT, &calm, 60.0, 0.05).unwrap();
+    let flow = simulate(m, &Reductions::INTACT, &with_current, 60.0, 0.05).unwrap();
+    let drag: f64 = m
+        .strips
+        .iter()
+        .map(|s| s.drag_factor * (1.0 - s.axis.x * s.axis.x).max(0.0).sqrt())
+        .sum();
+    let k11 = 7.08e4;
+    let expected = drag / k11;
+    let shift = flow.mean(0, 0) - still.mean(0, 0);
+    assert!(
+        shift > 0.5 * expected && shift < 1.5 * expected,
+        "current moved the platform {shift:.2} m, F/K11 ≈ {expected:.2} m"
+    );
+    assert!(
+        flow.mean(7, 0) > still.mean(7, 0),
+        "upstream line 2 must take the load"
+    );
+    assert!(flow.mean(6, 0) < still.mean(6, 0) && flow.mean(8, 0) < still.mean(8, 0));
+    // The equilibrium includes the hull drag: the platform does not start a transient.
+    let first = f64::from(flow.channels[0][0]);
+    let last = flow.mean(0, 1000);
+    assert!((last - first).abs() < 0.05 * shift, "{first} → {last}");
+}
+
+#[test]
+fn a_sea_heading_missing_from_the_database_is_refused() {
+    let beam = SeaInput {
+        heading_rad: std::f64::consts::FRAC_PI_2,
+        ..sea(2.0)
+    };
+    let err = simulate(model(), &Reductions::INTACT, &beam, 10.0, 0.05).unwrap_err();
+    assert!(
+        matches!(&err, SimError::Invalid(msg) if msg.contains("heading")),
+        "{err}"
+    );
+}
+
+#[test]
+fn platform_only_floats_higher_by_the_turbine_weight_over_the_heave_stiffness() {
+    // REFERENCE.md: without the 0.6 MN tower and RNA the platform floats ≈ 1.5 m
+    // higher; statically Δz = Δm g / (C33 + K33).
+    use sim::platform::simulate::static_equilibrium;
+    let full = model();
+    let alone = oc4_model(full.hydro.clone(), full.hull_volume_m3, 200.0, 10, false);
+    let z_full = static_equilibrium(full, &full.mooring).unwrap().to_dofs()[2];
+    let z_alone = static_equilibrium(&alone, &alone.mooring)
+        .unwrap()
+        .to_dofs()[2];
+    let dm = full.mass.mass_kg - alone.mass.mass_kg;
+    let k33 = full.hydro.restoring[(2, 2)] + 1.9e4;
+    let expected = dm * 9.80665 / k33;
+    let rise = z_alone - z_full;
+    assert!(
+        (rise / expected - 1.0).abs() < 0.05,
+        "rise {rise:.3} m, expected {expected:.3} m"
+    );
 }

@@ -146,3 +146,66 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
     assert!(!bad.status.success());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_written_model_file_runs_a_binary_case_and_bad_files_name_the_field() {
+    let dir = std::env::temp_dir().join(format!("moorsim-model-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("model.toml");
+    super::run_ok(
+        super::moorsim_cmd()
+            .args(["model", "--write"])
+            .arg(&model)
+            .arg("--platform-only"),
+    );
+    // A coarse hull keeps the solve short: edit the file as a user would.
+    let text = std::fs::read_to_string(&model).unwrap();
+    assert!(text.contains("panel_size_m = 2.0"), "{text}");
+    let coarse = text
+        .replace("panel_size_m = 2.0", "panel_size_m = 8.0")
+        .replace("omega_step_rad_s = 0.05", "omega_step_rad_s = 0.1")
+        .replace("omega_count = 40", "omega_count = 20");
+    std::fs::write(&model, coarse).unwrap();
+    let check = super::run_ok(super::moorsim_cmd().args(["model", "--check"]).arg(&model));
+    assert!(String::from_utf8_lossy(&check.stdout).contains("1 rigid parts"));
+    let trace = dir.join("trace.bin");
+    super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "case",
+                "--duration",
+                "10",
+                "--segments",
+                "10",
+                "--current",
+                "0.5",
+            ])
+            .arg("--model")
+            .arg(&model)
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .arg("--out")
+            .arg(&trace),
+    );
+    let t = proto::Trace::from_bytes(&std::fs::read(&trace).unwrap()).unwrap();
+    assert_eq!((t.channels.len(), t.len()), (9, 201));
+    // Platform only floats higher than the design draft (about +1.5 m).
+    assert!(t.channels[2][0] > 1.0, "heave {}", t.channels[2][0]);
+    // A bad value is reported with its field.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&model)
+            .unwrap()
+            .replace("mass_kg = 13473000.0", "mass_kg = -1.0"),
+    )
+    .unwrap();
+    let out = super::moorsim_cmd()
+        .args(["model", "--check"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("parts[0].mass_kg"));
+    std::fs::remove_dir_all(&dir).ok();
+}

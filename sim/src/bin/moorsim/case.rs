@@ -1,11 +1,45 @@
-//! `moorsim case`: one time-domain case of the OC4 system; writes the 9-channel trace.
+//! `moorsim case`: one time-domain case; writes the 9-channel trace (CSV, binary or
+//! JSON, chosen by `--format` or the output's extension).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, bail};
-use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
+use anyhow::Context;
 use sim::platform::simulate::{SeaInput, simulate};
+use sim::platform::trace::Trace;
+
+use crate::common::ModelArgs;
+
+/// Trace file formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceFormat {
+    /// `t,surge,sway,heave,roll,pitch,yaw,T1,T2,T3`.
+    Csv,
+    /// moorfarm's binary trace (little-endian f32, CRC-32), as uploaded to the farm.
+    Bin,
+    /// `{"dt_s": …, "channels": [[…] × 9]}`.
+    Json,
+}
+
+impl TraceFormat {
+    /// The format named by `path`'s extension (`.bin`/`.mftr` binary, `.json`, else CSV).
+    pub fn of_path(path: &std::path::Path) -> Self {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("bin" | "mftr") => Self::Bin,
+            Some("json") => Self::Json,
+            _ => Self::Csv,
+        }
+    }
+
+    /// Encodes `trace`.
+    pub fn encode(self, trace: &Trace) -> anyhow::Result<Vec<u8>> {
+        Ok(match self {
+            Self::Csv => trace.to_csv().into_bytes(),
+            Self::Bin => trace.to_bytes(),
+            Self::Json => serde_json::to_vec(trace)?,
+        })
+    }
+}
 
 /// Arguments of `moorsim case`.
 #[derive(Debug, clap::Args)]
@@ -31,24 +65,26 @@ pub struct Args {
     /// JONSWAP peak enhancement γ.
     #[arg(long, default_value_t = proto::sea_state::DEFAULT_GAMMA)]
     gamma: f64,
-    /// Wave heading [deg] (0 = towards +x).
+    /// Wave heading [deg] (0 = towards +x); the database is solved for it.
     #[arg(long, default_value_t = 0.0)]
     heading: f64,
+    /// Uniform current speed [m/s].
+    #[arg(long, default_value_t = 0.0)]
+    current: f64,
+    /// Direction the current flows towards [deg].
+    #[arg(long = "current-heading", default_value_t = 0.0)]
+    current_heading: f64,
     /// Lumped-mass segments per line.
     #[arg(long, default_value_t = proto::settings::DEFAULT_SEGMENTS as usize)]
     segments: usize,
-    /// BEM panel size [m] of the hydrodynamic database.
-    #[arg(long = "panel-size", default_value_t = DEFAULT_PANEL_SIZE_M)]
-    panel_size_m: f64,
-    /// Water depth [m].
-    #[arg(long, default_value_t = sim::environment::OC4_WATER_DEPTH_M)]
-    depth: f64,
-    /// Where the hydrodynamic database is cached (by a hash of its inputs).
-    #[arg(long = "cache-dir", default_value = ".moorfarm-cache")]
-    cache_dir: PathBuf,
-    /// Output CSV `t,surge,sway,heave,roll,pitch,yaw,T1,T2,T3`.
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Output file.
     #[arg(long)]
     out: PathBuf,
+    /// Output format (default: from the extension — .bin binary, .json JSON, else CSV).
+    #[arg(long, value_enum)]
+    format: Option<TraceFormat>,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
@@ -65,37 +101,25 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         tp_s: args.tp,
         gamma: args.gamma,
         heading_deg: args.heading,
+        current_m_s: args.current,
+        current_heading_deg: args.current_heading,
         seed: args.seed,
-        ..proto::SeaState::default()
     };
     sea_state.validate().context("invalid sea state")?;
-    if !(args.panel_size_m.is_finite() && (1.0..=20.0).contains(&args.panel_size_m)) {
-        bail!("--panel-size must be between 1 and 20 m");
-    }
-    if !(args.depth.is_finite() && args.depth > 20.0) {
-        bail!("--depth must exceed the 20 m draft");
-    }
     let start = Instant::now();
-    let model = crate::common::oc4_case_model(
-        args.panel_size_m,
-        args.depth,
-        args.heading.to_radians(),
-        args.segments,
-        &args.cache_dir,
-    )?;
+    let model = args
+        .model
+        .case_model(args.heading.to_radians(), args.segments)?;
     let hydro_s = start.elapsed().as_secs_f64();
-    let sea = SeaInput {
-        hs_m: args.hs,
-        tp_s: args.tp,
-        gamma: args.gamma,
-        heading_rad: args.heading.to_radians(), // the database is solved for this heading
-        seed: args.seed,
-    };
+    let sea = SeaInput::from_state(&sea_state);
     let start = Instant::now();
     let trace =
         simulate(&model, &reductions, &sea, args.duration, args.dt).context("simulation failed")?;
     let sim_s = start.elapsed().as_secs_f64();
-    std::fs::write(&args.out, trace.to_csv())
+    let format = args
+        .format
+        .unwrap_or_else(|| TraceFormat::of_path(&args.out));
+    std::fs::write(&args.out, format.encode(&trace)?)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!(
         "simulated {:.0} s ({} samples) in {:.2} s wall time (hydrodynamic database {:.2} s); wrote {}",

@@ -47,3 +47,62 @@ pub fn oc4_case_model(
         hydro, volume, depth_m, segments, true,
     ))
 }
+
+/// Which floating system to simulate: the built-in OC4 model or a TOML model file.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// TOML model file (`moorsim model --write FILE` writes the built-in one to edit);
+    /// without it, the built-in OC4 system.
+    #[arg(long)]
+    pub model: Option<std::path::PathBuf>,
+    /// The OC4 platform without tower and RNA (built-in model only).
+    #[arg(long = "platform-only", conflicts_with = "model")]
+    pub platform_only: bool,
+    /// BEM panel size [m] of the built-in OC4 hull (default 2 m; ignored with --model).
+    #[arg(long = "panel-size", conflicts_with = "model")]
+    pub panel_size_m: Option<f64>,
+    /// Water depth [m] (default 200 m; ignored with --model).
+    #[arg(long, conflicts_with = "model")]
+    pub depth: Option<f64>,
+    /// Where hydrodynamic databases are cached (by a hash of their inputs).
+    #[arg(long = "cache-dir", default_value = ".moorfarm-cache")]
+    pub cache_dir: std::path::PathBuf,
+}
+
+impl ModelArgs {
+    /// The model spec these arguments select.
+    pub fn spec(&self) -> anyhow::Result<sim::model::ModelSpec> {
+        use sim::model::{HullSpec, ModelSpec};
+        if let Some(path) = &self.model {
+            return ModelSpec::load(path).with_context(|| format!("model file {}", path.display()));
+        }
+        let mut spec = if self.platform_only {
+            ModelSpec::oc4_platform_only()
+        } else {
+            ModelSpec::oc4()
+        };
+        if let Some(p) = self.panel_size_m {
+            spec.hull = HullSpec::Oc4 { panel_size_m: p };
+        }
+        if let Some(d) = self.depth {
+            anyhow::ensure!(
+                d.is_finite() && d > 20.0,
+                "--depth must exceed the 20 m draft"
+            );
+            spec.environment.water_depth_m = d;
+        }
+        spec.validate().context("invalid model")?;
+        Ok(spec)
+    }
+
+    /// The case model for waves towards `heading_rad` with `segments` per line.
+    pub fn case_model(
+        &self,
+        heading_rad: f64,
+        segments: usize,
+    ) -> anyhow::Result<sim::platform::simulate::CaseModel> {
+        self.spec()?
+            .build(heading_rad, segments, Some(&self.cache_dir))
+            .context("building the model")
+    }
+}

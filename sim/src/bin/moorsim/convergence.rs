@@ -76,13 +76,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if args.duration <= 2.0 * SKIP_S {
         bail!("--duration must exceed {} s", 2.0 * SKIP_S);
     }
-    let sea = SeaInput {
-        hs_m: proto::sea_state::DEFAULT_HS_M,
-        tp_s: proto::sea_state::DEFAULT_TP_S,
-        gamma: proto::sea_state::DEFAULT_GAMMA,
-        heading_rad: 0.0,
-        seed: proto::sea_state::DEFAULT_WAVE_SEED,
-    };
+    let sea = SeaInput::default();
     let mut runs = Vec::new();
     for &value in &values {
         let (dt, segments, panel) = match args.study {

@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::math::Vec6;
 use sim::motion::Dof;
 use sim::platform::simulate::{SeaInput, decay_period_and_damping, simulate_from};
@@ -30,12 +29,8 @@ pub struct Args {
     /// Lumped-mass segments per line.
     #[arg(long, default_value_t = 20)]
     segments: usize,
-    /// BEM panel size [m].
-    #[arg(long = "panel-size", default_value_t = DEFAULT_PANEL_SIZE_M)]
-    panel_size_m: f64,
-    /// Hydrodynamic database cache.
-    #[arg(long = "cache-dir", default_value = ".moorfarm-cache")]
-    cache_dir: PathBuf,
+    #[command(flatten)]
+    model: crate::common::ModelArgs,
     /// Output CSV of the 9-channel trace.
     #[arg(long)]
     out: PathBuf,
@@ -57,13 +52,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let reductions =
         proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
-    let model = crate::common::oc4_case_model(
-        args.panel_size_m,
-        sim::environment::OC4_WATER_DEPTH_M,
-        0.0,
-        args.segments,
-        &args.cache_dir,
-    )?;
+    let model = args.model.case_model(0.0, args.segments)?;
     let mut offset = Vec6::zeros();
     offset[args.dof.index()] = if args.dof.is_rotation() {
         args.offset.to_radians()
@@ -76,6 +65,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         gamma: 1.0,
         heading_rad: 0.0,
         seed: 0,
+        ..SeaInput::default()
     };
     let trace = simulate_from(&model, &reductions, &calm, args.duration, args.dt, &offset)
         .context("decay simulation failed")?;

@@ -16,6 +16,7 @@ mod common;
 mod convergence;
 mod decay;
 mod hydro;
+mod model;
 mod mooring;
 mod rao;
 mod statics;
@@ -32,6 +33,8 @@ struct Cli {
 enum Command {
     /// Quasi-static line loads and the mooring stiffness matrix at zero offset.
     Statics(statics::Args),
+    /// Writes the built-in model as an editable TOML file, or checks one.
+    Model(model::Args),
     /// Dynamic lines under a prescribed sinusoidal platform motion; writes t,T1,T2,T3.
     Mooring(mooring::Args),
     /// BEM hydrodynamic database of the OC4 hull, written as WAMIT .1/.3/.hst files.
@@ -52,6 +55,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Statics(args) => statics::run(&args),
+        Command::Model(args) => model::run(&args),
         Command::Mooring(args) => mooring::run(&args),
         Command::Hydro(args) => hydro::run_hydro(&args),
         Command::Mesh(args) => hydro::run_mesh(&args),

@@ -1,14 +1,11 @@
 //! `moorsim rao`: steady-state response to a regular wave from the time domain, next to
 //! the frequency-domain RAO from A, B, C, X and the linearised mooring stiffness.
 
-use std::path::PathBuf;
-
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::bem::oc4::DEFAULT_PANEL_SIZE_M;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{frequency_domain_rao, harmonic_amplitude, simulate_waves};
+use sim::platform::simulate::{Forcing, frequency_domain_rao, harmonic_amplitude, simulate_waves};
 use sim::waves::WaveComponents;
 
 /// Arguments of `moorsim rao`.
@@ -26,12 +23,8 @@ pub struct Args {
     /// Simulated duration per frequency [s]; the fit uses its second half.
     #[arg(long, default_value_t = 400.0)]
     duration: f64,
-    /// BEM panel size [m].
-    #[arg(long = "panel-size", default_value_t = DEFAULT_PANEL_SIZE_M)]
-    panel_size_m: f64,
-    /// Hydrodynamic database cache.
-    #[arg(long = "cache-dir", default_value = ".moorfarm-cache")]
-    cache_dir: PathBuf,
+    #[command(flatten)]
+    model: crate::common::ModelArgs,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -60,13 +53,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             2.0 * RAMP_S
         );
     }
-    let model = crate::common::oc4_case_model(
-        args.panel_size_m,
-        sim::environment::OC4_WATER_DEPTH_M,
-        0.0,
-        20,
-        &args.cache_dir,
-    )?;
+    let model = args
+        .model
+        .case_model(0.0, proto::settings::DEFAULT_SEGMENTS as usize)?;
     let intact = proto::Reductions::INTACT;
     let (scale, unit) = if args.dof.is_rotation() {
         (180.0 / std::f64::consts::PI, "deg/m")
@@ -79,8 +68,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         let trace = simulate_waves(
             &model,
             &intact,
-            &waves,
-            RAMP_S,
+            &Forcing::waves(waves, RAMP_S),
             args.duration,
             DT_S,
             &Vec6::zeros(),
