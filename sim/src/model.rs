@@ -694,6 +694,7 @@ mod tests {
             restoring: Default::default(),
             kochin_radiation: Vec::new(),
             kochin_diffraction: Vec::new(),
+            mean_drift: Vec::new(),
         };
         let built = spec.assemble(db.clone(), 13_556.8, 20);
         assert!((built.mass.matrix - oc4_mass(true).matrix).amax() < 1e-6);

@@ -43,6 +43,12 @@ pub struct HydroDatabase {
     pub kochin_radiation: Vec<Vec<[Complex64; 6]>>,
     /// Kochin functions of the diffraction potential per frequency and heading.
     pub kochin_diffraction: Vec<Vec<Vec<Complex64>>>,
+    /// Mean drift load per unit wave amplitude squared [N/m², N·m/m²] per frequency and
+    /// heading, when it comes with the data (WAMIT `.8`/`.9`); empty for the built-in
+    /// solver, whose drift is computed per case from the Kochin functions and the
+    /// damaged system's motions.
+    #[serde(default)]
+    pub mean_drift: Vec<Vec<[f64; 6]>>,
 }
 
 impl HydroDatabase {
@@ -83,6 +89,7 @@ impl HydroDatabase {
                 .iter()
                 .map(|r| r.kochin_diffraction.clone())
                 .collect(),
+            mean_drift: Vec::new(),
         })
     }
 }

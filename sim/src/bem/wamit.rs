@@ -7,6 +7,11 @@
 //! - `.3`: `PER β[deg] I |X̄| arg X̄[deg] Re X̄ Im X̄` with `X̄ = X/(ρ g L^m)`, `m = 2`
 //!   for forces and 3 for moments.
 //! - `.hst`: `I J C̄` with `C̄ = C/(ρ g L^k)`, `k = 2 + number of rotational indices`.
+//! - `.8` (read; written when the database carries mean drift): mean drift forces by
+//!   momentum conservation, `PER β₁ β₂ I |F̄| arg F̄ Re F̄ Im F̄` with
+//!   `F̄ = F/(ρ g A² L^m)`, `m = 1` for forces and 2 for moments (WAMIT manual §4.7);
+//!   only unidirectional rows (β₁ = β₂) are kept. Without a `.8` the reader tries the
+//!   pressure-integration `.9` of the same layout.
 //!
 //! WAMIT's time factor is `e^{+iωt}`: excitation phases are the conjugate of the
 //! solver's `e^{−iωt}` amplitudes, converted on write and read.
@@ -145,7 +150,33 @@ pub fn write(db: &HydroDatabase, dir: &Path, stem: &str) -> Result<(), WamitErro
             let _ = writeln!(hst, "{:5} {:5} {}", i + 1, j + 1, sci(c));
         }
     }
-    for (ext, text) in [("1", one), ("3", three), ("hst", hst)] {
+    let mut eight = String::new();
+    for (k, &w) in db.omegas.iter().enumerate() {
+        for (h, beta) in db.headings_rad.iter().enumerate() {
+            let Some(d) = db.mean_drift.get(k).and_then(|d| d.get(h)) else {
+                continue;
+            };
+            for i in [0, 1, 5] {
+                let f = d[i] / (rg * ULEN_M.powi(1 + rotational(i)));
+                let b = sci(beta.to_degrees());
+                let _ = writeln!(
+                    eight,
+                    "{} {b} {b} {:5} {} {} {} {}",
+                    sci(period(w)),
+                    i + 1,
+                    sci(f.abs()),
+                    sci(if f < 0.0 { 180.0 } else { 0.0 }),
+                    sci(f),
+                    sci(0.0)
+                );
+            }
+        }
+    }
+    let mut files = vec![("1", one), ("3", three), ("hst", hst)];
+    if !eight.is_empty() {
+        files.push(("8", eight));
+    }
+    for (ext, text) in files {
         let path = dir.join(format!("{stem}.{ext}"));
         std::fs::write(&path, text).map_err(|source| WamitError::Io {
             path: path.display().to_string(),
@@ -274,11 +305,14 @@ pub fn read(dir: &Path, stem: &str, rho: f64, g: f64) -> Result<HydroDatabase, W
         );
         restoring[(i, j)] = row[2] * rg * ULEN_M.powi(2 + rotational(i) + rotational(j));
     }
+    let omegas: Vec<f64> = freq.iter().map(|f| f.0).collect();
+    let mean_drift = read_mean_drift(dir, stem, &omegas, &headings, rg)?;
     Ok(HydroDatabase {
+        mean_drift,
         water_density_kg_m3: rho,
         gravity_m_s2: g,
         water_depth_m: f64::INFINITY,
-        omegas: freq.iter().map(|f| f.0).collect(),
+        omegas,
         headings_rad: headings.iter().map(|b| b.to_radians()).collect(),
         added_mass: freq.iter().map(|f| f.1).collect(),
         damping: freq.iter().map(|f| f.2).collect(),
@@ -289,6 +323,46 @@ pub fn read(dir: &Path, stem: &str, rho: f64, g: f64) -> Result<HydroDatabase, W
         kochin_radiation: Vec::new(),
         kochin_diffraction: Vec::new(),
     })
+}
+
+/// Mean drift per frequency and heading from `stem.8` (else `stem.9`) in `dir`, on the
+/// `.1`/`.3` frequencies and headings [deg]; empty when neither file exists.
+fn read_mean_drift(
+    dir: &Path,
+    stem: &str,
+    omegas: &[f64],
+    headings_deg: &[f64],
+    rg: f64,
+) -> Result<Vec<Vec<[f64; 6]>>, WamitError> {
+    let Some(path) = ["8", "9"]
+        .iter()
+        .map(|ext| dir.join(format!("{stem}.{ext}")))
+        .find(|p| p.exists())
+    else {
+        return Ok(Vec::new());
+    };
+    let mut drift = vec![vec![[0.0; 6]; headings_deg.len()]; omegas.len()];
+    for (n, row) in read_rows(&path, 8)?.iter().enumerate() {
+        if row[0] <= 0.0 || (row[1] - row[2]).abs() > 1e-6 {
+            continue;
+        }
+        let w = period(row[0]);
+        let parse_err = |reason: String| WamitError::Parse {
+            path: path.display().to_string(),
+            line: n + 1,
+            reason,
+        };
+        let k = omegas
+            .iter()
+            .position(|f| (f - w).abs() <= 1e-6 * w)
+            .ok_or_else(|| parse_err(format!("period {} not in the .1 file", row[0])))?;
+        let Some(h) = headings_deg.iter().position(|b| (b - row[1]).abs() < 1e-3) else {
+            continue;
+        };
+        let i = dof_index(row[3], &path, n + 1)?;
+        drift[k][h][i] = row[6] * rg * ULEN_M.powi(1 + rotational(i));
+    }
+    Ok(drift)
 }
 
 #[cfg(test)]

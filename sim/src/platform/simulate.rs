@@ -622,7 +622,8 @@ pub fn simulate_waves(
             f * ramp(n as f64 * 0.5 * dt_s, ramp_s)
         })
         .collect();
-    // Second-order drift, Newman's approximation per direction d:
+    // Second-order drift, Newman's approximation per load component d (surge, sway,
+    // yaw):
     // F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)],
     // s_i = sign D_i, whose mean is Σ a_i² D_i.
     let drift_coeffs = if model.include_drift {
@@ -630,7 +631,7 @@ pub fn simulate_waves(
     } else {
         Vec::new()
     };
-    let drift: Vec<[f64; 2]> = if drift_coeffs.is_empty() {
+    let drift: Vec<[f64; 3]> = if drift_coeffs.is_empty() {
         Vec::new()
     } else {
         let interp = |w: f64, d: usize| {
@@ -639,12 +640,12 @@ pub fn simulate_waves(
             let f = ((w - om[i - 1]) / (om[i] - om[i - 1])).clamp(0.0, 1.0);
             drift_coeffs[i - 1][d] * (1.0 - f) + drift_coeffs[i][d] * f
         };
-        let roots: Vec<[(f64, f64); 2]> = waves
+        let roots: Vec<[(f64, f64); 3]> = waves
             .omega
             .iter()
             .zip(&waves.amplitude)
             .map(|(&w, &a)| {
-                [0, 1].map(|d| {
+                [0, 1, 2].map(|d| {
                     let c = interp(w, d);
                     (a * c.signum() * c.abs().sqrt(), a * c.abs().sqrt())
                 })
@@ -653,16 +654,16 @@ pub fn simulate_waves(
         (0..=2 * steps)
             .map(|n| {
                 let t = n as f64 * 0.5 * dt_s;
-                let mut sums = [(0.0, 0.0); 2];
+                let mut sums = [(0.0, 0.0); 3];
                 for ((w, e), r) in waves.omega.iter().zip(&waves.phase).zip(&roots) {
                     let c = (w * t + e).cos();
-                    for d in 0..2 {
+                    for d in 0..3 {
                         sums[d].0 += r[d].0 * c;
                         sums[d].1 += r[d].1 * c;
                     }
                 }
                 let ramped = ramp(t, ramp_s);
-                [0, 1].map(|d| 2.0 * sums[d].0 * sums[d].1 * ramped)
+                [0, 1, 2].map(|d| 2.0 * sums[d].0 * sums[d].1 * ramped)
             })
             .collect()
     };
@@ -720,6 +721,7 @@ pub fn simulate_waves(
             if let Some(d) = drift.get(2 * n + half) {
                 second_order[0] = d[0];
                 second_order[1] = d[1];
+                second_order[5] = d[2];
             }
             let f = f0 - c * xs + f_moor + excitation[2 * n + half] + second_order
                 - mu_history
@@ -907,16 +909,18 @@ fn rao_with_stiffness(
     Ok(std::array::from_fn(|j| xi[j]))
 }
 
-/// Mean drift coefficients `D(ω) = (F̄_x, F̄_y)/a²` [N/m²] at the database frequencies
-/// for heading index 0, with the body moving with its frequency-domain RAO (far-field
-/// formula of [`crate::bem::drift`]); empty when the database has no Kochin functions.
+/// Mean drift coefficients `D(ω) = (F̄_x, F̄_y, M̄_z)/a²` [N/m², N·m/m²] at the database
+/// frequencies for heading index 0: from the database's own mean drift when it has one
+/// (WAMIT `.8`/`.9`), else with the body moving with its frequency-domain RAO on the
+/// damaged lines (far-field formula of [`crate::bem::drift`]; no yaw moment); empty when
+/// the database has neither.
 ///
 /// # Errors
 /// As [`frequency_domain_rao`].
 pub fn mean_drift_coefficients(
     model: &CaseModel,
     reductions: &proto::Reductions,
-) -> Result<Vec<[f64; 2]>, SimError> {
+) -> Result<Vec<[f64; 3]>, SimError> {
     drift_coefficients_for(model, reductions, 0)
 }
 
@@ -925,9 +929,16 @@ fn drift_coefficients_for(
     model: &CaseModel,
     reductions: &proto::Reductions,
     ih: usize,
-) -> Result<Vec<[f64; 2]>, SimError> {
+) -> Result<Vec<[f64; 3]>, SimError> {
     use crate::bem::drift::{mean_drift_force, total_kochin};
     let db = &model.hydro;
+    if db.mean_drift.len() == db.omegas.len() && !db.omegas.is_empty() {
+        return Ok(db
+            .mean_drift
+            .iter()
+            .map(|d| d.get(ih).map_or([0.0; 3], |d| [d[0], d[1], d[5]]))
+            .collect());
+    }
     if db.kochin_radiation.len() != db.omegas.len() || db.kochin_diffraction.is_empty() {
         return Ok(Vec::new());
     }
@@ -950,14 +961,15 @@ fn drift_coefficients_for(
             };
             let kochin = total_kochin(&result, ih, &motion);
             let k = wavenumber(omega, model.env.gravity_m_s2, db.water_depth_m);
-            Ok(mean_drift_force(
+            let [fx, fy] = mean_drift_force(
                 omega,
                 k,
                 db.water_depth_m,
                 model.env.water_density_kg_m3,
                 heading,
                 &kochin,
-            ))
+            );
+            Ok([fx, fy, 0.0])
         })
         .collect()
 }

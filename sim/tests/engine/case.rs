@@ -314,3 +314,49 @@ fn platform_only_floats_higher_by_the_turbine_weight_over_the_heave_stiffness() 
         "rise {rise:.3} m, expected {expected:.3} m"
     );
 }
+
+#[test]
+fn mean_drift_from_wamit_8_files_drives_surge_and_yaw() {
+    // A WAMIT-file database carries no Kochin functions; its `.8` mean drift must take
+    // their place. Write our far-field coefficients (plus a made-up yaw moment) as a
+    // `.8`, read the files back and check that the coefficients survive and that the
+    // yaw moment turns the platform the right way by about M̄/K66.
+    use sim::bem::wamit;
+    use sim::platform::simulate::{mean_drift_coefficients, static_equilibrium};
+    let m = model();
+    let d = mean_drift_coefficients(m, &Reductions::INTACT).unwrap();
+    let mut db = m.hydro.clone();
+    let yaw_per_a2 = 2.0e5; // N·m/m²
+    db.mean_drift = d
+        .iter()
+        .map(|c| vec![[c[0], c[1], 0.0, 0.0, 0.0, yaw_per_a2]])
+        .collect();
+    let dir = std::env::temp_dir().join(format!("moorsim-wamit8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    wamit::write(&db, &dir, "oc4").unwrap();
+    let back = wamit::read(&dir, "oc4", 1025.0, 9.80665).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(back.kochin_radiation.is_empty());
+    let mut from_files = m.clone();
+    from_files.hydro = back;
+    let e = mean_drift_coefficients(&from_files, &Reductions::INTACT).unwrap();
+    for (a, b) in d.iter().zip(&e) {
+        assert!(
+            (a[0] - b[0]).abs() <= 1e-6 * a[0].abs().max(1.0),
+            "{a:?} {b:?}"
+        );
+        assert!((b[2] - yaw_per_a2).abs() < 1e-6 * yaw_per_a2);
+    }
+    let trace = simulate(&from_files, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
+    let mean_yaw = trace.mean(5, 2000).to_radians();
+    // Σ a_i² over the spectrum = Hs²/16 (m0).
+    let moment = yaw_per_a2 * 6.0 * 6.0 / 16.0 * 2.0;
+    let mooring = &m.mooring;
+    let pose = static_equilibrium(m, mooring).unwrap();
+    let k66 = mooring.stiffness_matrix(&pose).unwrap()[(5, 5)];
+    let expected = moment / k66;
+    assert!(
+        mean_yaw > 0.5 * expected && mean_yaw < 1.5 * expected,
+        "mean yaw {mean_yaw:.2e} rad, M/K66 {expected:.2e} rad"
+    );
+}

@@ -43,6 +43,9 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also draw the study as an SVG figure (change and cost against the value).
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Serialize)]
@@ -125,6 +128,37 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             wall_s: *wall,
             relative_change_to_next: change,
         });
+    }
+    if let Some(path) = &args.plot {
+        let label = match args.study {
+            Study::Dt => "output step [s]",
+            Study::Segments => "segments per line",
+            Study::PanelSize => "panel size [m]",
+        };
+        let change: Vec<(f64, f64)> = rows
+            .iter()
+            .filter_map(|r| r.relative_change_to_next.map(|c| (r.value, 100.0 * c)))
+            .collect();
+        let cost: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.wall_s)).collect();
+        crate::plot::write_svg(
+            path,
+            &[
+                crate::plot::Panel {
+                    title: "line-2 tension: change to the next value",
+                    x_label: label,
+                    y_label: "relative RMS change [%]",
+                    series: vec![("T2", change)],
+                },
+                crate::plot::Panel {
+                    title: "cost of one run",
+                    x_label: label,
+                    y_label: "wall time [s]",
+                    series: vec![("wall", cost)],
+                },
+            ],
+            1100,
+            420,
+        )?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

@@ -18,6 +18,7 @@ mod decay;
 mod hydro;
 mod model;
 mod mooring;
+mod plot;
 mod rao;
 mod statics;
 
