@@ -5,6 +5,7 @@
 //! them. This crate does no I/O and has no heavy dependencies.
 //!
 //! # Layout
+//! - [`api`]: the farm's REST wire types (campaign spec, leases, case listings).
 //! - [`reduction`]: [`StiffnessReduction`] (one line's axial-stiffness loss, a validated
 //!   fraction in [0, 0.9]) and [`Reductions`] (one per mooring line).
 //! - [`case`]: [`Case`], one simulation of the campaign, and its [`CaseKind`].
@@ -29,6 +30,7 @@
 //! assert_eq!(cases[0].reductions.as_fractions(), [0.0, 0.0, 0.0]);
 //! ```
 
+pub mod api;
 pub mod case;
 pub mod doe;
 pub mod error;

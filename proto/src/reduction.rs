@@ -16,8 +16,9 @@ pub const LINE_COUNT: usize = 3;
 ///
 /// Construct with [`StiffnessReduction::new`], which validates; serde goes through the
 /// same validation, so a deserialised value is always in range.
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(try_from = "f64", into = "f64")]
+#[schemars(with = "f64")]
 pub struct StiffnessReduction(f64);
 
 impl StiffnessReduction {
@@ -80,7 +81,7 @@ impl From<StiffnessReduction> for f64 {
 }
 
 /// The reductions of lines 1, 2 and 3 (array index 0, 1, 2).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(transparent)]
 pub struct Reductions(pub [StiffnessReduction; LINE_COUNT]);
 

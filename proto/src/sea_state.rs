@@ -15,8 +15,8 @@ pub const DEFAULT_GAMMA: f64 = 2.87;
 pub const DEFAULT_WAVE_SEED: u64 = 20_140_601;
 
 /// Long-crested JONSWAP sea state (DNV-RP-C205 form), plus an optional uniform current.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
 pub struct SeaState {
     /// Significant wave height [m], ≥ 0 (0 = calm water).
     pub hs_m: f64,

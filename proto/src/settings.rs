@@ -18,8 +18,8 @@ pub const MAX_SEGMENTS: u32 = 2_000;
 pub const MAX_DURATION_S: f64 = 10_800.0;
 
 /// Duration, output step and discretisation of a simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
     /// Simulated time after the static equilibrium [s].
     pub duration_s: f64,

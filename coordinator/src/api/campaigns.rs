@@ -1,0 +1,88 @@
+//! Campaigns: create (admin), list, show, and the hydrodynamic database workers fetch.
+
+use axum::extract::{Path, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
+
+use super::{AdminToken, AnyToken, ApiError, ApiJson, AppState};
+use crate::hydro;
+
+/// `POST /v1/campaigns`: validates the spec (422 naming the field at fault), stores the
+/// campaign and all its cases in one transaction and starts its hydrodynamic solve.
+pub async fn create(
+    State(state): State<AppState>,
+    _admin: AdminToken,
+    ApiJson(mut spec): ApiJson<CampaignSpec>,
+) -> Result<(StatusCode, axum::Json<CampaignCreated>), ApiError> {
+    spec.validate()
+        .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
+    let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
+    let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg);
+    spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);
+    let (id, cases) = state.store.create_campaign(&spec, &hash).await?;
+    tracing::info!(campaign = id, cases, name = %spec.name, "campaign created");
+    tokio::spawn(hydro::ensure(
+        state.store.clone(),
+        id,
+        state.hydro_permits.clone(),
+        state.work_available.clone(),
+    ));
+    Ok((StatusCode::CREATED, axum::Json(CampaignCreated { id, cases })))
+}
+
+/// `GET /v1/campaigns`: every campaign with its progress, newest first.
+pub async fn list(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+) -> Result<axum::Json<Vec<CampaignInfo>>, ApiError> {
+    Ok(axum::Json(state.store.campaigns().await?))
+}
+
+/// `GET /v1/campaigns/{id}`: counts by status, throughput and ETA.
+pub async fn show(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<CampaignInfo>, ApiError> {
+    state
+        .store
+        .campaign(id)
+        .await?
+        .map(axum::Json)
+        .ok_or_else(|| ApiError::not_found("campaign"))
+}
+
+/// `GET /v1/campaigns/{id}/hydro`: the solved database (`proto::api::HydroPayload`),
+/// 409 while it is being solved.
+pub async fn hydro(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+) -> Result<Response, ApiError> {
+    let (hash, status) = state
+        .store
+        .campaign_hydro(id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("campaign"))?;
+    if status != "ready" {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "hydro_not_ready",
+            format!("the hydrodynamic database is {status}"),
+        ));
+    }
+    let payload = state
+        .store
+        .hydro_payload(&hash)
+        .await?
+        .ok_or_else(|| ApiError::internal(&format!("hydro {hash} marked ready but missing")))?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, "application/json".to_owned()),
+            (header::ETAG, format!("\"{hash}\"")),
+        ],
+        payload,
+    )
+        .into_response())
+}

@@ -1,0 +1,309 @@
+//! The worker protocol: register, lease (long-poll), heartbeat, upload, failure,
+//! release.
+
+use std::time::{Duration, Instant};
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use proto::api::{
+    CaseStatus, FailureReport, LeaseExtended, LeaseRequest, RegisterWorker, SIM_WALL_HEADER,
+    UploadAccepted, WorkerRegistered,
+};
+use proto::Trace;
+
+use super::{AnyToken, ApiError, ApiJson, AppState, bytes_rejection};
+use crate::config::MAX_LEASE_WAIT;
+use crate::metrics::Metrics;
+use crate::now_ms;
+use crate::store::LeaseError;
+
+/// Longest failure reason stored [bytes].
+const MAX_REASON_BYTES: usize = 4096;
+/// A long-polling lease re-checks the queue at least this often (a wake-up can be
+/// missed between a failed claim and the wait).
+const POLL_RECHECK: Duration = Duration::from_millis(500);
+
+fn stale() -> ApiError {
+    ApiError::new(
+        StatusCode::CONFLICT,
+        "stale_lease",
+        LeaseError::Stale.to_string(),
+    )
+}
+
+/// `POST /v1/workers`.
+pub async fn register(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    ApiJson(req): ApiJson<RegisterWorker>,
+) -> Result<(StatusCode, axum::Json<WorkerRegistered>), ApiError> {
+    if req.name.is_empty() || req.name.len() > 200 {
+        return Err(ApiError::invalid_field("name", "must be 1–200 characters"));
+    }
+    if !(1..=1024).contains(&req.jobs) {
+        return Err(ApiError::invalid_field("jobs", "must be in [1, 1024]"));
+    }
+    let worker_id = state.store.register_worker(&req.name, req.jobs).await?;
+    tracing::info!(worker = %worker_id, name = %req.name, jobs = req.jobs, "worker registered");
+    Ok((
+        StatusCode::CREATED,
+        axum::Json(WorkerRegistered {
+            worker_id,
+            lease_ttl_s: state.config.lease_ttl.as_secs(),
+        }),
+    ))
+}
+
+/// `POST /v1/leases`: the next queued case (200 with a [`proto::api::LeaseGrant`]),
+/// or 204 after waiting up to `wait_s` for one.
+pub async fn lease(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    ApiJson(req): ApiJson<LeaseRequest>,
+) -> Result<Response, ApiError> {
+    if !state.store.worker_exists(&req.worker_id).await? {
+        return Err(ApiError::invalid_field(
+            "worker_id",
+            "unknown worker: register first",
+        ));
+    }
+    let deadline = Instant::now() + Duration::from_secs(req.wait_s).min(MAX_LEASE_WAIT);
+    loop {
+        // Register interest before claiming, so a wake-up between the claim and the
+        // wait is not lost.
+        let notified = state.work_available.notified();
+        if let Some(grant) = state
+            .store
+            .lease(&req.worker_id, state.config.lease_ttl)
+            .await?
+        {
+            Metrics::inc(&state.metrics.leases_granted);
+            return Ok(axum::Json(grant).into_response());
+        }
+        let now = Instant::now();
+        if now >= deadline {
+            let counts = state.store.counts(None).await?;
+            let unfinished = counts.queued + counts.leased;
+            return Ok((
+                StatusCode::NO_CONTENT,
+                [(proto::api::UNFINISHED_HEADER, unfinished.to_string())],
+            )
+                .into_response());
+        }
+        let _ = tokio::time::timeout((deadline - now).min(POLL_RECHECK), notified).await;
+    }
+}
+
+/// `POST /v1/leases/{token}/heartbeat`: extends a live lease; 409 when it is not.
+pub async fn heartbeat(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(token): Path<String>,
+) -> Result<axum::Json<LeaseExtended>, ApiError> {
+    match state.store.heartbeat(&token, state.config.lease_ttl).await? {
+        Ok(expires_ms) => Ok(axum::Json(LeaseExtended { expires_ms })),
+        Err(_) => Err(stale()),
+    }
+}
+
+/// `PUT /v1/leases/{token}/trace`: validates and stores the trace of a live lease.
+/// 201 when accepted; 200 with `duplicate: true` for the same bytes again; 409 for a
+/// stale lease or different bytes after acceptance; 422 for an invalid trace.
+pub async fn upload(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(token): Path<String>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let result = upload_inner(&state, &token, &headers, body).await;
+    match &result {
+        Ok(_) => {}
+        Err(e) if e.status.is_client_error() => Metrics::inc(&state.metrics.uploads_rejected),
+        Err(_) => {}
+    }
+    result
+}
+
+async fn upload_inner(
+    state: &AppState,
+    token: &str,
+    headers: &HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let bytes = body.map_err(|e| bytes_rejection(&e))?;
+    let holder = state.store.lease_holder(token).await?.ok_or_else(stale)?;
+    let crc = crc_of(&bytes);
+    if holder.status == CaseStatus::Done {
+        return duplicate_or_conflict(state, holder.case_id, crc).await;
+    }
+    if holder.status != CaseStatus::Leased || holder.expires_ms.is_none_or(|e| e <= now_ms()) {
+        return Err(stale());
+    }
+    let trace = Trace::from_bytes(&bytes)
+        .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+    let meta = state
+        .store
+        .campaign_meta(holder.campaign_id)
+        .await?
+        .ok_or_else(|| ApiError::internal(&"campaign of a leased case is missing"))?;
+    let settings = meta.spec.settings;
+    let expected = settings.sample_count();
+    if trace.len() != expected {
+        return Err(ApiError::invalid_field(
+            "trace",
+            format!(
+                "shape 9 × {} does not match the campaign's 9 × {expected}",
+                trace.len()
+            ),
+        ));
+    }
+    if (trace.dt_s - settings.dt_s).abs() > 1e-9 * settings.dt_s {
+        return Err(ApiError::invalid_field(
+            "trace",
+            format!("step {} s is not the campaign's {} s", trace.dt_s, settings.dt_s),
+        ));
+    }
+    let sim_wall_s = headers
+        .get(SIM_WALL_HEADER)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v >= 0.0);
+    // File first (named by case and token, so no other lease can clobber it), then the
+    // commit that makes it the case's trace.
+    let relative = format!(
+        "traces/{}/{}-{}.mftr",
+        holder.campaign_id, holder.case_id, token
+    );
+    let path = state.store.data_dir().join(&relative);
+    write_atomic(&path, &bytes)
+        .await
+        .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
+    match state
+        .store
+        .accept_trace(token, holder.case_id, &relative, &trace, crc, bytes.len(), sim_wall_s)
+        .await?
+    {
+        Ok(()) => {
+            Metrics::inc(&state.metrics.uploads_accepted);
+            Ok((
+                StatusCode::CREATED,
+                axum::Json(UploadAccepted {
+                    case_id: holder.case_id,
+                    crc32: crc,
+                    duplicate: false,
+                }),
+            )
+                .into_response())
+        }
+        Err(_) => {
+            let _ = tokio::fs::remove_file(&path).await;
+            // A concurrent identical upload may have won: acknowledge it.
+            match state.store.lease_holder(token).await? {
+                Some(h) if h.status == CaseStatus::Done => {
+                    duplicate_or_conflict(state, h.case_id, crc).await
+                }
+                _ => Err(stale()),
+            }
+        }
+    }
+}
+
+/// The CRC-32 trailer of a binary trace (0 when too short to have one).
+fn crc_of(bytes: &[u8]) -> u32 {
+    let n = bytes.len();
+    if n < 4 {
+        return 0;
+    }
+    u32::from_le_bytes([bytes[n - 4], bytes[n - 3], bytes[n - 2], bytes[n - 1]])
+}
+
+async fn duplicate_or_conflict(
+    state: &AppState,
+    case_id: i64,
+    crc: u32,
+) -> Result<Response, ApiError> {
+    let stored = state.store.trace_of(case_id).await?;
+    match stored {
+        Some(s) if s.crc32 == crc => {
+            Metrics::inc(&state.metrics.uploads_duplicate);
+            Ok((
+                StatusCode::OK,
+                axum::Json(UploadAccepted {
+                    case_id,
+                    crc32: crc,
+                    duplicate: true,
+                }),
+            )
+                .into_response())
+        }
+        _ => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "trace_conflict",
+            LeaseError::Conflict.to_string(),
+        )),
+    }
+}
+
+/// Writes `bytes` to a temporary sibling, then renames it over `path`.
+async fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        tokio::fs::create_dir_all(dir).await?;
+    }
+    let tmp = path.with_extension("part");
+    tokio::fs::write(&tmp, bytes).await?;
+    tokio::fs::rename(&tmp, path).await
+}
+
+/// `POST /v1/leases/{token}/failure`: records the reason; the case is queued again or
+/// failed after its attempts.
+pub async fn failure(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(token): Path<String>,
+    ApiJson(report): ApiJson<FailureReport>,
+) -> Result<axum::Json<serde_json::Value>, ApiError> {
+    if report.reason.trim().is_empty() {
+        return Err(ApiError::invalid_field("reason", "must not be empty"));
+    }
+    let mut reason = report.reason;
+    if reason.len() > MAX_REASON_BYTES {
+        let mut cut = MAX_REASON_BYTES;
+        while !reason.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        reason.truncate(cut);
+    }
+    match state
+        .store
+        .report_failure(&token, &reason, state.config.max_attempts)
+        .await?
+    {
+        Ok(status) => {
+            Metrics::inc(&state.metrics.failures_reported);
+            if status == CaseStatus::Queued {
+                state.work_available.notify_waiters();
+            }
+            Ok(axum::Json(serde_json::json!({ "status": status.as_str() })))
+        }
+        Err(_) => Err(stale()),
+    }
+}
+
+/// `POST /v1/leases/{token}/release`: gives the case back without counting the attempt.
+pub async fn release(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(token): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    match state.store.release(&token).await? {
+        Ok(()) => {
+            state.work_available.notify_waiters();
+            Ok(StatusCode::NO_CONTENT)
+        }
+        Err(_) => Err(stale()),
+    }
+}

@@ -1,0 +1,285 @@
+//! The coordinator's HTTP API (axum): routing, authentication, errors.
+//!
+//! Every error is a JSON [`proto::api::ErrorBody`] with a machine-readable code; a
+//! server fault is logged with its detail and answered with a generic 500. Bearer
+//! tokens: the worker token opens the worker protocol and the read endpoints, the
+//! admin token opens everything. Request bodies are limited (1 MiB JSON, 16 MiB
+//! traces).
+
+pub mod campaigns;
+pub mod cases;
+pub mod leases;
+pub mod openapi;
+pub mod ops;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::Router;
+use axum::extract::rejection::{BytesRejection, JsonRejection, QueryRejection};
+use axum::extract::{DefaultBodyLimit, FromRequest, FromRequestParts, MatchedPath, Request, State};
+use axum::http::{StatusCode, request::Parts};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post, put};
+use proto::api::ErrorBody;
+use sha2::{Digest, Sha256};
+use tokio::sync::{Notify, Semaphore};
+
+use crate::config::{Config, JSON_BODY_LIMIT_BYTES, TRACE_BODY_LIMIT_BYTES};
+use crate::metrics::Metrics;
+use crate::store::{Store, StoreError};
+
+/// Shared state of every handler.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    /// The store.
+    pub store: Store,
+    /// Configuration.
+    pub config: Arc<Config>,
+    /// Metrics.
+    pub metrics: Arc<Metrics>,
+    /// Woken when cases may have become available (long-polling leases wait on it).
+    pub work_available: Arc<Notify>,
+    /// One hydrodynamic solve at a time.
+    pub hydro_permits: Arc<Semaphore>,
+    /// SHA-256 of the worker token.
+    pub worker_token_sha256: [u8; 32],
+    /// SHA-256 of the admin token.
+    pub admin_token_sha256: [u8; 32],
+}
+
+/// SHA-256 of a token.
+pub fn token_hash(token: &str) -> [u8; 32] {
+    Sha256::digest(token.as_bytes()).into()
+}
+
+/// An error answer.
+#[derive(Debug)]
+pub struct ApiError {
+    status: StatusCode,
+    body: ErrorBody,
+}
+
+impl ApiError {
+    /// An error with `status`, machine code and reason.
+    pub fn new(status: StatusCode, code: &str, reason: impl Into<String>) -> Self {
+        Self {
+            status,
+            body: ErrorBody {
+                error: code.to_owned(),
+                reason: reason.into(),
+                field: None,
+            },
+        }
+    }
+
+    /// 422 naming the field at fault.
+    pub fn invalid_field(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        let mut e = Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input", reason);
+        e.body.field = Some(field.into());
+        e
+    }
+
+    /// 404.
+    pub fn not_found(what: &str) -> Self {
+        Self::new(StatusCode::NOT_FOUND, "not_found", format!("{what} not found"))
+    }
+
+    /// A server fault: the detail is logged, the client gets a generic answer.
+    pub fn internal(detail: &dyn std::fmt::Display) -> Self {
+        tracing::error!(error = %detail, "internal error");
+        Self::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "internal",
+            "internal server error (logged)",
+        )
+    }
+}
+
+impl From<StoreError> for ApiError {
+    fn from(e: StoreError) -> Self {
+        Self::internal(&e)
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        (self.status, axum::Json(self.body)).into_response()
+    }
+}
+
+/// JSON body extractor whose rejections are JSON errors (400 syntax, 415 content
+/// type, 413 size, 422 shape).
+#[derive(Debug)]
+pub struct ApiJson<T>(pub T);
+
+impl<S, T> FromRequest<S> for ApiJson<T>
+where
+    axum::Json<T>: FromRequest<S, Rejection = JsonRejection>,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+        match axum::Json::<T>::from_request(req, state).await {
+            Ok(axum::Json(v)) => Ok(Self(v)),
+            Err(rejection) => {
+                let status = rejection.status();
+                let code = match status {
+                    StatusCode::BAD_REQUEST => "malformed_json",
+                    StatusCode::PAYLOAD_TOO_LARGE => "body_too_large",
+                    StatusCode::UNSUPPORTED_MEDIA_TYPE => "unsupported_media_type",
+                    _ => "invalid_input",
+                };
+                let text = rejection.body_text();
+                let mut e = ApiError::new(status, code, text.clone());
+                // serde's message starts with the path of the field at fault.
+                if status == StatusCode::UNPROCESSABLE_ENTITY {
+                    if let Some(rest) = text.split_once("target type: ").map(|p| p.1) {
+                        if let Some((path, _)) = rest.split_once(": ") {
+                            e.body.field = Some(path.to_owned());
+                        }
+                    }
+                }
+                Err(e)
+            }
+        }
+    }
+}
+
+/// Maps a body-bytes rejection (size limit) to a JSON error.
+pub fn bytes_rejection(r: &BytesRejection) -> ApiError {
+    let status = r.status();
+    let code = if status == StatusCode::PAYLOAD_TOO_LARGE {
+        "body_too_large"
+    } else {
+        "bad_body"
+    };
+    ApiError::new(status, code, r.body_text())
+}
+
+/// Maps a query-string rejection to a JSON 400.
+pub fn query_rejection(r: &QueryRejection) -> ApiError {
+    ApiError::new(StatusCode::BAD_REQUEST, "bad_query", r.body_text())
+}
+
+/// Who a request authenticated as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// The worker token.
+    Worker,
+    /// The admin token.
+    Admin,
+}
+
+fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
+    let unauthorized = || {
+        ApiError::new(
+            StatusCode::UNAUTHORIZED,
+            "unauthorized",
+            "missing or wrong bearer token",
+        )
+    };
+    let header = parts
+        .headers
+        .get(axum::http::header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .ok_or_else(unauthorized)?;
+    let token = header.strip_prefix("Bearer ").ok_or_else(unauthorized)?;
+    let h = token_hash(token.trim());
+    // Comparing fixed-size digests: no early exit leaks the token's prefix.
+    let eq = |a: &[u8; 32], b: &[u8; 32]| a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0;
+    if eq(&h, &state.admin_token_sha256) {
+        Ok(Role::Admin)
+    } else if eq(&h, &state.worker_token_sha256) {
+        Ok(Role::Worker)
+    } else {
+        Err(unauthorized())
+    }
+}
+
+/// Any valid token (worker or admin).
+#[derive(Debug, Clone, Copy)]
+pub struct AnyToken(pub Role);
+
+impl FromRequestParts<AppState> for AnyToken {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
+        role_of(parts, state).map(Self)
+    }
+}
+
+/// The admin token only.
+#[derive(Debug, Clone, Copy)]
+pub struct AdminToken;
+
+impl FromRequestParts<AppState> for AdminToken {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
+        match role_of(parts, state)? {
+            Role::Admin => Ok(Self),
+            Role::Worker => Err(ApiError::new(
+                StatusCode::FORBIDDEN,
+                "forbidden",
+                "this endpoint needs the admin token",
+            )),
+        }
+    }
+}
+
+/// Records the latency of every request by its route pattern.
+async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let method = req.method().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_owned(), |p| p.as_str().to_owned());
+    let start = Instant::now();
+    let response = next.run(req).await;
+    state.metrics.observe(
+        &method,
+        &route,
+        response.status().as_u16(),
+        start.elapsed().as_secs_f64(),
+    );
+    response
+}
+
+async fn fallback() -> ApiError {
+    ApiError::new(StatusCode::NOT_FOUND, "not_found", "no such endpoint")
+}
+
+/// The full router.
+pub fn router(state: AppState) -> Router {
+    let uploads = Router::new()
+        .route("/v1/leases/{token}/trace", put(leases::upload))
+        .layer(DefaultBodyLimit::max(TRACE_BODY_LIMIT_BYTES));
+    let json = Router::new()
+        .route("/healthz", get(ops::healthz))
+        .route("/metrics", get(ops::metrics))
+        .route("/openapi.json", get(ops::openapi))
+        .route(
+            "/v1/campaigns",
+            post(campaigns::create).get(campaigns::list),
+        )
+        .route("/v1/campaigns/{id}", get(campaigns::show))
+        .route("/v1/campaigns/{id}/hydro", get(campaigns::hydro))
+        .route("/v1/cases", get(cases::list))
+        .route("/v1/cases/{id}", get(cases::show))
+        .route("/v1/cases/{id}/trace", get(cases::trace))
+        .route("/v1/workers", post(leases::register))
+        .route("/v1/leases", post(leases::lease))
+        .route("/v1/leases/{token}/heartbeat", post(leases::heartbeat))
+        .route("/v1/leases/{token}/failure", post(leases::failure))
+        .route("/v1/leases/{token}/release", post(leases::release))
+        .layer(DefaultBodyLimit::max(JSON_BODY_LIMIT_BYTES));
+    Router::new()
+        .merge(uploads)
+        .merge(json)
+        .fallback(fallback)
+        .route_layer(middleware::from_fn_with_state(state.clone(), observe))
+        .with_state(state)
+}

@@ -1,0 +1,111 @@
+//! `coordinator serve [--db moorfarm.db] [--listen 127.0.0.1:8080] [--data-dir DIR]`;
+//! every flag also reads an environment variable (`MOORFARM_DB`, …).
+
+use std::io::Write as _;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Parser, Subcommand};
+
+use crate::config::{Config, DEFAULT_MAX_ATTEMPTS};
+
+/// The coordinator's command line.
+#[derive(Debug, Parser)]
+#[command(name = "coordinator", version, about = "moorfarm coordinator: campaigns, cases and traces over HTTP")]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// Log as JSON lines.
+    #[arg(long, global = true)]
+    log_json: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Serve the API (migrations applied at start).
+    Serve(ServeArgs),
+}
+
+/// Flags of `coordinator serve`.
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// SQLite database file (created if missing).
+    #[arg(long, env = "MOORFARM_DB", default_value = "moorfarm.db")]
+    db: PathBuf,
+    /// Listen address; loopback unless told otherwise.
+    #[arg(long, env = "MOORFARM_LISTEN", default_value = "127.0.0.1:8080")]
+    listen: SocketAddr,
+    /// Traces and hydrodynamic caches (default: `moorfarm-data` beside the database).
+    #[arg(long, env = "MOORFARM_DATA_DIR")]
+    data_dir: Option<PathBuf>,
+    /// Worker bearer token (default: generated at first start and printed once).
+    #[arg(long, env = "MOORFARM_WORKER_TOKEN", hide_env_values = true)]
+    worker_token: Option<String>,
+    /// Admin bearer token (default: generated at first start and printed once).
+    #[arg(long, env = "MOORFARM_ADMIN_TOKEN", hide_env_values = true)]
+    admin_token: Option<String>,
+    /// Lease time-to-live [s].
+    #[arg(long, env = "MOORFARM_LEASE_TTL_S", default_value_t = 30)]
+    lease_ttl_s: u64,
+    /// Leases per case before it is failed.
+    #[arg(long, env = "MOORFARM_MAX_ATTEMPTS", default_value_t = DEFAULT_MAX_ATTEMPTS)]
+    max_attempts: u32,
+}
+
+impl ServeArgs {
+    fn config(&self) -> anyhow::Result<Config> {
+        anyhow::ensure!(self.lease_ttl_s >= 1, "--lease-ttl-s must be at least 1");
+        anyhow::ensure!(self.max_attempts >= 1, "--max-attempts must be at least 1");
+        let mut c = Config::new(self.db.clone());
+        if let Some(d) = &self.data_dir {
+            c.data_dir.clone_from(d);
+        }
+        c.listen = self.listen;
+        c.worker_token.clone_from(&self.worker_token);
+        c.admin_token.clone_from(&self.admin_token);
+        c.lease_ttl = Duration::from_secs(self.lease_ttl_s);
+        c.max_attempts = self.max_attempts;
+        Ok(c)
+    }
+}
+
+/// Entry point of the `coordinator` binary.
+///
+/// # Errors
+/// Bad flags, or the server fails to start.
+pub fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    init_tracing(cli.log_json);
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
+    match cli.command {
+        Command::Serve(args) => {
+            let config = args.config()?;
+            runtime.block_on(crate::server::serve(
+                config,
+                |addr| {
+                    println!("moorfarm coordinator listening on http://{addr}");
+                    let _ = std::io::stdout().flush();
+                },
+                None,
+            ))?;
+        }
+    }
+    runtime.shutdown_timeout(Duration::from_secs(1));
+    Ok(())
+}
+
+fn init_tracing(json: bool) {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    if json {
+        builder.json().init();
+    } else {
+        builder.init();
+    }
+}

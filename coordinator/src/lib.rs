@@ -1,0 +1,50 @@
+//! moorfarm's coordinator: the farm's single source of truth.
+//!
+//! It persists campaigns and their cases in SQLite (WAL mode, schema in
+//! `migrations/`), solves each campaign's hydrodynamic database once, and hands cases
+//! out over HTTP to any number of workers under leases:
+//!
+//! ```text
+//! queued ──lease──► leased ──upload (valid token, trace validated)──► done
+//!   ▲                 │ expiry / failure report (attempt counted)
+//!   └─────────────────┘ … until max attempts ──► failed (all reasons kept)
+//! ```
+//!
+//! A lease is a random token with an expiry that heartbeats extend. Every state change
+//! is one SQL statement or transaction on a single writer connection, so a claim is
+//! atomic and a killed worker, a dropped network or a restarted coordinator loses
+//! nothing: an expired lease simply returns its case to the queue. Uploads are
+//! idempotent: the token that won a case keeps it, the same bytes again are
+//! acknowledged, anything from a stale lease is refused with 409.
+//!
+//! Traces are stored as files (the binary layout of `proto::trace`) under the data
+//! directory, one per accepted case, with shape and checksum in the database: 1,100
+//! full-size traces are 0.7 GB, which would make every SQLite checkpoint and backup
+//! carry them; as files they are written in parallel outside the single writer, and the
+//! database stays small. A file is named by its case and lease token, written to a
+//! temporary name, renamed, and only then committed: a refused or crashed upload leaves
+//! at most an orphan file, never a wrong trace.
+//!
+//! # Layout
+//! - [`cli`]: `coordinator serve` flags and environment variables.
+//! - [`config`]: the resolved configuration.
+//! - [`store`]: the SQLite store — campaigns, cases, leases, traces, workers, tokens.
+//! - [`hydro`]: the per-campaign hydrodynamic database (solved off the async runtime).
+//! - [`api`]: the axum router: auth, errors, endpoints, metrics, OpenAPI.
+//! - [`metrics`]: counters and latency histograms in Prometheus text format.
+//! - [`server`]: start-up, background tasks and graceful shutdown.
+
+pub mod api;
+pub mod cli;
+pub mod config;
+pub mod hydro;
+pub mod metrics;
+pub mod server;
+pub mod store;
+
+/// Milliseconds since the Unix epoch.
+pub fn now_ms() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX))
+}

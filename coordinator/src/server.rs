@@ -1,0 +1,118 @@
+//! Start-up (database, tokens, pending hydrodynamic solves), the background lease
+//! reaper, and serving until SIGTERM/SIGINT with a graceful shutdown.
+
+use std::future::Future;
+use std::sync::Arc;
+use std::time::Duration;
+
+use tokio::sync::{Notify, Semaphore};
+
+use crate::api::{AppState, router, token_hash};
+use crate::config::Config;
+use crate::metrics::Metrics;
+use crate::store::{Store, random_hex};
+
+/// How often expired leases are looked for.
+const REAP_EVERY: Duration = Duration::from_millis(500);
+
+/// The token hash for `role`: the configured token, else the one stored at the first
+/// start, else a new one — printed once, stored only as its hash.
+async fn token_for(store: &Store, role: &str, configured: Option<&str>) -> anyhow::Result<[u8; 32]> {
+    if let Some(t) = configured {
+        return Ok(token_hash(t));
+    }
+    let key = format!("{role}_token_sha256");
+    if let Some(hex) = store.setting(&key).await? {
+        let bytes: Vec<u8> = (0..hex.len() / 2)
+            .filter_map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).ok())
+            .collect();
+        return bytes
+            .try_into()
+            .map_err(|_| anyhow::anyhow!("stored {key} is corrupt"));
+    }
+    let token = random_hex(24);
+    let hash = token_hash(&token);
+    let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
+    store.set_setting(&key, &hex).await?;
+    println!("{role} token (shown once, store it): {token}");
+    Ok(hash)
+}
+
+/// Serves `config` until `shutdown` completes (or SIGTERM/SIGINT when `None`).
+/// `on_listen` receives the bound address (the port may have been 0).
+///
+/// # Errors
+/// The database cannot be opened, or the address cannot be bound.
+pub async fn serve(
+    config: Config,
+    on_listen: impl FnOnce(std::net::SocketAddr),
+    shutdown: Option<std::pin::Pin<Box<dyn Future<Output = ()> + Send>>>,
+) -> anyhow::Result<()> {
+    let store = Store::open(&config.db, &config.data_dir).await?;
+    let worker = token_for(&store, "worker", config.worker_token.as_deref()).await?;
+    let admin = token_for(&store, "admin", config.admin_token.as_deref()).await?;
+    let state = AppState {
+        store: store.clone(),
+        config: Arc::new(config.clone()),
+        metrics: Arc::new(Metrics::default()),
+        work_available: Arc::new(Notify::new()),
+        hydro_permits: Arc::new(Semaphore::new(1)),
+        worker_token_sha256: worker,
+        admin_token_sha256: admin,
+    };
+    for id in store.pending_hydro().await? {
+        tokio::spawn(crate::hydro::ensure(
+            store.clone(),
+            id,
+            state.hydro_permits.clone(),
+            state.work_available.clone(),
+        ));
+    }
+    let reaper = {
+        let state = state.clone();
+        tokio::spawn(async move {
+            let mut tick = tokio::time::interval(REAP_EVERY);
+            loop {
+                tick.tick().await;
+                match state.store.reap_expired(state.config.max_attempts).await {
+                    Ok(0) => {}
+                    Ok(n) => {
+                        tracing::warn!(cases = n, "expired leases returned to the queue");
+                        state
+                            .metrics
+                            .leases_expired
+                            .fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+                        state.work_available.notify_waiters();
+                    }
+                    Err(e) => tracing::error!(error = %e, "lease reaper"),
+                }
+            }
+        })
+    };
+    let listener = tokio::net::TcpListener::bind(config.listen).await?;
+    let addr = listener.local_addr()?;
+    tracing::info!(%addr, db = %config.db.display(), "coordinator listening");
+    on_listen(addr);
+    let shutdown = shutdown.unwrap_or_else(|| Box::pin(wait_for_signal()));
+    axum::serve(listener, router(state)).with_graceful_shutdown(shutdown).await?;
+    reaper.abort();
+    store.close().await;
+    tracing::info!("coordinator stopped");
+    Ok(())
+}
+
+/// SIGTERM or SIGINT.
+pub async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        if let Ok(mut term) = signal(SignalKind::terminate()) {
+            tokio::select! {
+                _ = term.recv() => {}
+                _ = tokio::signal::ctrl_c() => {}
+            }
+            return;
+        }
+    }
+    let _ = tokio::signal::ctrl_c().await;
+}

@@ -1,0 +1,431 @@
+//! The farm's wire types: what the coordinator's REST API accepts and returns, shared
+//! with the worker and any client.
+//!
+//! Conventions: JSON bodies, snake_case fields with unit suffixes, times as Unix
+//! milliseconds (`*_ms`), ids as integers. Traces travel in the binary layout of
+//! [`crate::trace`] (`Content-Type: application/x-moorfarm-trace`). Every error is
+//! answered with an [`ErrorBody`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::doe::{DEFAULT_LHS_SEED, GRID_LEVELS_PER_LINE, LHS_CASES};
+use crate::{Case, CaseKind, ProtoError, SeaState, SimSettings};
+
+/// Largest grid accepted: levels per line (20³ = 8,000 cases).
+pub const MAX_GRID_LEVELS: u32 = 20;
+/// Largest LHS design accepted.
+pub const MAX_LHS_CASES: u32 = 10_000;
+
+/// The design of experiments of a campaign.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// Levels per line of the full-factorial grid (paper: 10 → 1,000 cases); 0 = none.
+    pub grid_levels: u32,
+    /// Latin-hypercube test cases (paper: 100); 0 = none.
+    pub lhs_cases: u32,
+    /// Seed of the Latin-hypercube sampling.
+    pub lhs_seed: u64,
+}
+
+impl Default for DesignSpec {
+    /// The paper's 10 × 10 × 10 grid and 100 LHS cases.
+    fn default() -> Self {
+        Self {
+            grid_levels: GRID_LEVELS_PER_LINE,
+            lhs_cases: LHS_CASES,
+            lhs_seed: DEFAULT_LHS_SEED,
+        }
+    }
+}
+
+impl DesignSpec {
+    /// Every case of the design: grid first, then LHS.
+    pub fn cases(&self) -> Vec<Case> {
+        let mut cases = crate::doe::full_factorial_grid(self.grid_levels);
+        cases.extend(crate::doe::latin_hypercube(self.lhs_cases, self.lhs_seed));
+        cases
+    }
+
+    /// Checks the sizes.
+    ///
+    /// # Errors
+    /// The first field at fault.
+    pub fn validate(&self) -> Result<(), ProtoError> {
+        if self.grid_levels == 1 || self.grid_levels > MAX_GRID_LEVELS {
+            return Err(ProtoError::OutOfRange {
+                field: "design.grid_levels",
+                value: f64::from(self.grid_levels),
+                reason: "must be 0 (no grid) or in [2, 20]",
+            });
+        }
+        if self.lhs_cases > MAX_LHS_CASES {
+            return Err(ProtoError::OutOfRange {
+                field: "design.lhs_cases",
+                value: f64::from(self.lhs_cases),
+                reason: "must be at most 10000",
+            });
+        }
+        if self.grid_levels == 0 && self.lhs_cases == 0 {
+            return Err(ProtoError::OutOfRange {
+                field: "design",
+                value: 0.0,
+                reason: "needs at least one case",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What `POST /v1/campaigns` accepts. Every field has the paper's default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignSpec {
+    /// Name for people.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// The floating system (a `sim::model::ModelSpec` as JSON); absent: the built-in
+    /// OC4 DeepCwind model.
+    #[serde(default)]
+    pub model: Option<serde_json::Value>,
+    /// The sea state shared by every case.
+    #[serde(default)]
+    pub sea_state: SeaState,
+    /// Duration, step and line discretisation.
+    #[serde(default)]
+    pub settings: SimSettings,
+    /// Grid and LHS design.
+    #[serde(default)]
+    pub design: DesignSpec,
+}
+
+fn default_name() -> String {
+    "campaign".to_owned()
+}
+
+impl Default for CampaignSpec {
+    fn default() -> Self {
+        Self {
+            name: default_name(),
+            model: None,
+            sea_state: SeaState::default(),
+            settings: SimSettings::default(),
+            design: DesignSpec::default(),
+        }
+    }
+}
+
+impl CampaignSpec {
+    /// Validates sea state, settings and design (the model is validated by whoever
+    /// knows the physics).
+    ///
+    /// # Errors
+    /// The first field at fault, named with its section (`sea_state.hs_m`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let at = |section: &str, e: ProtoError| FieldError::new(section, e);
+        self.sea_state.validate().map_err(|e| at("sea_state", e))?;
+        self.settings.validate().map_err(|e| at("settings", e))?;
+        self.design.validate().map_err(|e| at("", e))?;
+        if self.name.trim().is_empty() || self.name.len() > 200 {
+            return Err(FieldError {
+                field: "name".into(),
+                reason: "must be 1–200 characters".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A validation failure naming the field at fault.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct FieldError {
+    /// Dotted path of the field (`settings.dt_s`).
+    pub field: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl FieldError {
+    fn new(section: &str, e: ProtoError) -> Self {
+        let name = match &e {
+            ProtoError::ReductionOutOfRange { .. } => "reductions",
+            ProtoError::NotFinite { field, .. }
+            | ProtoError::OutOfRange { field, .. }
+            | ProtoError::WrongCount { field, .. } => field,
+        };
+        let field = if section.is_empty() {
+            name.to_owned()
+        } else {
+            format!("{section}.{name}")
+        };
+        Self {
+            field,
+            reason: e.to_string(),
+        }
+    }
+}
+
+/// The body of every error response.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct ErrorBody {
+    /// Machine-readable code (`invalid_spec`, `stale_lease`, `unauthorized` …).
+    pub error: String,
+    /// Human-readable reason.
+    pub reason: String,
+    /// The field at fault, for validation errors.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+}
+
+/// Status of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseStatus {
+    /// Waiting for a worker.
+    Queued,
+    /// Held by a worker under a lease.
+    Leased,
+    /// Trace accepted.
+    Done,
+    /// Given up after its attempts (reasons recorded).
+    Failed,
+}
+
+impl CaseStatus {
+    /// All statuses.
+    pub const ALL: [Self; 4] = [Self::Queued, Self::Leased, Self::Done, Self::Failed];
+
+    /// Name on the wire and in SQL.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Queued => "queued",
+            Self::Leased => "leased",
+            Self::Done => "done",
+            Self::Failed => "failed",
+        }
+    }
+
+    /// Parses [`Self::as_str`].
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|v| v.as_str() == s)
+    }
+}
+
+/// `POST /v1/campaigns` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct CampaignCreated {
+    /// Campaign id.
+    pub id: i64,
+    /// Number of cases created.
+    pub cases: u64,
+}
+
+/// Case counts by status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct StatusCounts {
+    /// Queued.
+    pub queued: u64,
+    /// Leased.
+    pub leased: u64,
+    /// Done.
+    pub done: u64,
+    /// Failed.
+    pub failed: u64,
+}
+
+impl StatusCounts {
+    /// All cases.
+    pub fn total(&self) -> u64 {
+        self.queued + self.leased + self.done + self.failed
+    }
+}
+
+/// A campaign with its progress.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct CampaignInfo {
+    /// Id.
+    pub id: i64,
+    /// Name.
+    pub name: String,
+    /// Creation time [Unix ms].
+    pub created_ms: i64,
+    /// The spec it was created with (model filled in).
+    pub spec: CampaignSpec,
+    /// Hydrodynamic database: `pending`, `solving`, `ready` or `failed: reason`.
+    pub hydro: String,
+    /// Cases by status.
+    pub counts: StatusCounts,
+    /// Cases finished per second over the last minutes.
+    pub throughput_cases_per_s: f64,
+    /// Estimated seconds to completion at that throughput.
+    pub eta_s: Option<f64>,
+}
+
+/// One case as the API shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct CaseInfo {
+    /// Case id (global).
+    pub id: i64,
+    /// Campaign id.
+    pub campaign_id: i64,
+    /// Grid or LHS.
+    pub kind: CaseKind,
+    /// Index within its design.
+    pub index: u32,
+    /// Stiffness reductions of lines 1–3 (fractions).
+    pub reductions: [f64; 3],
+    /// Status.
+    pub status: CaseStatus,
+    /// Leases handed out so far.
+    pub attempts: u32,
+    /// Worker holding it, or that finished it.
+    pub worker: Option<String>,
+    /// Time of the last lease [Unix ms].
+    pub leased_ms: Option<i64>,
+    /// Time the trace was accepted or the case failed [Unix ms].
+    pub finished_ms: Option<i64>,
+    /// Simulation wall time reported by the worker [s].
+    pub sim_wall_s: Option<f64>,
+    /// Why attempts failed, oldest first.
+    pub failures: Vec<String>,
+}
+
+/// A page of cases.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct CasePage {
+    /// The cases, by increasing id.
+    pub cases: Vec<CaseInfo>,
+    /// Pass as `after` for the next page; absent on the last page.
+    pub next_after: Option<i64>,
+}
+
+/// `POST /v1/workers` body.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RegisterWorker {
+    /// Host name or other label.
+    pub name: String,
+    /// Concurrent cases it runs.
+    pub jobs: u32,
+}
+
+/// `POST /v1/workers` answer.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct WorkerRegistered {
+    /// The id to lease with.
+    pub worker_id: String,
+    /// Lease time-to-live [s]: heartbeat well within it.
+    pub lease_ttl_s: u64,
+}
+
+/// `POST /v1/leases` body.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LeaseRequest {
+    /// Registered worker id.
+    pub worker_id: String,
+    /// Long-poll: wait up to this many seconds for a case when the queue is empty.
+    #[serde(default)]
+    pub wait_s: u64,
+}
+
+/// A granted lease: the case and everything needed to simulate it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct LeaseGrant {
+    /// Lease token: heartbeat, upload and failure reports carry it.
+    pub token: String,
+    /// Lease expiry [Unix ms].
+    pub expires_ms: i64,
+    /// Case id.
+    pub case_id: i64,
+    /// Campaign id.
+    pub campaign_id: i64,
+    /// The case.
+    pub case: Case,
+    /// The model (a `sim::model::ModelSpec` as JSON).
+    pub model: serde_json::Value,
+    /// Sea state.
+    pub sea_state: SeaState,
+    /// Settings.
+    pub settings: SimSettings,
+    /// Hash of the campaign's hydrodynamic database (`GET /v1/campaigns/{id}/hydro`).
+    pub hydro_hash: String,
+}
+
+/// Heartbeat answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct LeaseExtended {
+    /// New expiry [Unix ms].
+    pub expires_ms: i64,
+}
+
+/// `POST /v1/leases/{token}/failure` body.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FailureReport {
+    /// Why the simulation failed (e.g. "simulation diverged at t = 12.3 s in DOF 4").
+    pub reason: String,
+}
+
+/// Upload answer.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct UploadAccepted {
+    /// Case id.
+    pub case_id: i64,
+    /// CRC-32 of the stored trace.
+    pub crc32: u32,
+    /// True if this exact trace had already been accepted (idempotent retry).
+    pub duplicate: bool,
+}
+
+/// Header of an empty (204) lease answer: queued + leased cases left on the
+/// coordinator, so that `--exit-when-idle` workers know when the work is over.
+pub const UNFINISHED_HEADER: &str = "x-moorfarm-unfinished";
+
+/// Header carrying the simulation wall time of an upload [s].
+pub const SIM_WALL_HEADER: &str = "x-moorfarm-sim-wall-s";
+
+/// The hydrodynamic database of a campaign as served to workers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct HydroPayload {
+    /// Hash of the inputs it was solved from.
+    pub hash: String,
+    /// Displaced volume of the hull [m³].
+    pub hull_volume_m3: f64,
+    /// The database (`sim::bem::database::HydroDatabase` as JSON).
+    pub database: serde_json::Value,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_spec_is_the_papers_1100_cases() {
+        let spec: CampaignSpec = serde_json::from_str("{}").unwrap();
+        assert_eq!(spec, CampaignSpec::default());
+        spec.validate().unwrap();
+        assert_eq!(spec.design.cases().len(), 1100);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let spec: CampaignSpec =
+            serde_json::from_str(r#"{"settings": {"duration_s": 10, "dt_s": -1, "segments": 5}}"#)
+                .unwrap();
+        assert_eq!(spec.validate().unwrap_err().field, "settings.dt_s");
+        let spec: CampaignSpec =
+            serde_json::from_str(r#"{"design": {"grid_levels": 1, "lhs_cases": 0, "lhs_seed": 1}}"#)
+                .unwrap();
+        assert_eq!(spec.validate().unwrap_err().field, "design.grid_levels");
+        assert!(serde_json::from_str::<CampaignSpec>(r#"{"bogus": 1}"#).is_err());
+    }
+
+    #[test]
+    fn status_names_round_trip() {
+        for s in CaseStatus::ALL {
+            assert_eq!(CaseStatus::parse(s.as_str()), Some(s));
+        }
+    }
+}

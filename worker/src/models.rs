@@ -1,0 +1,77 @@
+//! Case models per campaign: the coordinator's hydrodynamic database (fetched once,
+//! kept on disk by its hash) assembled with the campaign's model spec.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use proto::api::{HydroPayload, LeaseGrant};
+use sim::bem::database::HydroDatabase;
+use sim::model::ModelSpec;
+use sim::platform::simulate::CaseModel;
+use tokio::sync::Mutex;
+
+use crate::client::{Client, ClientError};
+
+/// Built models by (hydro hash, segments).
+#[derive(Debug, Default)]
+pub struct Models {
+    cache_dir: PathBuf,
+    built: Mutex<HashMap<(String, u32), Arc<CaseModel>>>,
+}
+
+impl Models {
+    /// A cache under `cache_dir`.
+    pub fn new(cache_dir: PathBuf) -> Self {
+        Self {
+            cache_dir,
+            built: Mutex::default(),
+        }
+    }
+
+    /// The model of a lease, built once per campaign model and segment count.
+    ///
+    /// # Errors
+    /// The database cannot be fetched, or the model does not parse.
+    pub async fn model_for(
+        &self,
+        client: &Client,
+        grant: &LeaseGrant,
+    ) -> Result<Arc<CaseModel>, ClientError> {
+        let key = (grant.hydro_hash.clone(), grant.settings.segments);
+        let mut built = self.built.lock().await;
+        if let Some(m) = built.get(&key) {
+            return Ok(m.clone());
+        }
+        let path = self.cache_dir.join(format!("hydro-{}.json", grant.hydro_hash));
+        let payload = match std::fs::read(&path)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<HydroPayload>(&b).ok())
+        {
+            Some(p) if p.hash == grant.hydro_hash => p,
+            _ => {
+                let p = client.hydro(grant.campaign_id).await?;
+                if let Ok(json) = serde_json::to_vec(&p) {
+                    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+                    if std::fs::write(&tmp, json).is_ok() {
+                        let _ = std::fs::rename(&tmp, &path);
+                    }
+                }
+                p
+            }
+        };
+        let bad = |e: &dyn std::fmt::Display| ClientError::Refused {
+            status: 200,
+            reason: e.to_string(),
+        };
+        let db: HydroDatabase = serde_json::from_value(payload.database).map_err(|e| bad(&e))?;
+        let spec: ModelSpec = serde_json::from_value(grant.model.clone()).map_err(|e| bad(&e))?;
+        let model = Arc::new(spec.assemble(
+            db,
+            payload.hull_volume_m3,
+            grant.settings.segments as usize,
+        ));
+        built.insert(key, model.clone());
+        Ok(model)
+    }
+}
