@@ -12,7 +12,11 @@ use crate::config::{Config, DEFAULT_MAX_ATTEMPTS};
 
 /// The coordinator's command line.
 #[derive(Debug, Parser)]
-#[command(name = "coordinator", version, about = "moorfarm coordinator: campaigns, cases and traces over HTTP")]
+#[command(
+    name = "coordinator",
+    version,
+    about = "moorfarm coordinator: campaigns, cases and traces over HTTP"
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -76,12 +76,36 @@ impl Metrics {
         let _ = writeln!(out, "# TYPE moorfarm_leases_live gauge");
         let _ = writeln!(out, "moorfarm_leases_live {live_leases}");
         for (name, help, c) in [
-            ("moorfarm_leases_granted_total", "Leases granted.", &self.leases_granted),
-            ("moorfarm_leases_expired_total", "Leases expired and requeued.", &self.leases_expired),
-            ("moorfarm_uploads_accepted_total", "Traces accepted.", &self.uploads_accepted),
-            ("moorfarm_uploads_duplicate_total", "Identical re-uploads acknowledged.", &self.uploads_duplicate),
-            ("moorfarm_uploads_rejected_total", "Uploads refused.", &self.uploads_rejected),
-            ("moorfarm_failures_reported_total", "Simulation failures reported.", &self.failures_reported),
+            (
+                "moorfarm_leases_granted_total",
+                "Leases granted.",
+                &self.leases_granted,
+            ),
+            (
+                "moorfarm_leases_expired_total",
+                "Leases expired and requeued.",
+                &self.leases_expired,
+            ),
+            (
+                "moorfarm_uploads_accepted_total",
+                "Traces accepted.",
+                &self.uploads_accepted,
+            ),
+            (
+                "moorfarm_uploads_duplicate_total",
+                "Identical re-uploads acknowledged.",
+                &self.uploads_duplicate,
+            ),
+            (
+                "moorfarm_uploads_rejected_total",
+                "Uploads refused.",
+                &self.uploads_rejected,
+            ),
+            (
+                "moorfarm_failures_reported_total",
+                "Simulation failures reported.",
+                &self.failures_reported,
+            ),
         ] {
             let _ = writeln!(out, "# HELP {name} {help}");
             let _ = writeln!(out, "# TYPE {name} counter");

@@ -17,7 +17,11 @@ const REAP_EVERY: Duration = Duration::from_millis(500);
 
 /// The token hash for `role`: the configured token, else the one stored at the first
 /// start, else a new one — printed once, stored only as its hash.
-async fn token_for(store: &Store, role: &str, configured: Option<&str>) -> anyhow::Result<[u8; 32]> {
+async fn token_for(
+    store: &Store,
+    role: &str,
+    configured: Option<&str>,
+) -> anyhow::Result<[u8; 32]> {
     if let Some(t) = configured {
         return Ok(token_hash(t));
     }
@@ -94,7 +98,9 @@ pub async fn serve(
     tracing::info!(%addr, db = %config.db.display(), "coordinator listening");
     on_listen(addr);
     let shutdown = shutdown.unwrap_or_else(|| Box::pin(wait_for_signal()));
-    axum::serve(listener, router(state)).with_graceful_shutdown(shutdown).await?;
+    axum::serve(listener, router(state))
+        .with_graceful_shutdown(shutdown)
+        .await?;
     reaper.abort();
     store.close().await;
     tracing::info!("coordinator stopped");

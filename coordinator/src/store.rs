@@ -185,10 +185,12 @@ impl Store {
     /// # Errors
     /// SQL failure.
     pub async fn setting(&self, key: &str) -> Result<Option<String>, StoreError> {
-        Ok(sqlx::query_scalar("SELECT value FROM settings WHERE key = ?")
-            .bind(key)
-            .fetch_optional(&self.write)
-            .await?)
+        Ok(
+            sqlx::query_scalar("SELECT value FROM settings WHERE key = ?")
+                .bind(key)
+                .fetch_optional(&self.write)
+                .await?,
+        )
     }
 
     /// Stores a setting.
@@ -226,7 +228,8 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?;
         for chunk in cases.chunks(200) {
-            let mut q = sqlx::QueryBuilder::new("INSERT INTO cases (campaign_id, kind, idx, r1, r2, r3) ");
+            let mut q =
+                sqlx::QueryBuilder::new("INSERT INTO cases (campaign_id, kind, idx, r1, r2, r3) ");
             q.push_values(chunk, |mut b, c| {
                 let r = c.reductions.as_fractions();
                 b.push_bind(id)
@@ -278,11 +281,11 @@ impl Store {
     /// # Errors
     /// SQL failure.
     pub async fn pending_hydro(&self) -> Result<Vec<i64>, StoreError> {
-        Ok(
-            sqlx::query_scalar("SELECT id FROM campaigns WHERE hydro_status = 'pending' ORDER BY id")
-                .fetch_all(&self.read)
-                .await?,
+        Ok(sqlx::query_scalar(
+            "SELECT id FROM campaigns WHERE hydro_status = 'pending' ORDER BY id",
         )
+        .fetch_all(&self.read)
+        .await?)
     }
 
     /// The stored hydrodynamic payload with `hash`.
@@ -290,10 +293,12 @@ impl Store {
     /// # Errors
     /// SQL failure.
     pub async fn hydro_payload(&self, hash: &str) -> Result<Option<String>, StoreError> {
-        Ok(sqlx::query_scalar("SELECT payload_json FROM hydro WHERE hash = ?")
-            .bind(hash)
-            .fetch_optional(&self.read)
-            .await?)
+        Ok(
+            sqlx::query_scalar("SELECT payload_json FROM hydro WHERE hash = ?")
+                .bind(hash)
+                .fetch_optional(&self.read)
+                .await?,
+        )
     }
 
     /// The hash and status of campaign `id`'s database.
@@ -320,10 +325,12 @@ impl Store {
             .bind(now_ms())
             .execute(&mut *tx)
             .await?;
-        sqlx::query("UPDATE campaigns SET hydro_status = 'ready', hydro_error = NULL WHERE hydro_hash = ?")
-            .bind(hash)
-            .execute(&mut *tx)
-            .await?;
+        sqlx::query(
+            "UPDATE campaigns SET hydro_status = 'ready', hydro_error = NULL WHERE hydro_hash = ?",
+        )
+        .bind(hash)
+        .execute(&mut *tx)
+        .await?;
         tx.commit().await?;
         Ok(())
     }
@@ -389,7 +396,11 @@ impl Store {
     ///
     /// # Errors
     /// SQL failure or corrupt rows.
-    pub async fn lease(&self, worker_id: &str, ttl: Duration) -> Result<Option<LeaseGrant>, StoreError> {
+    pub async fn lease(
+        &self,
+        worker_id: &str,
+        ttl: Duration,
+    ) -> Result<Option<LeaseGrant>, StoreError> {
         let token = random_hex(16);
         let now = now_ms();
         let expires = now + i64::try_from(ttl.as_millis()).unwrap_or(i64::MAX / 2);
@@ -412,7 +423,8 @@ impl Store {
         let case_id: i64 = row.get(0);
         let campaign_id: i64 = row.get(1);
         let kind = kind_of(row.get::<&str, _>(2))?;
-        let index = u32::try_from(row.get::<i64, _>(3)).map_err(|e| StoreError::Corrupt(e.to_string()))?;
+        let index =
+            u32::try_from(row.get::<i64, _>(3)).map_err(|e| StoreError::Corrupt(e.to_string()))?;
         let reductions = Reductions::from_fractions([row.get(4), row.get(5), row.get(6)])
             .map_err(|e| StoreError::Corrupt(e.to_string()))?;
         let meta = self
@@ -440,7 +452,11 @@ impl Store {
     ///
     /// # Errors
     /// [`LeaseError::Stale`] inside `Ok(Err(..))` when the lease is not live.
-    pub async fn heartbeat(&self, token: &str, ttl: Duration) -> Result<Result<i64, LeaseError>, StoreError> {
+    pub async fn heartbeat(
+        &self,
+        token: &str,
+        ttl: Duration,
+    ) -> Result<Result<i64, LeaseError>, StoreError> {
         let now = now_ms();
         let expires = now + i64::try_from(ttl.as_millis()).unwrap_or(i64::MAX / 2);
         let done = sqlx::query(
@@ -463,10 +479,12 @@ impl Store {
     /// # Errors
     /// SQL failure.
     pub async fn lease_holder(&self, token: &str) -> Result<Option<LeaseHolder>, StoreError> {
-        let row = sqlx::query("SELECT id, campaign_id, status, lease_expires_ms FROM cases WHERE lease_token = ?")
-            .bind(token)
-            .fetch_optional(&self.write)
-            .await?;
+        let row = sqlx::query(
+            "SELECT id, campaign_id, status, lease_expires_ms FROM cases WHERE lease_token = ?",
+        )
+        .bind(token)
+        .fetch_optional(&self.write)
+        .await?;
         row.map(|r| {
             Ok(LeaseHolder {
                 case_id: r.get(0),
@@ -758,7 +776,11 @@ impl Store {
         for r in rows.iter().take(limit as usize) {
             cases.push(self.case_from_row(r).await?);
         }
-        let next_after = if more { cases.last().map(|c| c.id) } else { None };
+        let next_after = if more {
+            cases.last().map(|c| c.id)
+        } else {
+            None
+        };
         Ok(CasePage { cases, next_after })
     }
 

@@ -137,7 +137,9 @@ impl CampaignSpec {
 }
 
 /// A validation failure naming the field at fault.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, thiserror::Error)]
+#[derive(
+    Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, thiserror::Error,
+)]
 #[error("{field}: {reason}")]
 pub struct FieldError {
     /// Dotted path of the field (`settings.dt_s`).
@@ -222,7 +224,9 @@ pub struct CampaignCreated {
 }
 
 /// Case counts by status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct StatusCounts {
     /// Queued.
     pub queued: u64,
@@ -415,9 +419,10 @@ mod tests {
             serde_json::from_str(r#"{"settings": {"duration_s": 10, "dt_s": -1, "segments": 5}}"#)
                 .unwrap();
         assert_eq!(spec.validate().unwrap_err().field, "settings.dt_s");
-        let spec: CampaignSpec =
-            serde_json::from_str(r#"{"design": {"grid_levels": 1, "lhs_cases": 0, "lhs_seed": 1}}"#)
-                .unwrap();
+        let spec: CampaignSpec = serde_json::from_str(
+            r#"{"design": {"grid_levels": 1, "lhs_cases": 0, "lhs_seed": 1}}"#,
+        )
+        .unwrap();
         assert_eq!(spec.validate().unwrap_err().field, "design.grid_levels");
         assert!(serde_json::from_str::<CampaignSpec>(r#"{"bogus": 1}"#).is_err());
     }

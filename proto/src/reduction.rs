@@ -16,7 +16,9 @@ pub const LINE_COUNT: usize = 3;
 ///
 /// Construct with [`StiffnessReduction::new`], which validates; serde goes through the
 /// same validation, so a deserialised value is always in range.
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(try_from = "f64", into = "f64")]
 #[schemars(with = "f64")]
 pub struct StiffnessReduction(f64);

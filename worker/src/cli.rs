@@ -6,7 +6,11 @@ use clap::Parser;
 
 /// Command line of the worker.
 #[derive(Debug, Clone, Parser)]
-#[command(name = "worker", version, about = "moorfarm worker: simulates cases leased from a coordinator")]
+#[command(
+    name = "worker",
+    version,
+    about = "moorfarm worker: simulates cases leased from a coordinator"
+)]
 pub struct Args {
     /// Coordinator URL, e.g. http://127.0.0.1:8080.
     #[arg(long, env = "MOORFARM_JOIN")]
@@ -47,7 +51,9 @@ pub fn main() -> anyhow::Result<()> {
 fn init_tracing(json: bool) {
     use tracing_subscriber::EnvFilter;
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
-    let builder = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
     if json {
         builder.json().init();
     } else {

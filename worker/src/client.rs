@@ -70,7 +70,9 @@ impl Client {
         shutdown: tokio::sync::watch::Receiver<bool>,
     ) -> anyhow::Result<Self> {
         Ok(Self {
-            http: reqwest::Client::builder().timeout(REQUEST_TIMEOUT).build()?,
+            http: reqwest::Client::builder()
+                .timeout(REQUEST_TIMEOUT)
+                .build()?,
             base: base.trim_end_matches('/').to_owned(),
             token: token.to_owned(),
             shutdown,
@@ -133,7 +135,9 @@ impl Client {
             jobs,
         };
         let r = self
-            .send("register", || self.http.post(self.url("/v1/workers")).json(&body))
+            .send("register", || {
+                self.http.post(self.url("/v1/workers")).json(&body)
+            })
             .await?;
         if r.status() != StatusCode::CREATED {
             return Err(Self::refused(r).await);
@@ -154,7 +158,9 @@ impl Client {
             wait_s: LEASE_WAIT_S,
         };
         let r = self
-            .send("lease", || self.http.post(self.url("/v1/leases")).json(&body))
+            .send("lease", || {
+                self.http.post(self.url("/v1/leases")).json(&body)
+            })
             .await?;
         match r.status() {
             StatusCode::OK => r

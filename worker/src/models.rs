@@ -43,7 +43,9 @@ impl Models {
         if let Some(m) = built.get(&key) {
             return Ok(m.clone());
         }
-        let path = self.cache_dir.join(format!("hydro-{}.json", grant.hydro_hash));
+        let path = self
+            .cache_dir
+            .join(format!("hydro-{}.json", grant.hydro_hash));
         let payload = match std::fs::read(&path)
             .ok()
             .and_then(|b| serde_json::from_slice::<HydroPayload>(&b).ok())
@@ -66,11 +68,8 @@ impl Models {
         };
         let db: HydroDatabase = serde_json::from_value(payload.database).map_err(|e| bad(&e))?;
         let spec: ModelSpec = serde_json::from_value(grant.model.clone()).map_err(|e| bad(&e))?;
-        let model = Arc::new(spec.assemble(
-            db,
-            payload.hull_volume_m3,
-            grant.settings.segments as usize,
-        ));
+        let model =
+            Arc::new(spec.assemble(db, payload.hull_volume_m3, grant.settings.segments as usize));
         built.insert(key, model.clone());
         Ok(model)
     }

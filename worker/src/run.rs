@@ -209,7 +209,10 @@ async fn run_case(shared: &Shared, grant: LeaseGrant) {
                 Err(e) => {
                     tracing::error!(case = %label, error = %e, "trace refused");
                     let _ = std::fs::remove_file(&pending);
-                    let _ = shared.client.failure(&token, &format!("trace refused: {e}")).await;
+                    let _ = shared
+                        .client
+                        .failure(&token, &format!("trace refused: {e}"))
+                        .await;
                 }
             }
         }
@@ -249,9 +252,15 @@ async fn simulate_case(shared: &Shared, grant: &LeaseGrant) -> Result<(Vec<u8>, 
     let settings = grant.settings;
     tokio::task::spawn_blocking(move || {
         let start = Instant::now();
-        simulate(&model, &reductions, &sea, settings.duration_s, settings.dt_s)
-            .map(|trace| (trace.to_bytes(), start.elapsed().as_secs_f64()))
-            .map_err(|e| CaseFailure::Simulation(e.to_string()))
+        simulate(
+            &model,
+            &reductions,
+            &sea,
+            settings.duration_s,
+            settings.dt_s,
+        )
+        .map(|trace| (trace.to_bytes(), start.elapsed().as_secs_f64()))
+        .map_err(|e| CaseFailure::Simulation(e.to_string()))
     })
     .await
     .unwrap_or_else(|e| Err(CaseFailure::Simulation(format!("simulation panicked: {e}"))))

@@ -28,7 +28,10 @@ pub async fn create(
         state.hydro_permits.clone(),
         state.work_available.clone(),
     ));
-    Ok((StatusCode::CREATED, axum::Json(CampaignCreated { id, cases })))
+    Ok((
+        StatusCode::CREATED,
+        axum::Json(CampaignCreated { id, cases }),
+    ))
 }
 
 /// `GET /v1/campaigns`: every campaign with its progress, newest first.

@@ -93,7 +93,10 @@ pub async fn trace(
     let Query(q) = query.map_err(|e| query_rejection(&e))?;
     let format = q.format.as_deref().unwrap_or("bin");
     if !matches!(format, "bin" | "csv" | "json") {
-        return Err(ApiError::invalid_field("format", "must be bin, csv or json"));
+        return Err(ApiError::invalid_field(
+            "format",
+            "must be bin, csv or json",
+        ));
     }
     let stored = state
         .store
@@ -104,11 +107,7 @@ pub async fn trace(
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", stored.path.display())))?;
     if format == "bin" {
-        return Ok((
-            [(header::CONTENT_TYPE, proto::trace::BINARY_MIME)],
-            bytes,
-        )
-            .into_response());
+        return Ok(([(header::CONTENT_TYPE, proto::trace::BINARY_MIME)], bytes).into_response());
     }
     let trace = Trace::from_bytes(&bytes).map_err(|e| ApiError::internal(&e))?;
     Ok(match format {

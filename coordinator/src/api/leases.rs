@@ -8,11 +8,11 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
+use proto::Trace;
 use proto::api::{
     CaseStatus, FailureReport, LeaseExtended, LeaseRequest, RegisterWorker, SIM_WALL_HEADER,
     UploadAccepted, WorkerRegistered,
 };
-use proto::Trace;
 
 use super::{AnyToken, ApiError, ApiJson, AppState, bytes_rejection};
 use crate::config::MAX_LEASE_WAIT;
@@ -103,7 +103,11 @@ pub async fn heartbeat(
     _auth: AnyToken,
     Path(token): Path<String>,
 ) -> Result<axum::Json<LeaseExtended>, ApiError> {
-    match state.store.heartbeat(&token, state.config.lease_ttl).await? {
+    match state
+        .store
+        .heartbeat(&token, state.config.lease_ttl)
+        .await?
+    {
         Ok(expires_ms) => Ok(axum::Json(LeaseExtended { expires_ms })),
         Err(_) => Err(stale()),
     }
@@ -143,8 +147,8 @@ async fn upload_inner(
     if holder.status != CaseStatus::Leased || holder.expires_ms.is_none_or(|e| e <= now_ms()) {
         return Err(stale());
     }
-    let trace = Trace::from_bytes(&bytes)
-        .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+    let trace =
+        Trace::from_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
     let meta = state
         .store
         .campaign_meta(holder.campaign_id)
@@ -164,7 +168,10 @@ async fn upload_inner(
     if (trace.dt_s - settings.dt_s).abs() > 1e-9 * settings.dt_s {
         return Err(ApiError::invalid_field(
             "trace",
-            format!("step {} s is not the campaign's {} s", trace.dt_s, settings.dt_s),
+            format!(
+                "step {} s is not the campaign's {} s",
+                trace.dt_s, settings.dt_s
+            ),
         ));
     }
     let sim_wall_s = headers
@@ -184,7 +191,15 @@ async fn upload_inner(
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
     match state
         .store
-        .accept_trace(token, holder.case_id, &relative, &trace, crc, bytes.len(), sim_wall_s)
+        .accept_trace(
+            token,
+            holder.case_id,
+            &relative,
+            &trace,
+            crc,
+            bytes.len(),
+            sim_wall_s,
+        )
         .await?
     {
         Ok(()) => {

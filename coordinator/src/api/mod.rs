@@ -83,7 +83,11 @@ impl ApiError {
 
     /// 404.
     pub fn not_found(what: &str) -> Self {
-        Self::new(StatusCode::NOT_FOUND, "not_found", format!("{what} not found"))
+        Self::new(
+            StatusCode::NOT_FOUND,
+            "not_found",
+            format!("{what} not found"),
+        )
     }
 
     /// A server fault: the detail is logged, the client gets a generic answer.
@@ -189,7 +193,8 @@ fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
     let token = header.strip_prefix("Bearer ").ok_or_else(unauthorized)?;
     let h = token_hash(token.trim());
     // Comparing fixed-size digests: no early exit leaks the token's prefix.
-    let eq = |a: &[u8; 32], b: &[u8; 32]| a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0;
+    let eq =
+        |a: &[u8; 32], b: &[u8; 32]| a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0;
     if eq(&h, &state.admin_token_sha256) {
         Ok(Role::Admin)
     } else if eq(&h, &state.worker_token_sha256) {

@@ -7,7 +7,9 @@ use axum::response::{IntoResponse, Response};
 use super::{ApiError, AppState};
 
 /// `GET /healthz`: 200 when the database answers.
-pub async fn healthz(State(state): State<AppState>) -> Result<axum::Json<serde_json::Value>, ApiError> {
+pub async fn healthz(
+    State(state): State<AppState>,
+) -> Result<axum::Json<serde_json::Value>, ApiError> {
     let counts = state.store.counts(None).await?;
     Ok(axum::Json(serde_json::json!({
         "status": "ok",

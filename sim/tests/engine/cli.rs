@@ -209,3 +209,38 @@ fn a_written_model_file_runs_a_binary_case_and_bad_files_name_the_field() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("parts[0].mass_kg"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn moorsim_case_writes_the_bits_of_the_library_simulation() {
+    // The farm's end-to-end test compares the coordinator's traces with the library
+    // calls `moorsim case` makes; this closes the chain: the binary writes those bits.
+    use sim::platform::simulate::{SeaInput, simulate};
+    let dir = std::env::temp_dir().join(format!("moorsim-bits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut spec = sim::model::ModelSpec::oc4();
+    spec.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
+    spec.omega_step_rad_s = 0.1;
+    spec.omega_count = 20;
+    let toml = dir.join("m.toml");
+    std::fs::write(&toml, spec.to_toml().unwrap()).unwrap();
+    let out = dir.join("t.bin");
+    super::run_ok(
+        super::moorsim_cmd()
+            .args(["case", "--reductions", "0.45,0.9,0.1", "--duration", "15"])
+            .args(["--segments", "10", "--seed", "11", "--model"])
+            .arg(&toml)
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .arg("--out")
+            .arg(&out),
+    );
+    let model = spec.build(0.0, 10, None).unwrap();
+    let sea = SeaInput {
+        seed: 11,
+        ..SeaInput::default()
+    };
+    let r = proto::Reductions::from_fractions([0.45, 0.9, 0.1]).unwrap();
+    let expected = simulate(&model, &r, &sea, 15.0, 0.05).unwrap().to_bytes();
+    assert!(std::fs::read(&out).unwrap() == expected);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,267 @@
+//! End-to-end tests of the farm: a real `coordinator` process and real `worker`
+//! processes on loopback, with faults injected (SIGKILL, restart, late uploads, bad
+//! requests).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod campaign;
+mod faults;
+mod protocol;
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use proto::api::{CampaignInfo, CampaignSpec, CasePage, DesignSpec};
+use proto::{SeaState, SimSettings};
+
+/// Tokens every test coordinator runs with.
+pub const WORKER_TOKEN: &str = "test-worker-token";
+/// Admin token.
+pub const ADMIN_TOKEN: &str = "test-admin-token";
+
+/// A scratch folder removed on drop.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    /// A fresh folder for test `name`.
+    pub fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!(
+            "moorfarm-e2e-{name}-{}-{}",
+            std::process::id(),
+            Instant::now().elapsed().as_nanos()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Self(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A running coordinator process.
+pub struct Coordinator {
+    /// The process.
+    pub child: Child,
+    /// Its base URL.
+    pub url: String,
+    /// Its port.
+    pub port: u16,
+}
+
+impl Coordinator {
+    /// Starts `coordinator serve` on `port` (0: any) with the database in `dir`.
+    pub fn start(dir: &Path, port: u16, lease_ttl_s: u64) -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_coordinator"))
+            .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
+            .arg("--db")
+            .arg(dir.join("farm.db"))
+            .args([
+                "--lease-ttl-s",
+                &lease_ttl_s.to_string(),
+                "--max-attempts",
+                "3",
+            ])
+            .env("MOORFARM_WORKER_TOKEN", WORKER_TOKEN)
+            .env("MOORFARM_ADMIN_TOKEN", ADMIN_TOKEN)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap();
+        let stdout = child.stdout.take().unwrap();
+        let mut line = String::new();
+        BufReader::new(stdout).read_line(&mut line).unwrap();
+        let url = line
+            .trim()
+            .rsplit(' ')
+            .next()
+            .expect("listening line")
+            .to_owned();
+        let port = url.rsplit(':').next().unwrap().parse().unwrap();
+        Self { child, url, port }
+    }
+
+    /// SIGTERM, then wait for the exit.
+    pub fn stop(mut self) {
+        signal(&self.child, "TERM");
+        let _ = self.child.wait();
+    }
+}
+
+impl Drop for Coordinator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Sends a signal by name to a child.
+pub fn signal(child: &Child, name: &str) {
+    let _ = Command::new("kill")
+        .arg(format!("-{name}"))
+        .arg(child.id().to_string())
+        .status();
+}
+
+/// Starts a worker process.
+pub fn start_worker(url: &str, dir: &Path, jobs: usize, exit_when_idle: bool) -> Child {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_worker"));
+    cmd.args(["--join", url, "--jobs", &jobs.to_string()])
+        .arg("--cache-dir")
+        .arg(dir)
+        .env("MOORFARM_WORKER_TOKEN", WORKER_TOKEN)
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit());
+    if exit_when_idle {
+        cmd.arg("--exit-when-idle");
+    }
+    cmd.spawn().unwrap()
+}
+
+/// The coarse OC4 model the tests run (8 m panels, 20 frequencies: a 1 s solve).
+pub fn coarse_model() -> sim::model::ModelSpec {
+    let mut m = sim::model::ModelSpec::oc4();
+    m.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
+    m.omega_step_rad_s = 0.1;
+    m.omega_count = 20;
+    m
+}
+
+/// A campaign spec with the coarse model, `levels`³ grid + `lhs` LHS cases of
+/// `duration_s`.
+pub fn small_spec(levels: u32, lhs: u32, duration_s: f64) -> CampaignSpec {
+    CampaignSpec {
+        name: "e2e".into(),
+        model: Some(serde_json::to_value(coarse_model()).unwrap()),
+        sea_state: SeaState {
+            seed: 11,
+            ..SeaState::default()
+        },
+        settings: SimSettings {
+            duration_s,
+            dt_s: 0.05,
+            segments: 10,
+        },
+        design: DesignSpec {
+            grid_levels: levels,
+            lhs_cases: lhs,
+            lhs_seed: 5,
+        },
+    }
+}
+
+/// An HTTP client of the test.
+pub fn http() -> reqwest::Client {
+    reqwest::Client::builder()
+        .timeout(Duration::from_secs(60))
+        .build()
+        .unwrap()
+}
+
+/// Creates a campaign; returns its id.
+pub async fn create_campaign(url: &str, spec: &CampaignSpec) -> i64 {
+    let r = http()
+        .post(format!("{url}/v1/campaigns"))
+        .bearer_auth(ADMIN_TOKEN)
+        .json(spec)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201, "{}", r.text().await.unwrap());
+    let v: serde_json::Value = r.json().await.unwrap();
+    v["id"].as_i64().unwrap()
+}
+
+/// The campaign's progress.
+pub async fn campaign(url: &str, id: i64) -> CampaignInfo {
+    http()
+        .get(format!("{url}/v1/campaigns/{id}"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap()
+}
+
+/// Every case of a campaign (all pages).
+pub async fn all_cases(url: &str, id: i64) -> Vec<proto::api::CaseInfo> {
+    let mut out = Vec::new();
+    let mut after = 0;
+    loop {
+        let page: CasePage = http()
+            .get(format!(
+                "{url}/v1/cases?campaign={id}&limit=10&after={after}"
+            ))
+            .bearer_auth(WORKER_TOKEN)
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        out.extend(page.cases);
+        match page.next_after {
+            Some(a) => after = a,
+            None => return out,
+        }
+    }
+}
+
+/// Polls until `done(info)` or panics after `timeout`.
+pub async fn wait_for(
+    url: &str,
+    id: i64,
+    timeout: Duration,
+    done: impl Fn(&CampaignInfo) -> bool,
+) -> CampaignInfo {
+    let start = Instant::now();
+    loop {
+        let info = campaign(url, id).await;
+        if done(&info) {
+            return info;
+        }
+        assert!(
+            start.elapsed() < timeout,
+            "timed out waiting; campaign {:?}, hydro {}",
+            info.counts,
+            info.hydro
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
+/// Waits for a child to exit, killing it after `timeout`.
+pub fn wait_exit(child: &mut Child, timeout: Duration) -> std::process::ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        if start.elapsed() > timeout {
+            let _ = child.kill();
+            panic!("process did not exit within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// The stored binary trace of a case.
+pub async fn trace_bytes(url: &str, case_id: i64) -> Vec<u8> {
+    let r = http()
+        .get(format!("{url}/v1/cases/{case_id}/trace"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    r.bytes().await.unwrap().to_vec()
+}
