@@ -21,8 +21,8 @@
 //! directory, one per accepted case, with shape and checksum in the database: 1,100
 //! full-size traces are 0.7 GB, which would make every SQLite checkpoint and backup
 //! carry them; as files they are written in parallel outside the single writer, and the
-//! database stays small. A file is named by its case and lease token, written to a
-//! temporary name, renamed, and only then committed: a refused or crashed upload leaves
+//! database stays small. A file is named by its case and lease token (unique to the
+//! lease) and committed only after it is written: a refused or crashed upload leaves
 //! at most an orphan file, never a wrong trace.
 //!
 //! # Layout

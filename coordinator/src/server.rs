@@ -14,6 +14,8 @@ use crate::store::{Store, random_hex};
 
 /// How often expired leases are looked for.
 const REAP_EVERY: Duration = Duration::from_millis(500);
+/// A passive WAL checkpoint every this many reaper ticks (1 s).
+const CHECKPOINT_EVERY_TICKS: u64 = 2;
 
 /// The token hash for `role`: the configured token, else the one stored at the first
 /// start, else a new one — printed once, stored only as its hash.
@@ -61,6 +63,9 @@ pub async fn serve(
         metrics: Arc::new(Metrics::default()),
         work_available: Arc::new(Notify::new()),
         hydro_permits: Arc::new(Semaphore::new(1)),
+        upload_permits: Arc::new(Semaphore::new(
+            std::thread::available_parallelism().map_or(1, usize::from),
+        )),
         worker_token_sha256: worker,
         admin_token_sha256: admin,
     };
@@ -76,8 +81,15 @@ pub async fn serve(
         let state = state.clone();
         tokio::spawn(async move {
             let mut tick = tokio::time::interval(REAP_EVERY);
+            let mut n: u64 = 0;
             loop {
                 tick.tick().await;
+                n += 1;
+                if n % CHECKPOINT_EVERY_TICKS == 0 {
+                    if let Err(e) = state.store.checkpoint().await {
+                        tracing::warn!(error = %e, "WAL checkpoint");
+                    }
+                }
                 match state.store.reap_expired(state.config.max_attempts).await {
                     Ok(0) => {}
                     Ok(n) => {

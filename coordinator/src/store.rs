@@ -80,6 +80,7 @@ pub struct CampaignMeta {
 pub struct Store {
     write: SqlitePool,
     read: SqlitePool,
+    maintenance: SqlitePool,
     data_dir: PathBuf,
     campaigns: Arc<RwLock<HashMap<i64, Arc<CampaignMeta>>>>,
 }
@@ -151,11 +152,17 @@ impl Store {
             .synchronous(SqliteSynchronous::Normal)
             .busy_timeout(BUSY_TIMEOUT)
             .foreign_keys(true);
+        // The writer never checkpoints inside a commit (a checkpoint fsyncs, stalling
+        // every write behind it): a background task checkpoints passively instead.
         let write = SqlitePoolOptions::new()
+            .max_connections(1)
+            .connect_with(options.clone().pragma("wal_autocheckpoint", "0"))
+            .await?;
+        sqlx::migrate!("../migrations").run(&write).await?;
+        let maintenance = SqlitePoolOptions::new()
             .max_connections(1)
             .connect_with(options.clone())
             .await?;
-        sqlx::migrate!("../migrations").run(&write).await?;
         let read = SqlitePoolOptions::new()
             .max_connections(READERS)
             .connect_with(options.read_only(true))
@@ -163,6 +170,7 @@ impl Store {
         let store = Self {
             write,
             read,
+            maintenance,
             data_dir: data_dir.to_owned(),
             campaigns: Arc::default(),
         };
@@ -174,9 +182,25 @@ impl Store {
         &self.data_dir
     }
 
-    /// Closes both pools (WAL checkpoint on the last connection).
+    /// Copies committed WAL pages into the database without blocking writers (run
+    /// periodically; the writer's own automatic checkpoints are off).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn checkpoint(&self) -> Result<(), StoreError> {
+        sqlx::query("PRAGMA wal_checkpoint(PASSIVE)")
+            .execute(&self.maintenance)
+            .await?;
+        Ok(())
+    }
+
+    /// Closes the pools (a final truncating checkpoint on the way).
     pub async fn close(&self) {
+        let _ = sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+            .execute(&self.maintenance)
+            .await;
         self.read.close().await;
+        self.maintenance.close().await;
         self.write.close().await;
     }
 
@@ -522,7 +546,7 @@ impl Store {
         token: &str,
         case_id: i64,
         relative: &str,
-        trace: &proto::Trace,
+        (samples, dt_s): (usize, f64),
         crc32: u32,
         bytes: usize,
         sim_wall_s: Option<f64>,
@@ -545,9 +569,9 @@ impl Store {
         }
         sqlx::query("INSERT INTO traces (case_id, channels, samples, dt_s, crc32, bytes, path, uploaded_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?)")
             .bind(case_id)
-            .bind(trace.channels.len() as i64)
-            .bind(trace.len() as i64)
-            .bind(trace.dt_s)
+            .bind(proto::trace::CHANNELS as i64)
+            .bind(samples as i64)
+            .bind(dt_s)
             .bind(i64::from(crc32))
             .bind(bytes as i64)
             .bind(relative)

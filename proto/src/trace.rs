@@ -150,12 +150,29 @@ impl Trace {
         out
     }
 
-    /// Parses and validates [`Self::to_bytes`] output: layout, checksum, channel count,
-    /// step and finiteness of every sample.
+    /// Validates [`Self::to_bytes`] output in place, without decoding it: layout,
+    /// checksum, channel count, step and finiteness of every sample. Returns the
+    /// number of samples per channel and the step [s].
     ///
     /// # Errors
     /// The first check that fails.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, TraceFormatError> {
+    pub fn check_bytes(bytes: &[u8]) -> Result<(usize, f64), TraceFormatError> {
+        let (samples, dt_s) = Self::check_layout(bytes)?;
+        let data = &bytes[BINARY_HEADER_BYTES..bytes.len() - BINARY_TRAILER_BYTES];
+        if let Some(k) = data
+            .chunks_exact(4)
+            .position(|b| !f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite())
+        {
+            return Err(TraceFormatError::NonFinite {
+                channel: k / samples.max(1),
+                sample: k % samples.max(1),
+            });
+        }
+        Ok((samples, dt_s))
+    }
+
+    /// Header, length, checksum, channel count and step; the samples and step.
+    fn check_layout(bytes: &[u8]) -> Result<(usize, f64), TraceFormatError> {
         let min = BINARY_HEADER_BYTES + BINARY_TRAILER_BYTES;
         if bytes.len() < min {
             return Err(TraceFormatError::Length {
@@ -196,7 +213,18 @@ impl Trace {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(TraceFormatError::Step(dt_s));
         }
-        let data = &body[BINARY_HEADER_BYTES..];
+        Ok((samples, dt_s))
+    }
+
+    /// Parses and validates [`Self::to_bytes`] output: layout, checksum, channel count,
+    /// step and finiteness of every sample.
+    ///
+    /// # Errors
+    /// The first check that fails.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, TraceFormatError> {
+        let (samples, dt_s) = Self::check_layout(bytes)?;
+        let channels = CHANNELS;
+        let data = &bytes[BINARY_HEADER_BYTES..bytes.len() - BINARY_TRAILER_BYTES];
         let mut out = Vec::with_capacity(channels);
         for c in 0..channels {
             let chunk = &data[4 * c * samples..4 * (c + 1) * samples];
@@ -341,6 +369,15 @@ mod tests {
                 sample: 3
             })
         );
+        assert!(Trace::check_bytes(&flipped).is_err());
+        assert_eq!(
+            Trace::check_bytes(&bad.to_bytes()),
+            Err(TraceFormatError::NonFinite {
+                channel: 7,
+                sample: 3
+            })
+        );
+        assert_eq!(Trace::check_bytes(&bytes), Ok((50, 0.05)));
         let mut magic = bytes;
         magic[0] = b'X';
         assert_eq!(Trace::from_bytes(&magic), Err(TraceFormatError::Magic));

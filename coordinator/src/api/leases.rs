@@ -4,7 +4,6 @@
 use std::time::{Duration, Instant};
 
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -14,8 +13,8 @@ use proto::api::{
     UploadAccepted, WorkerRegistered,
 };
 
-use super::{AnyToken, ApiError, ApiJson, AppState, bytes_rejection};
-use crate::config::MAX_LEASE_WAIT;
+use super::{AnyToken, ApiError, ApiJson, AppState};
+use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
 use crate::now_ms;
 use crate::store::LeaseError;
@@ -121,8 +120,31 @@ pub async fn upload(
     _auth: AnyToken,
     Path(token): Path<String>,
     headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
+    body: axum::body::Body,
 ) -> Result<Response, ApiError> {
+    // Bounded concurrency: bodies are read and validated a few at a time, so that a
+    // burst of uploads queues in TCP back-pressure instead of crowding out leases
+    // and heartbeats.
+    let _permit = state
+        .upload_permits
+        .acquire()
+        .await
+        .map_err(|e| ApiError::internal(&e))?;
+    let body = axum::body::to_bytes(body, TRACE_BODY_LIMIT_BYTES)
+        .await
+        .map_err(|e| {
+            if std::error::Error::source(&e)
+                .is_some_and(|s| s.is::<http_body_util::LengthLimitError>())
+            {
+                ApiError::new(
+                    StatusCode::PAYLOAD_TOO_LARGE,
+                    "body_too_large",
+                    format!("trace uploads are limited to {TRACE_BODY_LIMIT_BYTES} bytes"),
+                )
+            } else {
+                ApiError::new(StatusCode::BAD_REQUEST, "bad_body", e.to_string())
+            }
+        });
     let result = upload_inner(&state, &token, &headers, body).await;
     match &result {
         Ok(_) => {}
@@ -136,9 +158,9 @@ async fn upload_inner(
     state: &AppState,
     token: &str,
     headers: &HeaderMap,
-    body: Result<Bytes, BytesRejection>,
+    body: Result<Bytes, ApiError>,
 ) -> Result<Response, ApiError> {
-    let bytes = body.map_err(|e| bytes_rejection(&e))?;
+    let bytes = body?;
     let holder = state.store.lease_holder(token).await?.ok_or_else(stale)?;
     let crc = crc_of(&bytes);
     if holder.status == CaseStatus::Done {
@@ -147,8 +169,8 @@ async fn upload_inner(
     if holder.status != CaseStatus::Leased || holder.expires_ms.is_none_or(|e| e <= now_ms()) {
         return Err(stale());
     }
-    let trace =
-        Trace::from_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+    let (samples, dt_s) =
+        Trace::check_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
     let meta = state
         .store
         .campaign_meta(holder.campaign_id)
@@ -156,22 +178,16 @@ async fn upload_inner(
         .ok_or_else(|| ApiError::internal(&"campaign of a leased case is missing"))?;
     let settings = meta.spec.settings;
     let expected = settings.sample_count();
-    if trace.len() != expected {
+    if samples != expected {
         return Err(ApiError::invalid_field(
             "trace",
-            format!(
-                "shape 9 × {} does not match the campaign's 9 × {expected}",
-                trace.len()
-            ),
+            format!("shape 9 × {samples} does not match the campaign's 9 × {expected}"),
         ));
     }
-    if (trace.dt_s - settings.dt_s).abs() > 1e-9 * settings.dt_s {
+    if (dt_s - settings.dt_s).abs() > 1e-9 * settings.dt_s {
         return Err(ApiError::invalid_field(
             "trace",
-            format!(
-                "step {} s is not the campaign's {} s",
-                trace.dt_s, settings.dt_s
-            ),
+            format!("step {dt_s} s is not the campaign's {} s", settings.dt_s),
         ));
     }
     let sim_wall_s = headers
@@ -186,7 +202,8 @@ async fn upload_inner(
         holder.campaign_id, holder.case_id, token
     );
     let path = state.store.data_dir().join(&relative);
-    write_atomic(&path, &bytes)
+    let size = bytes.len();
+    write_file(path.clone(), bytes)
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
     match state
@@ -195,9 +212,9 @@ async fn upload_inner(
             token,
             holder.case_id,
             &relative,
-            &trace,
+            (samples, dt_s),
             crc,
-            bytes.len(),
+            size,
             sim_wall_s,
         )
         .await?
@@ -263,14 +280,18 @@ async fn duplicate_or_conflict(
     }
 }
 
-/// Writes `bytes` to a temporary sibling, then renames it over `path`.
-async fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        tokio::fs::create_dir_all(dir).await?;
-    }
-    let tmp = path.with_extension("part");
-    tokio::fs::write(&tmp, bytes).await?;
-    tokio::fs::rename(&tmp, path).await
+/// Writes `bytes` to `path` on the blocking pool (no copy of the body). The name is
+/// unique to the lease and the database refers to it only after the write returned,
+/// so a partial file can never be taken for a trace.
+async fn write_file(path: std::path::PathBuf, bytes: Bytes) -> std::io::Result<()> {
+    tokio::task::spawn_blocking(move || {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        std::fs::write(&path, &bytes)
+    })
+    .await
+    .map_err(std::io::Error::other)?
 }
 
 /// `POST /v1/leases/{token}/failure`: records the reason; the case is queued again or

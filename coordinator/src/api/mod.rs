@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use axum::Router;
-use axum::extract::rejection::{BytesRejection, JsonRejection, QueryRejection};
+use axum::extract::rejection::{JsonRejection, QueryRejection};
 use axum::extract::{DefaultBodyLimit, FromRequest, FromRequestParts, MatchedPath, Request, State};
 use axum::http::{StatusCode, request::Parts};
 use axum::middleware::{self, Next};
@@ -26,7 +26,7 @@ use proto::api::ErrorBody;
 use sha2::{Digest, Sha256};
 use tokio::sync::{Notify, Semaphore};
 
-use crate::config::{Config, JSON_BODY_LIMIT_BYTES, TRACE_BODY_LIMIT_BYTES};
+use crate::config::{Config, JSON_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
 use crate::store::{Store, StoreError};
 
@@ -43,6 +43,8 @@ pub struct AppState {
     pub work_available: Arc<Notify>,
     /// One hydrodynamic solve at a time.
     pub hydro_permits: Arc<Semaphore>,
+    /// Uploads read and validated at once.
+    pub upload_permits: Arc<Semaphore>,
     /// SHA-256 of the worker token.
     pub worker_token_sha256: [u8; 32],
     /// SHA-256 of the admin token.
@@ -152,17 +154,6 @@ where
     }
 }
 
-/// Maps a body-bytes rejection (size limit) to a JSON error.
-pub fn bytes_rejection(r: &BytesRejection) -> ApiError {
-    let status = r.status();
-    let code = if status == StatusCode::PAYLOAD_TOO_LARGE {
-        "body_too_large"
-    } else {
-        "bad_body"
-    };
-    ApiError::new(status, code, r.body_text())
-}
-
 /// Maps a query-string rejection to a JSON 400.
 pub fn query_rejection(r: &QueryRejection) -> ApiError {
     ApiError::new(StatusCode::BAD_REQUEST, "bad_query", r.body_text())
@@ -259,9 +250,10 @@ async fn fallback() -> ApiError {
 
 /// The full router.
 pub fn router(state: AppState) -> Router {
+    // The upload handler reads its body itself, with its own limit.
     let uploads = Router::new()
         .route("/v1/leases/{token}/trace", put(leases::upload))
-        .layer(DefaultBodyLimit::max(TRACE_BODY_LIMIT_BYTES));
+        .layer(DefaultBodyLimit::disable());
     let json = Router::new()
         .route("/healthz", get(ops::healthz))
         .route("/metrics", get(ops::metrics))

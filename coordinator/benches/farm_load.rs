@@ -1,0 +1,159 @@
+//! Load test of the worker protocol on loopback: `CLIENTS` concurrent clients each
+//! repeating lease → heartbeat → upload of a full-size trace (9 × 18,001 f32,
+//! 648 KB) against a real coordinator (in this process, on its own runtime threads,
+//! HTTP over 127.0.0.1). Prints round trips per second and the lease latency
+//! percentiles.
+//!
+//! `cargo bench -p moorfarm-coordinator --bench farm_load [-- ROUND_TRIPS [CLIENTS]]`
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use proto::api::{CampaignSpec, DesignSpec, LeaseGrant, WorkerRegistered};
+use proto::{SimSettings, Trace};
+
+const WORKER: &str = "bench-worker";
+const ADMIN: &str = "bench-admin";
+
+fn full_trace() -> Vec<u8> {
+    let settings = SimSettings::default();
+    let n = settings.sample_count();
+    let mut t = Trace::with_capacity(settings.dt_s, n);
+    for k in 0..n {
+        t.push(std::array::from_fn(|c| ((k * (c + 1)) as f64 * 1e-3).sin()));
+    }
+    t.to_bytes()
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let round_trips: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(3000);
+    let clients: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(64);
+    let base = std::env::var_os("MOORFARM_LOAD_DIR").map_or_else(std::env::temp_dir, Into::into);
+    let dir = base.join(format!("moorfarm-load-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir)?;
+    // The server on its own runtime, as a separate process would have.
+    let server_rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
+    let mut config = coordinator::config::Config::new(dir.join("load.db"));
+    config.listen = "127.0.0.1:0".parse()?;
+    config.worker_token = Some(WORKER.into());
+    config.admin_token = Some(ADMIN.into());
+    let (tx, rx) = std::sync::mpsc::channel();
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    server_rt.spawn(coordinator::server::serve(
+        config,
+        move |addr| {
+            let _ = tx.send(addr);
+        },
+        Some(Box::pin(async move {
+            let _ = stop_rx.await;
+        })),
+    ));
+    let addr = rx.recv_timeout(Duration::from_secs(30))?;
+    let url = format!("http://{addr}");
+    // The load generator on one thread: it stands in for remote workers, and one
+    // thread keeps its own scheduling overhead off the server's cores.
+    let client_rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let result = client_rt.block_on(async move {
+        let http = reqwest::Client::new();
+        let mut model = sim::model::ModelSpec::oc4();
+        model.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
+        model.omega_step_rad_s = 0.1;
+        model.omega_count = 20;
+        let spec = CampaignSpec {
+            name: "load".into(),
+            model: Some(serde_json::to_value(&model)?),
+            design: DesignSpec { grid_levels: 20, lhs_cases: 0, lhs_seed: 1 },
+            ..CampaignSpec::default()
+        };
+        let r = http.post(format!("{url}/v1/campaigns")).bearer_auth(ADMIN).json(&spec).send().await?;
+        anyhow::ensure!(r.status() == 201, "campaign: {}", r.text().await?);
+        let id = r.json::<serde_json::Value>().await?["id"].as_i64().unwrap_or(1);
+        // Wait for the hydrodynamic database (leases start after it).
+        loop {
+            let c: serde_json::Value = http.get(format!("{url}/v1/campaigns/{id}")).bearer_auth(WORKER).send().await?.json().await?;
+            if c["hydro"] == "ready" {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        let trace = bytes_of(full_trace());
+        let remaining = Arc::new(std::sync::atomic::AtomicUsize::new(round_trips));
+        let start = Instant::now();
+        let mut tasks = tokio::task::JoinSet::new();
+        for k in 0..clients {
+            let http = http.clone();
+            let url = url.clone();
+            let trace = trace.clone();
+            let remaining = remaining.clone();
+            tasks.spawn(async move {
+                let reg: WorkerRegistered = http.post(format!("{url}/v1/workers")).bearer_auth(WORKER)
+                    .json(&serde_json::json!({"name": format!("load-{k}"), "jobs": 1}))
+                    .send().await?.json().await?;
+                let mut lease_latency = Vec::new();
+                while remaining.fetch_update(std::sync::atomic::Ordering::SeqCst, std::sync::atomic::Ordering::SeqCst, |n| n.checked_sub(1)).is_ok() {
+                    let t0 = Instant::now();
+                    let r = http.post(format!("{url}/v1/leases")).bearer_auth(WORKER)
+                        .json(&serde_json::json!({"worker_id": reg.worker_id, "wait_s": 0}))
+                        .send().await?;
+                    anyhow::ensure!(r.status() == 200, "lease: {}", r.status());
+                    let grant: LeaseGrant = r.json().await?;
+                    lease_latency.push(t0.elapsed().as_secs_f64());
+                    let r = http.post(format!("{url}/v1/leases/{}/heartbeat", grant.token)).bearer_auth(WORKER).send().await?;
+                    anyhow::ensure!(r.status() == 200, "heartbeat: {}", r.status());
+                    let r = http.put(format!("{url}/v1/leases/{}/trace", grant.token)).bearer_auth(WORKER)
+                        .header("content-type", proto::trace::BINARY_MIME)
+                        .body(trace.clone()).send().await?;
+                    anyhow::ensure!(r.status() == 201, "upload: {} {}", r.status(), r.text().await?);
+                }
+                anyhow::Ok(lease_latency)
+            });
+        }
+        let mut latencies = Vec::new();
+        while let Some(r) = tasks.join_next().await {
+            latencies.extend(r??);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        latencies.sort_by(f64::total_cmp);
+        let pct = |p: f64| latencies[((latencies.len() as f64 - 1.0) * p).round() as usize] * 1e3;
+        println!("farm load: {} round trips (lease + heartbeat + 648,060-byte upload), {clients} clients", latencies.len());
+        println!("  {:.0} round trips/s ({:.1} s, {:.0} MB/s of traces)", latencies.len() as f64 / wall, wall, latencies.len() as f64 * 0.648 / wall);
+        println!("  lease latency seen by the clients: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms", pct(0.5), pct(0.9), pct(0.99), pct(1.0));
+        // The server's own view: its request-latency histogram of POST /v1/leases.
+        let metrics = http.get(format!("{url}/metrics")).send().await?.text().await?;
+        for route in ["/v1/leases", "/v1/leases/{token}/heartbeat", "/v1/leases/{token}/trace"] {
+            let mut buckets: Vec<(f64, f64)> = metrics
+                .lines()
+                .filter(|l| l.starts_with("moorfarm_http_request_duration_seconds_bucket")
+                    && l.contains(&format!("route=\"{route}\""))
+                    && (l.contains("status=\"200\"") || l.contains("status=\"201\"")))
+                .filter_map(|l| {
+                    let le = l.split("le=\"").nth(1)?.split('"').next()?;
+                    let n: f64 = l.rsplit(' ').next()?.parse().ok()?;
+                    Some((if le == "+Inf" { f64::INFINITY } else { le.parse().ok()? }, n))
+                })
+                .collect();
+            buckets.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let total = buckets.last().map_or(0.0, |b| b.1);
+            let bound = |p: f64| buckets.iter().find(|b| b.1 >= p * total).map_or(f64::NAN, |b| b.0 * 1e3);
+            println!("  server-side {route}: p50 ≤ {} ms, p99 ≤ {} ms (histogram bucket bounds)", bound(0.5), bound(0.99));
+        }
+        anyhow::Ok(())
+    });
+    let _ = stop_tx.send(());
+    server_rt.shutdown_timeout(Duration::from_secs(5));
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn bytes_of(v: Vec<u8>) -> axum::body::Bytes {
+    axum::body::Bytes::from(v)
+}
