@@ -1,0 +1,15 @@
+//! moorfarm's failure identifier: the paper's 1-D CNN (section 3.2, Table 2) in burn.
+//!
+//! Inputs are the 9-channel traces of the farm, standardised per channel with
+//! statistics of the training split only; outputs are the three stiffness reductions
+//! in percent (as the paper's MSE and MAE are). Adam with PyTorch's ε = 1e-8, lr 0.01,
+//! batch 32, 600 epochs by default.
+//!
+//! # Layout
+//! - [`model`]: the network and its shapes.
+//! - [`metrics`]: MSE, MAE, R² per line and overall (paper eqs. 11a–c).
+//! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
+
+pub mod data;
+pub mod metrics;
+pub mod model;

@@ -1,0 +1,98 @@
+//! Regression metrics of the paper (eqs. 11a–c), per line and overall.
+//!
+//! ```text
+//! MSE = (1/n) Σ (y − ŷ)²      MAE = (1/n) Σ |y − ŷ|      R² = 1 − Σ (y − ŷ)² / Σ (y − ȳ)²
+//! ```
+//! "Overall" pools every line's values into one set of n·3 pairs (R² about the pooled
+//! mean), as the paper's Table 3 reports a single overall figure.
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::OUTPUTS;
+
+/// MSE, MAE and R² of one set of pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scores {
+    /// Mean squared error [%²].
+    pub mse: f64,
+    /// Mean absolute error [%].
+    pub mae: f64,
+    /// Coefficient of determination [-].
+    pub r2: f64,
+}
+
+/// Scores per line and overall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Lines 1–3.
+    pub lines: [Scores; OUTPUTS],
+    /// All lines pooled.
+    pub overall: Scores,
+}
+
+/// Scores of `(actual, predicted)` pairs; R² is NaN when the actual values are all
+/// equal.
+pub fn scores(pairs: impl Iterator<Item = (f64, f64)> + Clone) -> Scores {
+    let n = pairs.clone().count().max(1) as f64;
+    let mean = pairs.clone().map(|p| p.0).sum::<f64>() / n;
+    let (mut se, mut ae, mut tot) = (0.0, 0.0, 0.0);
+    for (y, p) in pairs {
+        se += (y - p) * (y - p);
+        ae += (y - p).abs();
+        tot += (y - mean) * (y - mean);
+    }
+    Scores {
+        mse: se / n,
+        mae: ae / n,
+        r2: if tot > 0.0 { 1.0 - se / tot } else { f64::NAN },
+    }
+}
+
+/// Per-line and overall scores of `actual` vs `predicted` rows.
+pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metrics {
+    let pairs = |l: usize| {
+        actual
+            .iter()
+            .zip(predicted)
+            .map(move |(a, p)| (f64::from(a[l]), f64::from(p[l])))
+    };
+    Metrics {
+        lines: std::array::from_fn(|l| scores(pairs(l))),
+        overall: scores((0..OUTPUTS).flat_map(pairs)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hand_computed_values() {
+        // y = [10, 20, 30], ŷ = [12, 18, 33]: errors 2, −2, 3.
+        // MSE = (4 + 4 + 9)/3 = 17/3, MAE = 7/3, ȳ = 20, SS_tot = 200, R² = 1 − 17/200.
+        let s = scores([(10.0, 12.0), (20.0, 18.0), (30.0, 33.0)].into_iter());
+        assert!((s.mse - 17.0 / 3.0).abs() < 1e-12);
+        assert!((s.mae - 7.0 / 3.0).abs() < 1e-12);
+        assert!((s.r2 - (1.0 - 17.0 / 200.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn perfect_and_mean_predictions() {
+        let actual = [[0.0, 10.0, 50.0], [30.0, 20.0, 70.0], [60.0, 90.0, 10.0]];
+        let m = metrics(&actual, &actual);
+        assert_eq!(m.overall.mse, 0.0);
+        assert!(m.lines.iter().all(|s| s.r2 == 1.0));
+        // Predicting each line's mean gives R² = 0 for that line.
+        let means = [[30.0, 40.0, 130.0 / 3.0]; 3];
+        let m = metrics(&actual, &means);
+        assert!(m.lines.iter().all(|s| s.r2.abs() < 1e-6), "{m:?}");
+        // Overall pools the nine pairs: hand check of the MAE.
+        let mae: f64 = actual
+            .iter()
+            .zip(&means)
+            .flat_map(|(a, p)| a.iter().zip(p).map(|(x, y)| f64::from((x - y).abs())))
+            .sum::<f64>()
+            / 9.0;
+        assert!((m.overall.mae - mae).abs() < 1e-9);
+    }
+}

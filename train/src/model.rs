@@ -1,0 +1,115 @@
+//! The network of the paper's Table 2: two convolution blocks and a linear read-out.
+//!
+//! ```text
+//! [B, 9, N] → Conv1d(9→64, k 3) → ReLU → MaxPool1d(2)
+//!           → Conv1d(64→128, k 3) → ReLU → MaxPool1d(2)
+//!           → flatten [B, 128·L] → Linear(128·L → 3)   (linear output, percent)
+//! L = ⌊(⌊(N − 2)/2⌋ − 2)/2⌋; N = 18,001 gives L = 4,498 and 1,753,731 parameters.
+//! ```
+//! Valid (unpadded) convolutions and non-overlapping pools, as Keras' defaults the
+//! paper's code used; the read-out length follows the input, so shorter records train
+//! the same architecture.
+
+use burn::module::Module;
+use burn::nn::conv::{Conv1d, Conv1dConfig};
+use burn::nn::pool::{MaxPool1d, MaxPool1dConfig};
+use burn::nn::{Linear, LinearConfig, Relu};
+use burn::tensor::{Device, Tensor};
+
+/// Input channels: surge, sway, heave, roll, pitch, yaw, T1, T2, T3.
+pub const CHANNELS: usize = proto::trace::CHANNELS;
+/// Outputs: the stiffness reductions of lines 1–3 [%].
+pub const OUTPUTS: usize = proto::LINE_COUNT;
+/// Filters of the first convolution.
+pub const FILTERS_1: usize = 64;
+/// Filters of the second convolution.
+pub const FILTERS_2: usize = 128;
+/// Convolution kernel size.
+pub const KERNEL: usize = 3;
+/// Pool size (and stride).
+pub const POOL: usize = 2;
+
+/// Length after one valid convolution and one pool.
+fn block_len(n: usize) -> usize {
+    n.saturating_sub(KERNEL - 1) / POOL
+}
+
+/// Time steps left after both blocks for an input of `samples` steps.
+pub fn feature_len(samples: usize) -> usize {
+    block_len(block_len(samples))
+}
+
+/// Smallest input the network accepts.
+pub const MIN_SAMPLES: usize = 10;
+
+/// The CNN.
+#[derive(Module, Debug)]
+pub struct Cnn {
+    conv1: Conv1d,
+    conv2: Conv1d,
+    pool: MaxPool1d,
+    relu: Relu,
+    head: Linear,
+}
+
+impl Cnn {
+    /// A freshly initialised network for inputs of `samples` steps (burn's default
+    /// initialisers: Kaiming-uniform, as PyTorch).
+    pub fn new(samples: usize, device: &Device) -> Self {
+        Self {
+            conv1: Conv1dConfig::new(CHANNELS, FILTERS_1, KERNEL).init(device),
+            conv2: Conv1dConfig::new(FILTERS_1, FILTERS_2, KERNEL).init(device),
+            pool: MaxPool1dConfig::new(POOL).init(),
+            relu: Relu::new(),
+            head: LinearConfig::new(FILTERS_2 * feature_len(samples), OUTPUTS).init(device),
+        }
+    }
+
+    /// The intermediate activations' shapes for a batch `[b, 9, n]` (for tests and
+    /// reports): after each block and after flattening.
+    pub fn forward_shapes(&self, x: Tensor<3>) -> Vec<Vec<usize>> {
+        let a = self.pool.forward(self.relu.forward(self.conv1.forward(x)));
+        let b = self
+            .pool
+            .forward(self.relu.forward(self.conv2.forward(a.clone())));
+        let f: Tensor<2> = b.clone().flatten(1, 2);
+        vec![a.dims().to_vec(), b.dims().to_vec(), f.dims().to_vec()]
+    }
+
+    /// `[b, 9, n]` standardised inputs → `[b, 3]` reductions [%].
+    pub fn forward(&self, x: Tensor<3>) -> Tensor<2> {
+        let x = self.pool.forward(self.relu.forward(self.conv1.forward(x)));
+        let x = self.pool.forward(self.relu.forward(self.conv2.forward(x)));
+        self.head.forward(x.flatten(1, 2))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_2_shapes_and_parameter_count() {
+        let device = Device::flex();
+        let model = Cnn::new(18_001, &device);
+        // Conv1: 9·64·3 + 64; conv2: 64·128·3 + 128; head: 128·4498·3 + 3.
+        assert_eq!(model.num_params(), 1_753_731);
+        assert_eq!(feature_len(18_001), 4_498);
+        let x = Tensor::<3>::zeros([1, 9, 18_001], &device);
+        let shapes = model.forward_shapes(x.clone());
+        assert_eq!(shapes[0], vec![1, 64, 8_999]);
+        assert_eq!(shapes[1], vec![1, 128, 4_498]);
+        assert_eq!(shapes[2], vec![1, 575_744]);
+        assert_eq!(model.forward(x).dims(), [1, 3]);
+    }
+
+    #[test]
+    fn the_read_out_follows_the_record_length() {
+        let device = Device::flex();
+        let model = Cnn::new(401, &device);
+        assert_eq!(feature_len(401), 98);
+        assert_eq!(model.num_params(), 1_792 + 24_704 + 128 * 98 * 3 + 3);
+        let y = model.forward(Tensor::<3>::zeros([4, 9, 401], &device));
+        assert_eq!(y.dims(), [4, 3]);
+    }
+}
