@@ -9,7 +9,11 @@
 //! - [`model`]: the network and its shapes.
 //! - [`metrics`]: MSE, MAE, R² per line and overall (paper eqs. 11a–c).
 //! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
+//! - [`fit`]: the training loop (Adam, best-on-validation, checkpoints) and prediction.
+//! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
 
+pub mod artifacts;
 pub mod data;
+pub mod fit;
 pub mod metrics;
 pub mod model;

@@ -84,6 +84,76 @@ impl Cnn {
     }
 }
 
+/// A named parameter tensor: shape and values (row-major).
+pub type NamedTensor = (String, Vec<usize>, Vec<f32>);
+
+fn param_data<const D: usize>(name: &str, p: &burn::module::Param<Tensor<D>>) -> NamedTensor {
+    let t = p.val();
+    let shape = t.dims().to_vec();
+    let values: Vec<f32> = t.into_data().try_to_vec::<f32>().unwrap_or_default();
+    (name.to_owned(), shape, values)
+}
+
+fn param_from<const D: usize>(
+    t: &NamedTensor,
+    expected: [usize; D],
+    device: &Device,
+) -> Result<burn::module::Param<Tensor<D>>, String> {
+    if t.1 != expected || t.2.len() != expected.iter().product::<usize>() {
+        return Err(format!("{}: shape {:?}, expected {expected:?}", t.0, t.1));
+    }
+    Ok(burn::module::Param::from_data(
+        burn::tensor::TensorData::new(t.2.clone(), expected),
+        device,
+    ))
+}
+
+impl Cnn {
+    /// Every parameter, in a fixed order: conv1 weight/bias, conv2 weight/bias, head
+    /// weight/bias.
+    pub fn tensors(&self) -> Vec<NamedTensor> {
+        let mut out = vec![param_data("conv1.weight", &self.conv1.weight)];
+        if let Some(b) = &self.conv1.bias {
+            out.push(param_data("conv1.bias", b));
+        }
+        out.push(param_data("conv2.weight", &self.conv2.weight));
+        if let Some(b) = &self.conv2.bias {
+            out.push(param_data("conv2.bias", b));
+        }
+        out.push(param_data("head.weight", &self.head.weight));
+        if let Some(b) = &self.head.bias {
+            out.push(param_data("head.bias", b));
+        }
+        out
+    }
+
+    /// A network for `samples` steps with the parameters of [`Self::tensors`].
+    ///
+    /// # Errors
+    /// Missing tensors or wrong shapes.
+    pub fn from_tensors(
+        samples: usize,
+        tensors: &[NamedTensor],
+        device: &Device,
+    ) -> Result<Self, String> {
+        let mut m = Self::new(samples, device);
+        let get = |name: &str| {
+            tensors
+                .iter()
+                .find(|t| t.0 == name)
+                .ok_or_else(|| format!("missing tensor {name}"))
+        };
+        let features = FILTERS_2 * feature_len(samples);
+        m.conv1.weight = param_from(get("conv1.weight")?, [FILTERS_1, CHANNELS, KERNEL], device)?;
+        m.conv1.bias = Some(param_from(get("conv1.bias")?, [FILTERS_1], device)?);
+        m.conv2.weight = param_from(get("conv2.weight")?, [FILTERS_2, FILTERS_1, KERNEL], device)?;
+        m.conv2.bias = Some(param_from(get("conv2.bias")?, [FILTERS_2], device)?);
+        m.head.weight = param_from(get("head.weight")?, [features, OUTPUTS], device)?;
+        m.head.bias = Some(param_from(get("head.bias")?, [OUTPUTS], device)?);
+        Ok(m)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

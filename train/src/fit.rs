@@ -1,0 +1,357 @@
+//! The training loop: Adam on the mean squared error of the reductions [%], seeded
+//! shuffling, validation after every epoch, best-on-validation model kept, a
+//! checkpoint per epoch.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Device, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+
+use crate::artifacts::{ArtifactError, save_weights};
+use crate::data::{Dataset, Normalisation, shuffled};
+use crate::model::{CHANNELS, Cnn, OUTPUTS};
+
+/// Paper: Adam learning rate.
+pub const PAPER_LEARNING_RATE: f64 = 0.01;
+/// Paper: batch size.
+pub const PAPER_BATCH_SIZE: usize = 32;
+/// Paper: epochs.
+pub const PAPER_EPOCHS: usize = 600;
+/// PyTorch's Adam ε (burn's default is 1e-5).
+pub const PYTORCH_ADAM_EPSILON: f32 = 1e-8;
+
+/// Hyper-parameters of a training run (saved beside the weights).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Cases per batch.
+    pub batch_size: usize,
+    /// Passes over the training cases.
+    pub epochs: usize,
+    /// Adam ε.
+    pub adam_epsilon: f32,
+    /// Seed of initialisation and shuffling.
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    /// The paper's settings.
+    fn default() -> Self {
+        Self {
+            learning_rate: PAPER_LEARNING_RATE,
+            batch_size: PAPER_BATCH_SIZE,
+            epochs: PAPER_EPOCHS,
+            adam_epsilon: PYTORCH_ADAM_EPSILON,
+            seed: 2024,
+        }
+    }
+}
+
+/// One epoch of the history (the paper's Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpochRecord {
+    /// 1-based epoch.
+    pub epoch: usize,
+    /// Mean training loss (MSE, %²) over the epoch's batches.
+    pub train_loss: f64,
+    /// Validation MSE [%²] after the epoch.
+    pub validation_loss: f64,
+    /// Wall time of the epoch [s].
+    pub seconds: f64,
+}
+
+/// A trained network with what it needs to predict.
+#[derive(Debug, Clone)]
+pub struct Trained {
+    /// The best-on-validation network (inference mode).
+    pub model: Cnn,
+    /// Input standardisation (training split only).
+    pub normalisation: Normalisation,
+    /// Samples per channel it was trained on.
+    pub samples: usize,
+    /// Epoch of the kept model.
+    pub best_epoch: usize,
+    /// Loss per epoch.
+    pub history: Vec<EpochRecord>,
+}
+
+/// Training errors.
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    /// Bad configuration or data.
+    #[error("{0}")]
+    Invalid(String),
+    /// A checkpoint could not be written.
+    #[error(transparent)]
+    Artifact(#[from] ArtifactError),
+    /// The loss became NaN or infinite.
+    #[error("training diverged at epoch {0} (non-finite loss)")]
+    Diverged(usize),
+}
+
+/// A batch tensor `[b, 9, n]` of standardised inputs and `[b, 3]` labels.
+fn batch(
+    inputs: &[Vec<f32>],
+    data: &Dataset,
+    ids: &[usize],
+    device: &Device,
+) -> (Tensor<3>, Tensor<2>) {
+    let n = data.samples;
+    let mut x = Vec::with_capacity(ids.len() * CHANNELS * n);
+    let mut y = Vec::with_capacity(ids.len() * OUTPUTS);
+    for &i in ids {
+        x.extend_from_slice(&inputs[i]);
+        y.extend_from_slice(&data.examples[i].label);
+    }
+    (
+        Tensor::from_data(TensorData::new(x, [ids.len(), CHANNELS, n]), device),
+        Tensor::from_data(TensorData::new(y, [ids.len(), OUTPUTS]), device),
+    )
+}
+
+/// Predictions [%] of `model` for cases `ids` (inference, batched).
+pub fn predict_cases(
+    model: &Cnn,
+    inputs: &[Vec<f32>],
+    data: &Dataset,
+    ids: &[usize],
+    batch_size: usize,
+    device: &Device,
+) -> Vec<[f32; OUTPUTS]> {
+    let mut out = Vec::with_capacity(ids.len());
+    for chunk in ids.chunks(batch_size.max(1)) {
+        let (x, _) = batch(inputs, data, chunk, device);
+        let y = model.forward(x).into_data();
+        let values: Vec<f32> = y.try_to_vec::<f32>().unwrap_or_default();
+        out.extend(values.chunks_exact(OUTPUTS).map(|r| [r[0], r[1], r[2]]));
+    }
+    out
+}
+
+/// Trains on `train`, validating on `validation`, from a fresh network. With
+/// `checkpoint_dir`, the weights of every epoch and of the best epoch are written
+/// there. `on_epoch` sees each epoch as it ends.
+///
+/// # Errors
+/// Empty splits, a zero batch size, divergence, or a checkpoint that cannot be written.
+pub fn fit(
+    data: &Dataset,
+    train: &[usize],
+    validation: &[usize],
+    config: &TrainConfig,
+    checkpoint_dir: Option<&Path>,
+    mut on_epoch: impl FnMut(&EpochRecord),
+) -> Result<Trained, FitError> {
+    if train.is_empty() || validation.is_empty() || config.batch_size == 0 {
+        return Err(FitError::Invalid(
+            "training needs cases in both splits and a batch size ≥ 1".into(),
+        ));
+    }
+    if !(config.learning_rate.is_finite() && config.learning_rate > 0.0) {
+        return Err(FitError::Invalid("learning rate must be > 0".into()));
+    }
+    let device = Device::flex().autodiff();
+    device.seed(config.seed);
+    let inference = Device::flex();
+    let normalisation = Normalisation::fit(data, train);
+    let inputs: Vec<Vec<f32>> = data
+        .examples
+        .iter()
+        .map(|e| normalisation.apply(&e.input, data.samples))
+        .collect();
+    let mut model = Cnn::new(data.samples, &device);
+    let mut optim = AdamConfig::new().with_epsilon(config.adam_epsilon).init();
+    let mut history = Vec::with_capacity(config.epochs);
+    let mut best: Option<(f64, usize, Cnn)> = None;
+    let actual: Vec<[f32; OUTPUTS]> = validation.iter().map(|&i| data.examples[i].label).collect();
+    for epoch in 1..=config.epochs {
+        let start = Instant::now();
+        let order: Vec<usize> = shuffled(train.len(), config.seed.wrapping_add(epoch as u64))
+            .into_iter()
+            .map(|k| train[k])
+            .collect();
+        let (mut loss_sum, mut count) = (0.0, 0usize);
+        for ids in order.chunks(config.batch_size) {
+            let (x, y) = batch(&inputs, data, ids, &device);
+            let diff = model.forward(x) - y;
+            let loss = (diff.clone() * diff).mean();
+            let value = f64::from(loss.clone().into_scalar::<f32>());
+            if !value.is_finite() {
+                return Err(FitError::Diverged(epoch));
+            }
+            loss_sum += value * ids.len() as f64;
+            count += ids.len();
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(config.learning_rate, model, grads);
+        }
+        let eval = model.valid();
+        let predicted = predict_cases(
+            &eval,
+            &inputs,
+            data,
+            validation,
+            config.batch_size,
+            &inference,
+        );
+        let validation_loss = crate::metrics::metrics(&actual, &predicted).overall.mse;
+        let record = EpochRecord {
+            epoch,
+            train_loss: loss_sum / count.max(1) as f64,
+            validation_loss,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        if !validation_loss.is_finite() {
+            return Err(FitError::Diverged(epoch));
+        }
+        if best.as_ref().is_none_or(|b| validation_loss < b.0) {
+            if let Some(dir) = checkpoint_dir {
+                save_weights(&eval, &dir.join("best"))?;
+            }
+            best = Some((validation_loss, epoch, eval.clone()));
+        }
+        if let Some(dir) = checkpoint_dir {
+            save_weights(&eval, &dir.join("last"))?;
+        }
+        on_epoch(&record);
+        history.push(record);
+    }
+    let (_, best_epoch, model) = best.ok_or_else(|| FitError::Invalid("no epochs".into()))?;
+    Ok(Trained {
+        model,
+        normalisation,
+        samples: data.samples,
+        best_epoch,
+        history,
+    })
+}
+
+/// The reductions [%] a trained network predicts for one trace.
+///
+/// # Errors
+/// A trace whose length differs from the training records.
+pub fn predict(trained: &Trained, trace: &proto::Trace) -> Result<[f32; OUTPUTS], FitError> {
+    if trace.len() != trained.samples || trace.channels.len() != CHANNELS {
+        return Err(FitError::Invalid(format!(
+            "trace is {} × {}, the model expects 9 × {}",
+            trace.channels.len(),
+            trace.len(),
+            trained.samples
+        )));
+    }
+    let device = Device::flex();
+    let x = trained
+        .normalisation
+        .apply(&trace.channels.concat(), trained.samples);
+    let x = Tensor::<3>::from_data(TensorData::new(x, [1, CHANNELS, trained.samples]), &device);
+    let y: Vec<f32> = trained
+        .model
+        .forward(x)
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap_or_default();
+    Ok([y[0], y[1], y[2]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Example;
+
+    /// Four random traces of 40 samples with labels far from zero.
+    fn tiny() -> Dataset {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        Dataset {
+            samples: 40,
+            examples: (0..4)
+                .map(|i| Example {
+                    input: (0..CHANNELS * 40).map(|_| rng.random::<f32>()).collect(),
+                    label: [10.0 * i as f32, 80.0 - 15.0 * i as f32, 45.0],
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn a_tiny_network_overfits_a_tiny_batch() {
+        let data = tiny();
+        let all = [0, 1, 2, 3];
+        let config = TrainConfig {
+            learning_rate: 3e-3,
+            batch_size: 4,
+            epochs: 300,
+            ..TrainConfig::default()
+        };
+        let trained = fit(&data, &all, &all, &config, None, |_| {}).unwrap();
+        let first = trained.history[0].train_loss;
+        let best = trained.history[trained.best_epoch - 1].validation_loss;
+        assert!(first > 500.0, "initial loss {first}");
+        assert!(best < 1e-2 * first, "loss {first} → {best}");
+        // The kept model is the best epoch's, and predicts its training cases.
+        let p = predict(
+            &trained,
+            &proto::Trace {
+                dt_s: 0.05,
+                channels: data.examples[2]
+                    .input
+                    .chunks(40)
+                    .map(<[f32]>::to_vec)
+                    .collect(),
+            },
+        )
+        .unwrap();
+        assert!(
+            (p[0] - 20.0).abs() < 3.0 && (p[1] - 50.0).abs() < 3.0,
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn saved_weights_predict_the_same() {
+        let data = tiny();
+        let config = TrainConfig {
+            epochs: 2,
+            batch_size: 2,
+            ..TrainConfig::default()
+        };
+        let dir = std::env::temp_dir().join(format!("moorfarm-train-{}", std::process::id()));
+        let trained = fit(&data, &[0, 1, 2], &[3], &config, Some(&dir), |_| {}).unwrap();
+        crate::artifacts::save_config(
+            &dir,
+            &crate::artifacts::RunConfig {
+                train: config,
+                samples: 40,
+                train_cases: 3,
+                validation_cases: 1,
+            },
+        )
+        .unwrap();
+        crate::artifacts::save_trained(&dir, &trained).unwrap();
+        let back = crate::artifacts::load_trained(&dir).unwrap();
+        let trace = proto::Trace {
+            dt_s: 0.05,
+            channels: data.examples[3]
+                .input
+                .chunks(40)
+                .map(<[f32]>::to_vec)
+                .collect(),
+        };
+        assert_eq!(
+            predict(&trained, &trace).unwrap(),
+            predict(&back, &trace).unwrap()
+        );
+        assert!(dir.join("last/weights.bin").exists());
+        // Wrong length: a clear error.
+        let short = proto::Trace {
+            dt_s: 0.05,
+            channels: vec![vec![0.0; 30]; 9],
+        };
+        assert!(predict(&back, &short).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
