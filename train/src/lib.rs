@@ -11,9 +11,15 @@
 //! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
 //! - [`fit`]: the training loop (Adam, best-on-validation, checkpoints) and prediction.
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
+//! - [`cv`]: k-fold cross-validation and the Table-3 layout.
+//! - [`dataset_dir`]: a dataset folder (cases.json + binary traces).
+//! - [`cli`]: the `train` command line.
 
 pub mod artifacts;
+pub mod cli;
+pub mod cv;
 pub mod data;
+pub mod dataset_dir;
 pub mod fit;
 pub mod metrics;
 pub mod model;

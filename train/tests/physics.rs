@@ -77,3 +77,116 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
         );
     }
 }
+
+#[test]
+fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
+    // A dataset folder as the coordinator exports it: 27 grid + 6 LHS cases of 30 s.
+    use train::dataset_dir::{DatasetCase, write};
+    let mut spec = sim::model::ModelSpec::oc4();
+    spec.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
+    spec.omega_step_rad_s = 0.1;
+    spec.omega_count = 20;
+    let model = spec.build(0.0, 10, None).unwrap();
+    let sea = SeaInput::default();
+    let mut cases = proto::doe::full_factorial_grid(3);
+    cases.extend(proto::doe::latin_hypercube(6, 9));
+    let entries: Vec<(DatasetCase, proto::Trace)> = cases
+        .par_iter()
+        .enumerate()
+        .map(|(id, c)| {
+            let trace = simulate(&model, &c.reductions, &sea, 30.0, 0.05).unwrap();
+            (
+                DatasetCase {
+                    id: id as i64,
+                    kind: c.kind,
+                    index: c.index,
+                    reductions: c.reductions.as_fractions(),
+                    trace: format!("traces/{id}.mftr"),
+                },
+                trace,
+            )
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("moorfarm-train-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    write(&dir.join("data"), &entries).unwrap();
+    let run = dir.join("run");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args([
+            "fit",
+            "--epochs",
+            "3",
+            "--batch",
+            "8",
+            "--lr",
+            "0.001",
+            "--validation",
+            "5",
+        ])
+        .arg("--dataset")
+        .arg(dir.join("data"))
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        summary["test_lhs"]["overall"]["mse"]
+            .as_f64()
+            .unwrap()
+            .is_finite()
+    );
+    for f in [
+        "config.json",
+        "normalisation.json",
+        "history.json",
+        "metrics.json",
+        "predictions.json",
+        "best/weights.bin",
+        "last/manifest.json",
+    ] {
+        assert!(run.join(f).exists(), "{f} missing");
+    }
+    let predictions: Vec<serde_json::Value> =
+        serde_json::from_slice(&std::fs::read(run.join("predictions.json")).unwrap()).unwrap();
+    assert_eq!(predictions.len(), 6);
+    let trace = dir.join("data").join(&entries[30].0.trace);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["predict", "--json", "--model"])
+        .arg(&run)
+        .arg("--trace")
+        .arg(&trace)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(p["reductions"].as_array().unwrap().len(), 3);
+    // Cross-validation path: 3 folds of the 27 grid cases, Table-3 layout printed.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["cv", "--folds", "3", "--epochs", "2", "--batch", "8"])
+        .arg("--dataset")
+        .arg(dir.join("data"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        table.lines().filter(|l| l.starts_with("| ")).count(),
+        1 + 3 + 1 + 1,
+        "{table}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

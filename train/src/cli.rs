@@ -1,0 +1,222 @@
+//! The `train` command line, for use without the coordinator.
+//!
+//! - `train fit --dataset DIR --out RUN [--epochs 600 --lr 0.01 --batch 32 --seed S --validation 200]`:
+//!   trains on the grid cases (validation split held out for the best epoch), tests on
+//!   the LHS cases, writes the run folder (see [`crate::artifacts`]).
+//! - `train cv --dataset DIR --folds 5 [...] [--out cv.json]`: k-fold cross-validation
+//!   over the grid cases, printed in the layout of the paper's Table 3.
+//! - `train predict --model RUN --trace FILE [--json]`: the three reductions of a trace
+//!   (binary `.bin`/`.mftr` or CSV).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use proto::CaseKind;
+
+use crate::artifacts::{RunConfig, load_trained, save_config, save_trained, write_json};
+use crate::fit::{TrainConfig, fit, predict, predict_cases};
+
+/// Command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "train",
+    version,
+    about = "moorfarm CNN: train, cross-validate, predict"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Args)]
+struct Hyper {
+    /// Epochs.
+    #[arg(long, default_value_t = crate::fit::PAPER_EPOCHS)]
+    epochs: usize,
+    /// Adam learning rate.
+    #[arg(long, default_value_t = crate::fit::PAPER_LEARNING_RATE)]
+    lr: f64,
+    /// Batch size.
+    #[arg(long, default_value_t = crate::fit::PAPER_BATCH_SIZE)]
+    batch: usize,
+    /// Seed of initialisation, shuffles and splits.
+    #[arg(long, default_value_t = 2024)]
+    seed: u64,
+}
+
+impl Hyper {
+    fn config(&self) -> TrainConfig {
+        TrainConfig {
+            learning_rate: self.lr,
+            batch_size: self.batch,
+            epochs: self.epochs,
+            seed: self.seed,
+            ..TrainConfig::default()
+        }
+    }
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Train on the grid cases and test on the LHS cases.
+    Fit {
+        /// Dataset folder (cases.json + traces/).
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Run folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Grid cases held out for validation (paper: 200 of 1,000).
+        #[arg(long, default_value_t = 200)]
+        validation: usize,
+        #[command(flatten)]
+        hyper: Hyper,
+    },
+    /// k-fold cross-validation over the grid cases.
+    Cv {
+        /// Dataset folder.
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Folds.
+        #[arg(long, default_value_t = 5)]
+        folds: usize,
+        /// Write the result as JSON here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        hyper: Hyper,
+    },
+    /// Predict the reductions of one trace.
+    Predict {
+        /// Run folder of `train fit`.
+        #[arg(long)]
+        model: PathBuf,
+        /// Trace file (.bin/.mftr binary, else CSV).
+        #[arg(long)]
+        trace: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Entry point of the `train` binary.
+///
+/// # Errors
+/// Bad input or a failed run.
+pub fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Fit {
+            dataset,
+            out,
+            validation,
+            hyper,
+        } => {
+            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let grid: Vec<usize> = (0..cases.len())
+                .filter(|&i| cases[i].kind == CaseKind::Grid)
+                .collect();
+            let lhs: Vec<usize> = (0..cases.len())
+                .filter(|&i| cases[i].kind == CaseKind::Lhs)
+                .collect();
+            let config = hyper.config();
+            let (tr, va) =
+                crate::data::train_validation_split(grid.len(), validation, config.seed)?;
+            let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
+            let val: Vec<usize> = va.iter().map(|&k| grid[k]).collect();
+            save_config(
+                &out,
+                &RunConfig {
+                    train: config.clone(),
+                    samples: data.samples,
+                    train_cases: train.len(),
+                    validation_cases: val.len(),
+                },
+            )?;
+            let trained = fit(&data, &train, &val, &config, Some(&out), |r| {
+                eprintln!(
+                    "epoch {:>4}: train {:.4}  validation {:.4}  ({:.1} s)",
+                    r.epoch, r.train_loss, r.validation_loss, r.seconds
+                );
+            })?;
+            save_trained(&out, &trained)?;
+            let device = burn::tensor::Device::flex();
+            let inputs: Vec<Vec<f32>> = data
+                .examples
+                .iter()
+                .map(|e| trained.normalisation.apply(&e.input, data.samples))
+                .collect();
+            let score = |ids: &[usize]| {
+                let p = predict_cases(
+                    &trained.model,
+                    &inputs,
+                    &data,
+                    ids,
+                    config.batch_size,
+                    &device,
+                );
+                let a: Vec<[f32; 3]> = ids.iter().map(|&i| data.examples[i].label).collect();
+                (crate::metrics::metrics(&a, &p), p)
+            };
+            let (validation_metrics, _) = score(&val);
+            let test = (!lhs.is_empty()).then(|| score(&lhs));
+            let predictions: Vec<serde_json::Value> = test
+                .as_ref()
+                .map(|(_, p)| {
+                    lhs.iter()
+                        .zip(p)
+                        .map(|(&i, p)| serde_json::json!({"id": cases[i].id, "actual_percent": data.examples[i].label, "predicted_percent": p}))
+                        .collect()
+                })
+                .unwrap_or_default();
+            write_json(&out.join("predictions.json"), &predictions)?;
+            let summary = serde_json::json!({
+                "best_epoch": trained.best_epoch,
+                "validation": validation_metrics,
+                "test_lhs": test.as_ref().map(|t| t.0),
+            });
+            write_json(&out.join("metrics.json"), &summary)?;
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+        }
+        Command::Cv {
+            dataset,
+            folds,
+            out,
+            hyper,
+        } => {
+            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let grid: Vec<usize> = (0..cases.len())
+                .filter(|&i| cases[i].kind == CaseKind::Grid)
+                .collect();
+            let cv = crate::cv::cross_validate(&data, &grid, folds, &hyper.config(), |f| {
+                eprintln!("fold {}: overall R² {:.4}", f.fold, f.metrics.overall.r2);
+            })?;
+            print!("{}", crate::cv::table_3_markdown(&cv));
+            if let Some(path) = out {
+                write_json(&path, &cv)?;
+            }
+        }
+        Command::Predict { model, trace, json } => {
+            let trained = load_trained(&model).context("model")?;
+            let bytes = std::fs::read(&trace).with_context(|| trace.display().to_string())?;
+            let t = match trace.extension().and_then(|e| e.to_str()) {
+                Some("bin" | "mftr") => proto::Trace::from_bytes(&bytes)?,
+                _ => proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?,
+            };
+            let p = predict(&trained, &t)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({"reductions": p.map(|v| f64::from(v) / 100.0), "percent": p})
+                );
+            } else {
+                println!(
+                    "line 1: {:.1} %   line 2: {:.1} %   line 3: {:.1} %",
+                    p[0], p[1], p[2]
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,80 @@
+//! A dataset on disk, readable without the coordinator: `cases.json` and one binary
+//! trace per case (the farm's upload format).
+//!
+//! ```text
+//! DIR/cases.json        [{"id", "kind": "grid"|"lhs", "index", "reductions": [r1, r2, r3], "trace": "traces/…"}]
+//! DIR/traces/ID.mftr    proto::Trace binary
+//! ```
+
+use std::path::Path;
+
+use proto::{CaseKind, Trace};
+use serde::{Deserialize, Serialize};
+
+use crate::artifacts::{ArtifactError, read_json, write_json};
+use crate::data::Dataset;
+
+/// One case of a dataset folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetCase {
+    /// Case id (the coordinator's).
+    pub id: i64,
+    /// Grid (train/validation) or LHS (test).
+    pub kind: CaseKind,
+    /// Index within its design.
+    pub index: u32,
+    /// Reductions of lines 1–3 (fractions).
+    pub reductions: [f64; 3],
+    /// Trace file, relative to the folder.
+    pub trace: String,
+}
+
+/// Writes `cases` with their traces into `dir`.
+///
+/// # Errors
+/// Files cannot be written.
+pub fn write(dir: &Path, cases: &[(DatasetCase, Trace)]) -> Result<(), ArtifactError> {
+    let traces = dir.join("traces");
+    std::fs::create_dir_all(&traces).map_err(|source| ArtifactError::Io {
+        path: traces.clone(),
+        source,
+    })?;
+    let mut index = Vec::with_capacity(cases.len());
+    for (case, trace) in cases {
+        let path = dir.join(&case.trace);
+        std::fs::write(&path, trace.to_bytes()).map_err(|source| ArtifactError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        index.push(case.clone());
+    }
+    write_json(&dir.join("cases.json"), &index)
+}
+
+/// Reads a dataset folder: the dataset (all cases, in file order) and the cases.
+///
+/// # Errors
+/// Missing files, invalid traces, unequal lengths.
+pub fn read(dir: &Path) -> Result<(Dataset, Vec<DatasetCase>), ArtifactError> {
+    let cases: Vec<DatasetCase> = read_json(&dir.join("cases.json"))?;
+    let mut traces = Vec::with_capacity(cases.len());
+    for c in &cases {
+        let path = dir.join(&c.trace);
+        let bytes = std::fs::read(&path).map_err(|source| ArtifactError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        traces.push(
+            Trace::from_bytes(&bytes).map_err(|e| ArtifactError::Corrupt {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?,
+        );
+    }
+    let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
+    let data = Dataset::from_traces(&traces, &labels).map_err(|e| ArtifactError::Corrupt {
+        path: dir.join("cases.json"),
+        reason: e.to_string(),
+    })?;
+    Ok((data, cases))
+}

@@ -1,0 +1,5 @@
+//! `train`: the CNN without the coordinator (see `train::cli`).
+
+fn main() -> anyhow::Result<()> {
+    train::cli::main()
+}
