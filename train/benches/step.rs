@@ -1,0 +1,47 @@
+//! One training step of the Table-2 network at the paper's size: batch 32 of
+//! 9 × 18,001 inputs, forward + backward + Adam, on burn's flex CPU backend.
+//!
+//! `cargo bench -p moorfarm-train --bench step [-- STEPS]`
+
+use std::time::Instant;
+
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Device, Distribution, Tensor};
+use train::model::Cnn;
+
+fn main() {
+    let steps: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(3);
+    let device = Device::flex().autodiff();
+    device.seed(1);
+    let mut model = Cnn::new(18_001, &device);
+    let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
+    let x = Tensor::<3>::random([32, 9, 18_001], Distribution::Normal(0.0, 1.0), &device);
+    let y = Tensor::<2>::random([32, 3], Distribution::Uniform(0.0, 90.0), &device);
+    let mut times = Vec::new();
+    for _ in 0..=steps {
+        let t = Instant::now();
+        let diff = model.forward(x.clone()) - y.clone();
+        let loss = (diff.clone() * diff).mean();
+        let _ = loss.clone().into_scalar::<f32>();
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(0.01, model, grads);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    // The first step includes allocation warm-up.
+    let rest = &times[1..];
+    let mean = rest.iter().sum::<f64>() / rest.len() as f64;
+    println!(
+        "training step, batch 32 × 9 × 18,001, flex CPU ({} threads): {mean:.2} s mean of {} (first {:.2} s)",
+        std::thread::available_parallelism().map_or(1, usize::from),
+        rest.len(),
+        times[0]
+    );
+    println!(
+        "⇒ one paper epoch (800 cases, 25 steps) ≈ {:.0} s; 600 epochs ≈ {:.1} h",
+        25.0 * mean,
+        600.0 * 25.0 * mean / 3600.0
+    );
+}
