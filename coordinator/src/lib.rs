@@ -32,6 +32,7 @@
 //! - [`hydro`]: the per-campaign hydrodynamic database (solved off the async runtime).
 //! - [`api`]: the axum router: auth, errors, endpoints, metrics, OpenAPI.
 //! - [`metrics`]: counters and latency histograms in Prometheus text format.
+//! - [`training`]: CNN training runs off the request path, and served models.
 //! - [`server`]: start-up, background tasks and graceful shutdown.
 
 pub mod api;
@@ -41,6 +42,7 @@ pub mod hydro;
 pub mod metrics;
 pub mod server;
 pub mod store;
+pub mod training;
 
 /// Milliseconds since the Unix epoch.
 pub fn now_ms() -> i64 {

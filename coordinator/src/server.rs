@@ -66,6 +66,7 @@ pub async fn serve(
         upload_permits: Arc::new(Semaphore::new(
             std::thread::available_parallelism().map_or(1, usize::from),
         )),
+        training: Arc::new(crate::training::Runner::new()),
         worker_token_sha256: worker,
         admin_token_sha256: admin,
     };
@@ -75,6 +76,17 @@ pub async fn serve(
             id,
             state.hydro_permits.clone(),
             state.work_available.clone(),
+        ));
+    }
+    for id in store.requeue_interrupted_runs().await? {
+        tracing::warn!(
+            run = id,
+            "training run resumed after a restart (from epoch 0)"
+        );
+        tokio::spawn(crate::training::execute(
+            store.clone(),
+            state.training.clone(),
+            id,
         ));
     }
     let reaper = {

@@ -872,3 +872,211 @@ pub fn random_hex(n: usize) -> String {
     rand::rng().fill_bytes(&mut bytes);
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
+
+/// A training run as stored.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct TrainingRunRow {
+    /// Run id (also the model id of `POST /v1/models/{id}/predict`).
+    pub id: i64,
+    /// Campaign.
+    pub campaign_id: i64,
+    /// `queued`, `running`, `done`, `failed` or `cancelled`.
+    pub status: String,
+    /// The start request.
+    pub request: serde_json::Value,
+    /// Epochs finished.
+    pub epoch: i64,
+    /// Loss per epoch so far.
+    pub history: serde_json::Value,
+    /// Scores when done.
+    pub metrics: Option<serde_json::Value>,
+    /// Why it failed or was restarted.
+    pub error: Option<String>,
+    /// Times it was restarted after a coordinator restart.
+    pub restarts: i64,
+    /// Run folder relative to the data dir.
+    pub dir: String,
+    /// Created [Unix ms].
+    pub created_ms: i64,
+    /// Started [Unix ms].
+    pub started_ms: Option<i64>,
+    /// Finished [Unix ms].
+    pub finished_ms: Option<i64>,
+}
+
+/// A done case with its trace file, for assembling a dataset.
+#[derive(Debug, Clone)]
+pub struct DoneCase {
+    /// Case id.
+    pub id: i64,
+    /// Kind.
+    pub kind: CaseKind,
+    /// Index.
+    pub index: u32,
+    /// Reductions (fractions).
+    pub reductions: [f64; 3],
+    /// Trace file.
+    pub path: PathBuf,
+}
+
+impl Store {
+    /// Creates a queued training run unless one is queued or running for the campaign.
+    ///
+    /// # Errors
+    /// SQL failure; `Ok(None)` when another run is active.
+    pub async fn create_training_run(
+        &self,
+        campaign_id: i64,
+        request: &serde_json::Value,
+    ) -> Result<Option<i64>, StoreError> {
+        let mut tx = self.write.begin().await?;
+        let active: i64 = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM training_runs WHERE campaign_id = ? AND status IN ('queued', 'running')",
+        )
+        .bind(campaign_id)
+        .fetch_one(&mut *tx)
+        .await?;
+        if active > 0 {
+            return Ok(None);
+        }
+        let id: i64 = sqlx::query_scalar(
+            "INSERT INTO training_runs (campaign_id, request_json, dir, created_ms) VALUES (?, ?, '', ?) RETURNING id",
+        )
+        .bind(campaign_id)
+        .bind(request.to_string())
+        .bind(now_ms())
+        .fetch_one(&mut *tx)
+        .await?;
+        sqlx::query("UPDATE training_runs SET dir = ? WHERE id = ?")
+            .bind(format!("runs/{id}"))
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(Some(id))
+    }
+
+    /// One training run.
+    ///
+    /// # Errors
+    /// SQL failure or corrupt JSON.
+    pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRunRow>, StoreError> {
+        let row = sqlx::query(
+            "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms FROM training_runs WHERE id = ?",
+        )
+        .bind(id)
+        .fetch_optional(&self.read)
+        .await?;
+        let parse =
+            |s: &str| serde_json::from_str(s).map_err(|e| StoreError::Corrupt(e.to_string()));
+        row.map(|r| {
+            Ok(TrainingRunRow {
+                id: r.get(0),
+                campaign_id: r.get(1),
+                status: r.get(2),
+                request: parse(r.get::<&str, _>(3))?,
+                epoch: r.get(4),
+                history: parse(r.get::<&str, _>(5))?,
+                metrics: r.get::<Option<&str>, _>(6).map(parse).transpose()?,
+                error: r.get(7),
+                restarts: r.get(8),
+                dir: r.get(9),
+                created_ms: r.get(10),
+                started_ms: r.get(11),
+                finished_ms: r.get(12),
+            })
+        })
+        .transpose()
+    }
+
+    /// Runs left `running` by a previous process: queued again with a visible note.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn requeue_interrupted_runs(&self) -> Result<Vec<i64>, StoreError> {
+        sqlx::query(
+            "UPDATE training_runs SET status = 'queued', restarts = restarts + 1, epoch = 0, history_json = '[]', \
+             error = 'coordinator restarted during training: restarted from epoch 0' WHERE status = 'running'",
+        )
+        .execute(&self.write)
+        .await?;
+        Ok(
+            sqlx::query_scalar("SELECT id FROM training_runs WHERE status = 'queued' ORDER BY id")
+                .fetch_all(&self.read)
+                .await?,
+        )
+    }
+
+    /// Updates a run's status (and start/finish times).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn set_training_status(
+        &self,
+        id: i64,
+        status: &str,
+        error: Option<&str>,
+        metrics: Option<&serde_json::Value>,
+    ) -> Result<(), StoreError> {
+        let now = now_ms();
+        sqlx::query(
+            "UPDATE training_runs SET status = ?1, \
+             error = COALESCE(?2, error), metrics_json = COALESCE(?3, metrics_json), \
+             started_ms = CASE WHEN ?1 = 'running' THEN ?4 ELSE started_ms END, \
+             finished_ms = CASE WHEN ?1 IN ('done', 'failed', 'cancelled') THEN ?4 ELSE finished_ms END \
+             WHERE id = ?5",
+        )
+        .bind(status)
+        .bind(error)
+        .bind(metrics.map(serde_json::Value::to_string))
+        .bind(now)
+        .bind(id)
+        .execute(&self.write)
+        .await?;
+        Ok(())
+    }
+
+    /// Records the history after an epoch.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_progress(
+        &self,
+        id: i64,
+        epoch: usize,
+        history: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET epoch = ?, history_json = ? WHERE id = ?")
+            .bind(epoch as i64)
+            .bind(history.to_string())
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
+    /// Every done case of a campaign with its trace file.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn done_cases(&self, campaign_id: i64) -> Result<Vec<DoneCase>, StoreError> {
+        let rows = sqlx::query(
+            "SELECT c.id, c.kind, c.idx, c.r1, c.r2, c.r3, t.path FROM cases c JOIN traces t ON t.case_id = c.id \
+             WHERE c.campaign_id = ? AND c.status = 'done' ORDER BY c.id",
+        )
+        .bind(campaign_id)
+        .fetch_all(&self.read)
+        .await?;
+        rows.iter()
+            .map(|r| {
+                Ok(DoneCase {
+                    id: r.get(0),
+                    kind: kind_of(r.get::<&str, _>(1))?,
+                    index: u32::try_from(r.get::<i64, _>(2)).unwrap_or(0),
+                    reductions: [r.get(3), r.get(4), r.get(5)],
+                    path: self.data_dir.join(r.get::<String, _>(6)),
+                })
+            })
+            .collect()
+    }
+}

@@ -7,6 +7,7 @@
 mod campaign;
 mod faults;
 mod protocol;
+mod training;
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};

@@ -14,8 +14,8 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use proto::CaseKind;
 
-use crate::artifacts::{RunConfig, load_trained, save_config, save_trained, write_json};
-use crate::fit::{TrainConfig, fit, predict, predict_cases};
+use crate::artifacts::{load_trained, write_json};
+use crate::fit::{TrainConfig, predict};
 
 /// Command line.
 #[derive(Debug, Parser)]
@@ -114,69 +114,14 @@ pub fn main() -> anyhow::Result<()> {
             hyper,
         } => {
             let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
-            let grid: Vec<usize> = (0..cases.len())
-                .filter(|&i| cases[i].kind == CaseKind::Grid)
-                .collect();
-            let lhs: Vec<usize> = (0..cases.len())
-                .filter(|&i| cases[i].kind == CaseKind::Lhs)
-                .collect();
-            let config = hyper.config();
-            let (tr, va) =
-                crate::data::train_validation_split(grid.len(), validation, config.seed)?;
-            let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
-            let val: Vec<usize> = va.iter().map(|&k| grid[k]).collect();
-            save_config(
-                &out,
-                &RunConfig {
-                    train: config.clone(),
-                    samples: data.samples,
-                    train_cases: train.len(),
-                    validation_cases: val.len(),
-                },
-            )?;
-            let trained = fit(&data, &train, &val, &config, Some(&out), |r| {
-                eprintln!(
-                    "epoch {:>4}: train {:.4}  validation {:.4}  ({:.1} s)",
-                    r.epoch, r.train_loss, r.validation_loss, r.seconds
-                );
-            })?;
-            save_trained(&out, &trained)?;
-            let device = burn::tensor::Device::flex();
-            let inputs: Vec<Vec<f32>> = data
-                .examples
-                .iter()
-                .map(|e| trained.normalisation.apply(&e.input, data.samples))
-                .collect();
-            let score = |ids: &[usize]| {
-                let p = predict_cases(
-                    &trained.model,
-                    &inputs,
-                    &data,
-                    ids,
-                    config.batch_size,
-                    &device,
-                );
-                let a: Vec<[f32; 3]> = ids.iter().map(|&i| data.examples[i].label).collect();
-                (crate::metrics::metrics(&a, &p), p)
-            };
-            let (validation_metrics, _) = score(&val);
-            let test = (!lhs.is_empty()).then(|| score(&lhs));
-            let predictions: Vec<serde_json::Value> = test
-                .as_ref()
-                .map(|(_, p)| {
-                    lhs.iter()
-                        .zip(p)
-                        .map(|(&i, p)| serde_json::json!({"id": cases[i].id, "actual_percent": data.examples[i].label, "predicted_percent": p}))
-                        .collect()
-                })
-                .unwrap_or_default();
-            write_json(&out.join("predictions.json"), &predictions)?;
-            let summary = serde_json::json!({
-                "best_epoch": trained.best_epoch,
-                "validation": validation_metrics,
-                "test_lhs": test.as_ref().map(|t| t.0),
-            });
-            write_json(&out.join("metrics.json"), &summary)?;
+            let (_, summary, _) =
+                crate::run::run(&data, &cases, &hyper.config(), validation, &out, |r| {
+                    eprintln!(
+                        "epoch {:>4}: train {:.4}  validation {:.4}  ({:.1} s)",
+                        r.epoch, r.train_loss, r.validation_loss, r.seconds
+                    );
+                    true
+                })?;
             println!("{}", serde_json::to_string_pretty(&summary)?);
         }
         Command::Cv {

@@ -69,7 +69,7 @@ pub fn cross_validate(
             ((rest.len() as f64 * SELECTION_FRACTION).round() as usize).clamp(1, rest.len() - 1);
         let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
         let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
-        let trained = fit(data, &train, &selection, config, None, |_| {})?;
+        let trained = fit(data, &train, &selection, config, None, |_| true)?;
         let inputs: Vec<Vec<f32>> = data
             .examples
             .iter()

@@ -89,6 +89,9 @@ pub enum FitError {
     /// A checkpoint could not be written.
     #[error(transparent)]
     Artifact(#[from] ArtifactError),
+    /// Stopped by the caller after this epoch.
+    #[error("cancelled after epoch {0}")]
+    Cancelled(usize),
     /// The loss became NaN or infinite.
     #[error("training diverged at epoch {0} (non-finite loss)")]
     Diverged(usize),
@@ -135,7 +138,8 @@ pub fn predict_cases(
 
 /// Trains on `train`, validating on `validation`, from a fresh network. With
 /// `checkpoint_dir`, the weights of every epoch and of the best epoch are written
-/// there. `on_epoch` sees each epoch as it ends.
+/// there. `on_epoch` sees each epoch as it ends and returns whether to go on (false:
+/// stop with [`FitError::Cancelled`]).
 ///
 /// # Errors
 /// Empty splits, a zero batch size, divergence, or a checkpoint that cannot be written.
@@ -145,7 +149,7 @@ pub fn fit(
     validation: &[usize],
     config: &TrainConfig,
     checkpoint_dir: Option<&Path>,
-    mut on_epoch: impl FnMut(&EpochRecord),
+    mut on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
     if train.is_empty() || validation.is_empty() || config.batch_size == 0 {
         return Err(FitError::Invalid(
@@ -217,8 +221,10 @@ pub fn fit(
         if let Some(dir) = checkpoint_dir {
             save_weights(&eval, &dir.join("last"))?;
         }
-        on_epoch(&record);
         history.push(record);
+        if !on_epoch(&record) {
+            return Err(FitError::Cancelled(epoch));
+        }
     }
     let (_, best_epoch, model) = best.ok_or_else(|| FitError::Invalid("no epochs".into()))?;
     Ok(Trained {
@@ -287,7 +293,7 @@ mod tests {
             epochs: 300,
             ..TrainConfig::default()
         };
-        let trained = fit(&data, &all, &all, &config, None, |_| {}).unwrap();
+        let trained = fit(&data, &all, &all, &config, None, |_| true).unwrap();
         let first = trained.history[0].train_loss;
         let best = trained.history[trained.best_epoch - 1].validation_loss;
         assert!(first > 500.0, "initial loss {first}");
@@ -320,7 +326,7 @@ mod tests {
             ..TrainConfig::default()
         };
         let dir = std::env::temp_dir().join(format!("moorfarm-train-{}", std::process::id()));
-        let trained = fit(&data, &[0, 1, 2], &[3], &config, Some(&dir), |_| {}).unwrap();
+        let trained = fit(&data, &[0, 1, 2], &[3], &config, Some(&dir), |_| true).unwrap();
         crate::artifacts::save_config(
             &dir,
             &crate::artifacts::RunConfig {

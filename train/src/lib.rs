@@ -13,6 +13,8 @@
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
 //! - [`cv`]: k-fold cross-validation and the Table-3 layout.
 //! - [`dataset_dir`]: a dataset folder (cases.json + binary traces).
+//! - [`run`]: a whole run (split, train, test on LHS, artifacts), shared by the CLI
+//!   and the coordinator.
 //! - [`cli`]: the `train` command line.
 
 pub mod artifacts;
@@ -23,3 +25,4 @@ pub mod dataset_dir;
 pub mod fit;
 pub mod metrics;
 pub mod model;
+pub mod run;

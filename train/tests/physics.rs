@@ -44,7 +44,7 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
         epochs: 120,
         ..TrainConfig::default()
     };
-    let trained = fit(&data, &train, &held_out, &config, None, |_| {}).unwrap();
+    let trained = fit(&data, &train, &held_out, &config, None, |_| true).unwrap();
     let inputs: Vec<Vec<f32>> = data
         .examples
         .iter()

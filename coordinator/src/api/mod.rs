@@ -11,6 +11,7 @@ pub mod cases;
 pub mod leases;
 pub mod openapi;
 pub mod ops;
+pub mod training;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -45,6 +46,8 @@ pub struct AppState {
     pub hydro_permits: Arc<Semaphore>,
     /// Uploads read and validated at once.
     pub upload_permits: Arc<Semaphore>,
+    /// Training runs.
+    pub training: Arc<crate::training::Runner>,
     /// SHA-256 of the worker token.
     pub worker_token_sha256: [u8; 32],
     /// SHA-256 of the admin token.
@@ -253,6 +256,7 @@ pub fn router(state: AppState) -> Router {
     // The upload handler reads its body itself, with its own limit.
     let uploads = Router::new()
         .route("/v1/leases/{token}/trace", put(leases::upload))
+        .route("/v1/models/{id}/predict", post(training::predict))
         .layer(DefaultBodyLimit::disable());
     let json = Router::new()
         .route("/healthz", get(ops::healthz))
@@ -272,6 +276,14 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/leases/{token}/heartbeat", post(leases::heartbeat))
         .route("/v1/leases/{token}/failure", post(leases::failure))
         .route("/v1/leases/{token}/release", post(leases::release))
+        .route("/v1/campaigns/{id}/training-runs", post(training::start))
+        .route("/v1/training-runs/{id}", get(training::show))
+        .route("/v1/training-runs/{id}/history", get(training::history))
+        .route(
+            "/v1/training-runs/{id}/predictions",
+            get(training::predictions),
+        )
+        .route("/v1/training-runs/{id}/cancel", post(training::cancel))
         .layer(DefaultBodyLimit::max(JSON_BODY_LIMIT_BYTES));
     Router::new()
         .merge(uploads)

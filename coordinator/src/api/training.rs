@@ -1,0 +1,204 @@
+//! Training runs and predictions.
+
+use axum::body::Bytes;
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+
+use super::{AdminToken, AnyToken, ApiError, AppState};
+use crate::store::TrainingRunRow;
+use crate::training::{TrainingRequest, execute};
+
+/// `POST /v1/campaigns/{id}/training-runs` (admin): starts a run; 409 while the dataset
+/// is incomplete (unless `allow_incomplete`) or another run of the campaign is active.
+pub async fn start(
+    State(state): State<AppState>,
+    _admin: AdminToken,
+    Path(campaign): Path<i64>,
+    body: Bytes,
+) -> Result<(StatusCode, axum::Json<serde_json::Value>), ApiError> {
+    let request: TrainingRequest = if body.is_empty() {
+        TrainingRequest::default()
+    } else {
+        serde_json::from_slice(&body).map_err(|e| ApiError::invalid_field("body", e.to_string()))?
+    };
+    let c = &request.config;
+    if !(c.learning_rate.is_finite() && c.learning_rate > 0.0) {
+        return Err(ApiError::invalid_field(
+            "config.learning_rate",
+            "must be > 0",
+        ));
+    }
+    if c.batch_size == 0 || c.epochs == 0 {
+        return Err(ApiError::invalid_field(
+            "config",
+            "batch_size and epochs must be ≥ 1",
+        ));
+    }
+    if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
+        return Err(ApiError::invalid_field(
+            "validation_fraction",
+            "must be in (0, 1)",
+        ));
+    }
+    let info = state
+        .store
+        .campaign(campaign)
+        .await?
+        .ok_or_else(|| ApiError::not_found("campaign"))?;
+    let unfinished = info.counts.queued + info.counts.leased + info.counts.failed;
+    if unfinished > 0 && !request.allow_incomplete {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "dataset_incomplete",
+            format!(
+                "{unfinished} of {} cases are not done (set allow_incomplete to train on the {} done)",
+                info.counts.total(),
+                info.counts.done
+            ),
+        ));
+    }
+    if info.counts.done < 3 {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "dataset_incomplete",
+            "fewer than 3 done cases",
+        ));
+    }
+    let json = serde_json::to_value(&request).map_err(|e| ApiError::internal(&e))?;
+    let id = state
+        .store
+        .create_training_run(campaign, &json)
+        .await?
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::CONFLICT,
+                "training_active",
+                "a training run of this campaign is already queued or running",
+            )
+        })?;
+    tokio::spawn(execute(state.store.clone(), state.training.clone(), id));
+    Ok((
+        StatusCode::CREATED,
+        axum::Json(serde_json::json!({ "id": id })),
+    ))
+}
+
+async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
+    state
+        .store
+        .training_run(id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("training run"))
+}
+
+/// `GET /v1/training-runs/{id}`: status, epoch, losses so far, metrics when done.
+pub async fn show(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<TrainingRunRow>, ApiError> {
+    Ok(axum::Json(run_of(&state, id).await?))
+}
+
+/// `GET /v1/training-runs/{id}/history`: loss per epoch.
+pub async fn history(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<serde_json::Value>, ApiError> {
+    Ok(axum::Json(run_of(&state, id).await?.history))
+}
+
+/// `GET /v1/training-runs/{id}/predictions`: predicted vs actual on the LHS cases.
+pub async fn predictions(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+) -> Result<Response, ApiError> {
+    let run = run_of(&state, id).await?;
+    if run.status != "done" {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_done",
+            format!("the run is {}", run.status),
+        ));
+    }
+    let path = state
+        .store
+        .data_dir()
+        .join(&run.dir)
+        .join("predictions.json");
+    let bytes = tokio::fs::read(&path)
+        .await
+        .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
+/// `POST /v1/training-runs/{id}/cancel` (admin): stops the run after its epoch.
+pub async fn cancel(
+    State(state): State<AppState>,
+    _admin: AdminToken,
+    Path(id): Path<i64>,
+) -> Result<StatusCode, ApiError> {
+    let run = run_of(&state, id).await?;
+    if state.training.cancel(id) {
+        Ok(StatusCode::ACCEPTED)
+    } else {
+        Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_running",
+            format!("the run is {}", run.status),
+        ))
+    }
+}
+
+/// `POST /v1/models/{id}/predict`: a 9 × N trace (binary upload format, or JSON
+/// `{"dt_s", "channels"}`) → the three reductions; 422 for a wrong shape or a
+/// non-finite value.
+pub async fn predict(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(id): Path<i64>,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Result<axum::Json<serde_json::Value>, ApiError> {
+    let run = run_of(&state, id).await?;
+    if run.status != "done" {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_done",
+            format!("model {id} is {}", run.status),
+        ));
+    }
+    let json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    let trace = if json {
+        let t: proto::Trace = serde_json::from_slice(&body)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        t.validate()
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        t
+    } else {
+        proto::Trace::from_bytes(&body)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
+    };
+    let dir = state.store.data_dir().join(&run.dir);
+    let training = state.training.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let model = training.model(id, &dir)?;
+        train::fit::predict(&model, &trace).map_err(|e| format!("422:{e}"))
+    })
+    .await
+    .map_err(|e| ApiError::internal(&e))?;
+    match result {
+        Ok(p) => Ok(axum::Json(serde_json::json!({
+            "reductions": p.map(|v| f64::from(v) / 100.0),
+            "percent": p,
+        }))),
+        Err(e) if e.starts_with("422:") => Err(ApiError::invalid_field("trace", &e[4..])),
+        Err(e) => Err(ApiError::internal(&e)),
+    }
+}

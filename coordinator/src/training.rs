@@ -1,0 +1,202 @@
+//! Training runs of the CNN, off the request path: one blocking thread per run, one
+//! run at a time on the machine and per campaign, progress written to the database
+//! after every epoch, cancellable, restarted (visibly, from epoch 0) when the
+//! coordinator restarts mid-run.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use serde::{Deserialize, Serialize};
+use tokio::sync::Semaphore;
+use train::dataset_dir::DatasetCase;
+use train::fit::{EpochRecord, TrainConfig, Trained};
+
+use crate::store::Store;
+
+/// Default share of the grid cases held out for validation (paper: 200 of 1,000).
+pub const DEFAULT_VALIDATION_FRACTION: f64 = 0.2;
+
+/// `POST /v1/campaigns/{id}/training-runs` body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingRequest {
+    /// Hyper-parameters (paper defaults).
+    pub config: TrainConfig,
+    /// Share of the grid cases held out for validation.
+    pub validation_fraction: f64,
+    /// Train although cases are still queued, leased or failed.
+    pub allow_incomplete: bool,
+}
+
+impl Default for TrainingRequest {
+    fn default() -> Self {
+        Self {
+            config: TrainConfig::default(),
+            validation_fraction: DEFAULT_VALIDATION_FRACTION,
+            allow_incomplete: false,
+        }
+    }
+}
+
+/// Shared state of the training runner.
+#[derive(Debug)]
+pub struct Runner {
+    cancel: Mutex<HashMap<i64, Arc<AtomicBool>>>,
+    models: Mutex<HashMap<i64, Arc<Trained>>>,
+    permits: Arc<Semaphore>,
+}
+
+impl Default for Runner {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Runner {
+    /// A runner that trains one run at a time.
+    pub fn new() -> Self {
+        Self {
+            cancel: Mutex::default(),
+            models: Mutex::default(),
+            permits: Arc::new(Semaphore::new(1)),
+        }
+    }
+
+    /// Asks run `id` to stop after its current epoch; false if it is not running here.
+    pub fn cancel(&self, id: i64) -> bool {
+        self.cancel
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&id).map(|f| f.store(true, Ordering::SeqCst)))
+            .is_some()
+    }
+
+    /// The trained model of a finished run (loaded once from its folder).
+    pub fn model(&self, id: i64, dir: &std::path::Path) -> Result<Arc<Trained>, String> {
+        if let Some(m) = self.models.lock().ok().and_then(|m| m.get(&id).cloned()) {
+            return Ok(m);
+        }
+        let trained = Arc::new(train::artifacts::load_trained(dir).map_err(|e| e.to_string())?);
+        if let Ok(mut m) = self.models.lock() {
+            m.insert(id, trained.clone());
+        }
+        Ok(trained)
+    }
+}
+
+/// Runs training run `id` to its end (call in a spawned task).
+pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
+    let flag = Arc::new(AtomicBool::new(false));
+    if let Ok(mut m) = runner.cancel.lock() {
+        m.insert(id, flag.clone());
+    }
+    let _permit = runner.permits.clone().acquire_owned().await;
+    let outcome = execute_inner(&store, id, flag).await;
+    if let Ok(mut m) = runner.cancel.lock() {
+        m.remove(&id);
+    }
+    let result = match outcome {
+        Ok(metrics) => {
+            store
+                .set_training_status(id, "done", None, Some(&metrics))
+                .await
+        }
+        Err(Failure::Cancelled(epoch)) => {
+            store
+                .set_training_status(
+                    id,
+                    "cancelled",
+                    Some(&format!("cancelled after epoch {epoch}")),
+                    None,
+                )
+                .await
+        }
+        Err(Failure::Other(e)) => {
+            tracing::error!(run = id, error = %e, "training run failed");
+            store
+                .set_training_status(id, "failed", Some(&e), None)
+                .await
+        }
+    };
+    if let Err(e) = result {
+        tracing::error!(run = id, error = %e, "could not record the training outcome");
+    }
+}
+
+enum Failure {
+    Cancelled(usize),
+    Other(String),
+}
+
+async fn execute_inner(
+    store: &Store,
+    id: i64,
+    cancel: Arc<AtomicBool>,
+) -> Result<serde_json::Value, Failure> {
+    let other = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
+    let run = store
+        .training_run(id)
+        .await
+        .map_err(|e| other(&e))?
+        .ok_or_else(|| Failure::Other("run vanished".into()))?;
+    let request: TrainingRequest =
+        serde_json::from_value(run.request.clone()).map_err(|e| other(&e))?;
+    store
+        .set_training_status(id, "running", None, None)
+        .await
+        .map_err(|e| other(&e))?;
+    let done = store
+        .done_cases(run.campaign_id)
+        .await
+        .map_err(|e| other(&e))?;
+    let out = store.data_dir().join(&run.dir);
+    let handle = tokio::runtime::Handle::current();
+    let progress_store = store.clone();
+    tracing::info!(run = id, cases = done.len(), "training run started");
+    tokio::task::spawn_blocking(move || -> Result<serde_json::Value, Failure> {
+        let mut traces = Vec::with_capacity(done.len());
+        let mut cases = Vec::with_capacity(done.len());
+        for c in &done {
+            let bytes = std::fs::read(&c.path)
+                .map_err(|e| Failure::Other(format!("{}: {e}", c.path.display())))?;
+            traces
+                .push(proto::Trace::from_bytes(&bytes).map_err(|e| Failure::Other(e.to_string()))?);
+            cases.push(DatasetCase {
+                id: c.id,
+                kind: c.kind,
+                index: c.index,
+                reductions: c.reductions,
+                trace: c.path.display().to_string(),
+            });
+        }
+        let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
+        let data = train::data::Dataset::from_traces(&traces, &labels)
+            .map_err(|e| Failure::Other(e.to_string()))?;
+        drop(traces);
+        let grid = cases
+            .iter()
+            .filter(|c| c.kind == proto::CaseKind::Grid)
+            .count();
+        let validation = ((grid as f64 * request.validation_fraction).round() as usize)
+            .clamp(1, grid.saturating_sub(1).max(1));
+        let mut history: Vec<EpochRecord> = Vec::new();
+        let result = train::run::run(&data, &cases, &request.config, validation, &out, |r| {
+            history.push(*r);
+            let json = serde_json::to_value(&history).unwrap_or_default();
+            if let Err(e) = handle.block_on(progress_store.training_progress(id, r.epoch, &json)) {
+                tracing::warn!(run = id, error = %e, "progress not recorded");
+            }
+            !cancel.load(Ordering::SeqCst)
+        });
+        match result {
+            Ok((_, metrics, _)) => {
+                serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))
+            }
+            Err(train::fit::FitError::Cancelled(epoch)) => Err(Failure::Cancelled(epoch)),
+            Err(e) => Err(Failure::Other(e.to_string())),
+        }
+    })
+    .await
+    .map_err(|e| Failure::Other(format!("training thread: {e}")))?
+}

@@ -1,0 +1,166 @@
+//! Training through the coordinator: 409 while the dataset is incomplete, a run on a
+//! finished campaign with its history, metrics, LHS predictions and a served model,
+//! bad prediction inputs refused, a long run cancelled.
+
+use std::time::Duration;
+
+use super::*;
+
+async fn run_status(url: &str, id: i64) -> serde_json::Value {
+    http()
+        .get(format!("{url}/v1/training-runs/{id}"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap()
+}
+
+async fn start(url: &str, campaign: i64, body: serde_json::Value) -> reqwest::Response {
+    http()
+        .post(format!("{url}/v1/campaigns/{campaign}/training-runs"))
+        .bearer_auth(ADMIN_TOKEN)
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled() {
+    let scratch = Scratch::new("training");
+    let c = Coordinator::start(&scratch.0, 0, 30);
+    let url = c.url.clone();
+    let id = create_campaign(&url, &small_spec(3, 4, 20.0)).await;
+    // Incomplete: 409 with a reason.
+    let r = start(&url, id, serde_json::json!({})).await;
+    assert_eq!(r.status(), 409);
+    let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
+    wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
+    assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
+    let quick =
+        serde_json::json!({"config": {"epochs": 3, "batch_size": 8, "learning_rate": 0.001}});
+    let r = start(&url, id, quick.clone()).await;
+    assert_eq!(r.status(), 201);
+    let run: serde_json::Value = r.json().await.unwrap();
+    let run_id = run["id"].as_i64().unwrap();
+    // One run per campaign at a time.
+    let again = start(&url, id, quick).await;
+    assert_eq!(again.status(), 409);
+    let start_t = std::time::Instant::now();
+    let status = loop {
+        let s = run_status(&url, run_id).await;
+        if s["status"] == "done" || s["status"] == "failed" {
+            break s;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(status["status"], "done", "{status}");
+    assert_eq!(status["epoch"], 3);
+    assert_eq!(status["history"].as_array().unwrap().len(), 3);
+    assert!(
+        status["metrics"]["test_lhs"]["overall"]["mse"]
+            .as_f64()
+            .unwrap()
+            .is_finite()
+    );
+    let predictions: Vec<serde_json::Value> = http()
+        .get(format!("{url}/v1/training-runs/{run_id}/predictions"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(predictions.len(), 4);
+    // The served model: a stored trace in, three reductions out.
+    let bytes = trace_bytes(&url, 1).await;
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .header("content-type", proto::trace::BINARY_MIME)
+        .body(bytes.clone())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let p: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(p["reductions"].as_array().unwrap().len(), 3);
+    // The same as JSON.
+    let trace = proto::Trace::from_bytes(&bytes).unwrap();
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .json(&trace)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    assert_eq!(r.json::<serde_json::Value>().await.unwrap(), p);
+    // Wrong shape and non-finite input: 422.
+    let mut short = trace.clone();
+    for ch in &mut short.channels {
+        ch.truncate(100);
+    }
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .header("content-type", proto::trace::BINARY_MIME)
+        .body(short.to_bytes())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 422);
+    let mut nan = trace.clone();
+    nan.channels[3][5] = f32::NAN;
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .header("content-type", proto::trace::BINARY_MIME)
+        .body(nan.to_bytes())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 422);
+    // A long run, cancelled.
+    let r = start(
+        &url,
+        id,
+        serde_json::json!({"config": {"epochs": 10000, "batch_size": 8}}),
+    )
+    .await;
+    let long_id = r.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    loop {
+        if run_status(&url, long_id).await["epoch"]
+            .as_i64()
+            .unwrap_or(0)
+            >= 1
+        {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    let r = http()
+        .post(format!("{url}/v1/training-runs/{long_id}/cancel"))
+        .bearer_auth(ADMIN_TOKEN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let start_t = std::time::Instant::now();
+    loop {
+        let s = run_status(&url, long_id).await;
+        if s["status"] == "cancelled" {
+            break;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    c.stop();
+}

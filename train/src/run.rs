@@ -1,0 +1,114 @@
+//! A whole training run on a dataset: split the grid cases, write the config, train
+//! with checkpoints, test on the LHS cases, write predictions and metrics. Shared by
+//! the `train fit` command and the coordinator's training runs.
+
+use std::path::Path;
+
+use proto::CaseKind;
+use serde::{Deserialize, Serialize};
+
+use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
+use crate::data::{Dataset, train_validation_split};
+use crate::dataset_dir::DatasetCase;
+use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, fit, predict_cases};
+use crate::metrics::{Metrics, metrics};
+use crate::model::OUTPUTS;
+
+/// One LHS prediction (the paper's Fig. 7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// Case id.
+    pub id: i64,
+    /// Actual reductions [%].
+    pub actual_percent: [f32; OUTPUTS],
+    /// Predicted reductions [%].
+    pub predicted_percent: [f32; OUTPUTS],
+}
+
+/// Scores of a finished run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunMetrics {
+    /// Epoch of the kept model.
+    pub best_epoch: usize,
+    /// On the validation split.
+    pub validation: Metrics,
+    /// On the LHS test cases (absent without them).
+    pub test_lhs: Option<Metrics>,
+}
+
+/// Trains on `data` (cases described by `cases`, same order) into `out`.
+///
+/// # Errors
+/// Too few grid cases for the split, training failure, unwritable folder.
+pub fn run(
+    data: &Dataset,
+    cases: &[DatasetCase],
+    config: &TrainConfig,
+    validation: usize,
+    out: &Path,
+    on_epoch: impl FnMut(&EpochRecord) -> bool,
+) -> Result<(Trained, RunMetrics, Vec<Prediction>), FitError> {
+    let grid: Vec<usize> = (0..cases.len())
+        .filter(|&i| cases[i].kind == CaseKind::Grid)
+        .collect();
+    let lhs: Vec<usize> = (0..cases.len())
+        .filter(|&i| cases[i].kind == CaseKind::Lhs)
+        .collect();
+    let (tr, va) = train_validation_split(grid.len(), validation, config.seed)
+        .map_err(|e| FitError::Invalid(e.to_string()))?;
+    let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
+    let val: Vec<usize> = va.iter().map(|&k| grid[k]).collect();
+    save_config(
+        out,
+        &RunConfig {
+            train: config.clone(),
+            samples: data.samples,
+            train_cases: train.len(),
+            validation_cases: val.len(),
+        },
+    )?;
+    let trained = fit(data, &train, &val, config, Some(out), on_epoch)?;
+    save_trained(out, &trained)?;
+    let device = burn::tensor::Device::flex();
+    let inputs: Vec<Vec<f32>> = data
+        .examples
+        .iter()
+        .map(|e| trained.normalisation.apply(&e.input, data.samples))
+        .collect();
+    let score = |ids: &[usize]| {
+        let p = predict_cases(
+            &trained.model,
+            &inputs,
+            data,
+            ids,
+            config.batch_size,
+            &device,
+        );
+        let a: Vec<[f32; OUTPUTS]> = ids.iter().map(|&i| data.examples[i].label).collect();
+        (metrics(&a, &p), p)
+    };
+    let (validation_metrics, _) = score(&val);
+    let (test_lhs, predictions) = if lhs.is_empty() {
+        (None, Vec::new())
+    } else {
+        let (m, p) = score(&lhs);
+        let predictions = lhs
+            .iter()
+            .zip(p)
+            .map(|(&i, p)| Prediction {
+                id: cases[i].id,
+                actual_percent: data.examples[i].label,
+                predicted_percent: p,
+            })
+            .collect();
+        (Some(m), predictions)
+    };
+    let summary = RunMetrics {
+        best_epoch: trained.best_epoch,
+        validation: validation_metrics,
+        test_lhs,
+    };
+    write_json(&out.join("predictions.json"), &predictions)?;
+    write_json(&out.join("metrics.json"), &summary)?;
+    Ok((trained, summary, predictions))
+}
