@@ -70,11 +70,7 @@ pub fn cross_validate(
         let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
         let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
         let trained = fit(data, &train, &selection, config, None, |_| true)?;
-        let inputs: Vec<Vec<f32>> = data
-            .examples
-            .iter()
-            .map(|e| trained.normalisation.apply(&e.input, data.samples))
-            .collect();
+        let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
         let predicted = predict_cases(
             &trained.model,
             &inputs,

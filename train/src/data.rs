@@ -136,6 +136,16 @@ impl Normalisation {
     }
 }
 
+impl Normalisation {
+    /// Every case of `data`, standardised.
+    pub fn apply_all(&self, data: &Dataset) -> Vec<Vec<f32>> {
+        data.examples
+            .iter()
+            .map(|e| self.apply(&e.input, data.samples))
+            .collect()
+    }
+}
+
 /// A seeded shuffle of `0..n`.
 pub fn shuffled(n: usize, seed: u64) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..n).collect();

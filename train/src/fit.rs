@@ -163,11 +163,7 @@ pub fn fit(
     device.seed(config.seed);
     let inference = Device::flex();
     let normalisation = Normalisation::fit(data, train);
-    let inputs: Vec<Vec<f32>> = data
-        .examples
-        .iter()
-        .map(|e| normalisation.apply(&e.input, data.samples))
-        .collect();
+    let inputs: Vec<Vec<f32>> = normalisation.apply_all(data);
     let mut model = Cnn::new(data.samples, &device);
     let mut optim = AdamConfig::new().with_epsilon(config.adam_epsilon).init();
     let mut history = Vec::with_capacity(config.epochs);

@@ -70,11 +70,7 @@ pub fn run(
     let trained = fit(data, &train, &val, config, Some(out), on_epoch)?;
     save_trained(out, &trained)?;
     let device = burn::tensor::Device::flex();
-    let inputs: Vec<Vec<f32>> = data
-        .examples
-        .iter()
-        .map(|e| trained.normalisation.apply(&e.input, data.samples))
-        .collect();
+    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
     let score = |ids: &[usize]| {
         let p = predict_cases(
             &trained.model,

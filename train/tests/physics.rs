@@ -45,11 +45,7 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
         ..TrainConfig::default()
     };
     let trained = fit(&data, &train, &held_out, &config, None, |_| true).unwrap();
-    let inputs: Vec<Vec<f32>> = data
-        .examples
-        .iter()
-        .map(|e| trained.normalisation.apply(&e.input, data.samples))
-        .collect();
+    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(&data);
     let predicted = predict_cases(
         &trained.model,
         &inputs,
