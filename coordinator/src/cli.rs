@@ -27,8 +27,14 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Serve the API (migrations applied at start).
+    /// Serve the API and the dashboard (migrations applied at start).
     Serve(ServeArgs),
+    /// The whole pipeline on this machine: coordinator, local workers, campaign,
+    /// training, cross-validation, LHS test and report (resumes from its database).
+    Run(crate::pipeline::RunArgs),
+    /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
+    #[command(hide = true)]
+    Worker(worker::cli::Args),
 }
 
 /// Flags of `coordinator serve`.
@@ -80,11 +86,21 @@ impl ServeArgs {
 /// Bad flags, or the server fails to start.
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    init_tracing(cli.log_json);
+    let default_filter = match cli.command {
+        // Requests are not news while a progress display runs.
+        Command::Run(_) if !cli.log_json => "warn,coordinator::pipeline=info",
+        _ => "info",
+    };
+    if let Command::Worker(args) = cli.command {
+        return worker::cli::run(args);
+    }
+    init_tracing(cli.log_json, default_filter);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
     match cli.command {
+        Command::Worker(_) => unreachable!("handled above"),
+        Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json))?,
         Command::Serve(args) => {
             let config = args.config()?;
             runtime.block_on(crate::server::serve(
@@ -101,9 +117,10 @@ pub fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-fn init_tracing(json: bool) {
+fn init_tracing(json: bool, default_filter: &str) {
     use tracing_subscriber::EnvFilter;
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let filter =
+        EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default_filter));
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr);

@@ -40,6 +40,8 @@ pub mod cli;
 pub mod config;
 pub mod hydro;
 pub mod metrics;
+pub mod pipeline;
+pub mod report;
 pub mod server;
 pub mod store;
 pub mod training;

@@ -884,8 +884,11 @@ pub struct TrainingRunRow {
     pub status: String,
     /// The start request.
     pub request: serde_json::Value,
-    /// Epochs finished.
+    /// Epochs finished (of the main training).
     pub epoch: i64,
+    /// What the run is doing now (`training`, `testing`, `cross-validation fold 2/5,
+    /// epoch 13`, …).
+    pub phase: String,
     /// Loss per epoch so far.
     pub history: serde_json::Value,
     /// Scores when done.
@@ -962,7 +965,7 @@ impl Store {
     /// SQL failure or corrupt JSON.
     pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRunRow>, StoreError> {
         let row = sqlx::query(
-            "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms FROM training_runs WHERE id = ?",
+            "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms, phase FROM training_runs WHERE id = ?",
         )
         .bind(id)
         .fetch_optional(&self.read)
@@ -984,6 +987,7 @@ impl Store {
                 created_ms: r.get(10),
                 started_ms: r.get(11),
                 finished_ms: r.get(12),
+                phase: r.get(13),
             })
         })
         .transpose()
@@ -1034,6 +1038,32 @@ impl Store {
         .execute(&self.write)
         .await?;
         Ok(())
+    }
+
+    /// Records what a run is doing now.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_phase(&self, id: i64, phase: &str) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET phase = ? WHERE id = ?")
+            .bind(phase)
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
+    /// The training runs of a campaign, newest first.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_runs_of(&self, campaign_id: i64) -> Result<Vec<i64>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT id FROM training_runs WHERE campaign_id = ? ORDER BY id DESC",
+        )
+        .bind(campaign_id)
+        .fetch_all(&self.read)
+        .await?)
     }
 
     /// Records the history after an epoch.

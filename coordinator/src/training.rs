@@ -14,6 +14,9 @@ use train::fit::{EpochRecord, TrainConfig, Trained};
 
 use crate::store::Store;
 
+/// The cross-validation result in a run folder.
+pub const CV_FILE: &str = "cv.json";
+
 /// Default share of the grid cases held out for validation (paper: 200 of 1,000).
 pub const DEFAULT_VALIDATION_FRACTION: f64 = 0.2;
 
@@ -27,6 +30,9 @@ pub struct TrainingRequest {
     pub validation_fraction: f64,
     /// Train although cases are still queued, leased or failed.
     pub allow_incomplete: bool,
+    /// After the main run, k-fold cross-validation over the grid cases (the paper's
+    /// Table 3: 5); 0 skips it.
+    pub cross_validation_folds: usize,
 }
 
 impl Default for TrainingRequest {
@@ -35,6 +41,7 @@ impl Default for TrainingRequest {
             config: TrainConfig::default(),
             validation_fraction: DEFAULT_VALIDATION_FRACTION,
             allow_incomplete: false,
+            cross_validation_folds: 0,
         }
     }
 }
@@ -180,6 +187,12 @@ async fn execute_inner(
             .count();
         let validation = ((grid as f64 * request.validation_fraction).round() as usize)
             .clamp(1, grid.saturating_sub(1).max(1));
+        let phase = |p: &str| {
+            if let Err(e) = handle.block_on(progress_store.training_phase(id, p)) {
+                tracing::warn!(run = id, error = %e, "phase not recorded");
+            }
+        };
+        phase("training");
         let mut history: Vec<EpochRecord> = Vec::new();
         let result = train::run::run(&data, &cases, &request.config, validation, &out, |r| {
             history.push(*r);
@@ -189,13 +202,49 @@ async fn execute_inner(
             }
             !cancel.load(Ordering::SeqCst)
         });
-        match result {
-            Ok((_, metrics, _)) => {
-                serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))
-            }
-            Err(train::fit::FitError::Cancelled(epoch)) => Err(Failure::Cancelled(epoch)),
-            Err(e) => Err(Failure::Other(e.to_string())),
+        let metrics = match result {
+            Ok((_, metrics, _)) => metrics,
+            Err(train::fit::FitError::Cancelled(epoch)) => return Err(Failure::Cancelled(epoch)),
+            Err(e) => return Err(Failure::Other(e.to_string())),
+        };
+        let mut json = serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))?;
+        let k = request.cross_validation_folds;
+        if k >= 2 {
+            let grid_ids: Vec<usize> = (0..cases.len())
+                .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
+                .collect();
+            let cv = train::cv::cross_validate(
+                &data,
+                &grid_ids,
+                k,
+                &request.config,
+                |fold, r| {
+                    phase(&format!(
+                        "cross-validation fold {fold}/{k}, epoch {}",
+                        r.epoch
+                    ));
+                    !cancel.load(Ordering::SeqCst)
+                },
+                |f| {
+                    tracing::info!(
+                        run = id,
+                        fold = f.fold,
+                        r2 = f.metrics.overall.r2,
+                        "fold done"
+                    )
+                },
+            )
+            .map_err(|e| match e {
+                train::fit::FitError::Cancelled(epoch) => Failure::Cancelled(epoch),
+                e => Failure::Other(format!("cross-validation: {e}")),
+            })?;
+            train::artifacts::write_json(&out.join(CV_FILE), &cv)
+                .map_err(|e| Failure::Other(e.to_string()))?;
+            json["cross_validation"] =
+                serde_json::to_value(&cv).map_err(|e| Failure::Other(e.to_string()))?;
         }
+        phase("done");
+        Ok(json)
     })
     .await
     .map_err(|e| Failure::Other(format!("training thread: {e}")))?

@@ -42,6 +42,7 @@ pub mod model;
 pub mod mooring;
 pub mod motion;
 pub mod platform;
+pub mod plot;
 pub mod pose;
 pub mod radiation;
 pub mod waves;

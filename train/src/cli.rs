@@ -43,6 +43,14 @@ struct Hyper {
     /// Seed of initialisation, shuffles and splits.
     #[arg(long, default_value_t = 2024)]
     seed: u64,
+    /// Stop after this many epochs without a better validation loss (0: never, as the
+    /// paper).
+    #[arg(long, default_value_t = 0)]
+    early_stop: usize,
+    /// Halve the learning rate after this many epochs without a better validation
+    /// loss (0: constant, as the paper).
+    #[arg(long, default_value_t = 0)]
+    plateau: usize,
 }
 
 impl Hyper {
@@ -52,6 +60,8 @@ impl Hyper {
             batch_size: self.batch,
             epochs: self.epochs,
             seed: self.seed,
+            early_stopping_patience: self.early_stop,
+            plateau_patience: self.plateau,
             ..TrainConfig::default()
         }
     }
@@ -134,9 +144,16 @@ pub fn main() -> anyhow::Result<()> {
             let grid: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == CaseKind::Grid)
                 .collect();
-            let cv = crate::cv::cross_validate(&data, &grid, folds, &hyper.config(), |f| {
-                eprintln!("fold {}: overall R² {:.4}", f.fold, f.metrics.overall.r2);
-            })?;
+            let cv = crate::cv::cross_validate(
+                &data,
+                &grid,
+                folds,
+                &hyper.config(),
+                |_, _| true,
+                |f| {
+                    eprintln!("fold {}: overall R² {:.4}", f.fold, f.metrics.overall.r2);
+                },
+            )?;
             print!("{}", crate::cv::table_3_markdown(&cv));
             if let Some(path) = out {
                 write_json(&path, &cv)?;

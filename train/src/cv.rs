@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::data::{Dataset, folds, shuffled};
-use crate::fit::{FitError, TrainConfig, fit, predict_cases};
+use crate::fit::{EpochRecord, FitError, TrainConfig, fit, predict_cases};
 use crate::metrics::{Metrics, Scores, metrics};
 use crate::model::OUTPUTS;
 
@@ -45,14 +45,17 @@ fn mean_scores(s: &[Scores]) -> Scores {
 }
 
 /// Cross-validates over `cases` (indices into `data`) with `k` seeded folds.
+/// `on_epoch(fold, record)` sees every epoch of every fold (1-based fold) and returns
+/// whether to go on; `on_fold` sees each fold's result.
 ///
 /// # Errors
-/// Too few cases for `k` folds, or a failing fold.
+/// Too few cases for `k` folds, a failing fold, or a stop asked by `on_epoch`.
 pub fn cross_validate(
     data: &Dataset,
     cases: &[usize],
     k: usize,
     config: &TrainConfig,
+    mut on_epoch: impl FnMut(usize, &EpochRecord) -> bool,
     mut on_fold: impl FnMut(&FoldResult),
 ) -> Result<CrossValidation, FitError> {
     let parts = folds(cases.len(), k, config.seed).map_err(|e| FitError::Invalid(e.to_string()))?;
@@ -69,7 +72,9 @@ pub fn cross_validate(
             ((rest.len() as f64 * SELECTION_FRACTION).round() as usize).clamp(1, rest.len() - 1);
         let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
         let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
-        let trained = fit(data, &train, &selection, config, None, |_| true)?;
+        let trained = fit(data, &train, &selection, config, None, |r| {
+            on_epoch(f + 1, r)
+        })?;
         let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
         let predicted = predict_cases(
             &trained.model,
@@ -117,6 +122,26 @@ pub const PAPER_TABLE_3_OVERALL: Scores = Scores {
     mae: 0.4788,
     r2: 0.9994,
 };
+
+/// The paper's Table 3 per fold: MSE of lines 1–3, MAE of lines 1–3, R² of lines 1–3
+/// (stiffness reduction in percent).
+pub const PAPER_TABLE_3: [[f64; 9]; 5] = [
+    [
+        0.6284, 0.1416, 0.2179, 0.6666, 0.2563, 0.3332, 0.9992, 0.9998, 0.9998,
+    ],
+    [
+        1.0910, 0.3811, 0.9078, 0.8066, 0.5300, 0.6390, 0.9987, 0.9996, 0.9989,
+    ],
+    [
+        0.7272, 0.2535, 0.5218, 0.6627, 0.4207, 0.5740, 0.9991, 0.9997, 0.9993,
+    ],
+    [
+        0.1152, 0.6983, 0.4631, 0.2341, 0.4903, 0.5081, 0.9999, 0.9991, 0.9994,
+    ],
+    [
+        0.3775, 0.1634, 0.2652, 0.4367, 0.2820, 0.3419, 0.9995, 0.9998, 0.9997,
+    ],
+];
 
 /// Markdown table of a cross-validation in the Table-3 layout.
 pub fn table_3_markdown(cv: &CrossValidation) -> String {

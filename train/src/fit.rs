@@ -37,6 +37,53 @@ pub struct TrainConfig {
     pub adam_epsilon: f32,
     /// Seed of initialisation and shuffling.
     pub seed: u64,
+    /// Stop when the validation loss has not improved for this many epochs
+    /// (0: never; the paper trains all its epochs).
+    pub early_stopping_patience: usize,
+    /// Multiply the learning rate by [`TrainConfig::plateau_factor`] when the
+    /// validation loss has not improved for this many epochs (0: constant rate, as the
+    /// paper).
+    pub plateau_patience: usize,
+    /// Learning-rate factor on a plateau, in (0, 1).
+    pub plateau_factor: f64,
+}
+
+/// Default learning-rate factor on a validation plateau.
+pub const DEFAULT_PLATEAU_FACTOR: f64 = 0.5;
+
+impl TrainConfig {
+    /// The CPU-practical schedule: the paper's network, optimiser and batch, with the
+    /// learning rate halved after 10 epochs without improvement and training stopped
+    /// after 30 (`epochs` stays the upper bound).
+    pub fn cpu_practical() -> Self {
+        Self {
+            early_stopping_patience: 30,
+            plateau_patience: 10,
+            ..Self::default()
+        }
+    }
+
+    /// Checks the values a request may get wrong.
+    ///
+    /// # Errors
+    /// The first field at fault, named.
+    pub fn validate(&self) -> Result<(), FitError> {
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+            return Err(FitError::Invalid("learning_rate must be > 0".into()));
+        }
+        if self.batch_size == 0 || self.epochs == 0 {
+            return Err(FitError::Invalid(
+                "batch_size and epochs must be ≥ 1".into(),
+            ));
+        }
+        if !(self.plateau_factor > 0.0 && self.plateau_factor < 1.0) {
+            return Err(FitError::Invalid("plateau_factor must be in (0, 1)".into()));
+        }
+        if !(self.adam_epsilon.is_finite() && self.adam_epsilon > 0.0) {
+            return Err(FitError::Invalid("adam_epsilon must be > 0".into()));
+        }
+        Ok(())
+    }
 }
 
 impl Default for TrainConfig {
@@ -48,6 +95,9 @@ impl Default for TrainConfig {
             epochs: PAPER_EPOCHS,
             adam_epsilon: PYTORCH_ADAM_EPSILON,
             seed: 2024,
+            early_stopping_patience: 0,
+            plateau_patience: 0,
+            plateau_factor: DEFAULT_PLATEAU_FACTOR,
         }
     }
 }
@@ -63,6 +113,9 @@ pub struct EpochRecord {
     pub validation_loss: f64,
     /// Wall time of the epoch [s].
     pub seconds: f64,
+    /// Learning rate used in the epoch.
+    #[serde(default)]
+    pub learning_rate: f64,
 }
 
 /// A trained network with what it needs to predict.
@@ -95,6 +148,67 @@ pub enum FitError {
     /// The loss became NaN or infinite.
     #[error("training diverged at epoch {0} (non-finite loss)")]
     Diverged(usize),
+}
+
+/// What [`Schedule::after_epoch`] decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ScheduleStep {
+    /// The validation loss is the best so far (keep this epoch's model).
+    pub improved: bool,
+    /// Early stopping: no improvement for the patience.
+    pub stop: bool,
+}
+
+/// Learning rate on a validation plateau and early stopping, from the validation loss
+/// of each epoch (PyTorch's `ReduceLROnPlateau` with threshold 0, and patience-based
+/// early stopping).
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    /// Rate for the next epoch.
+    pub learning_rate: f64,
+    best: f64,
+    since_best: usize,
+    since_decay: usize,
+    early_stopping_patience: usize,
+    plateau_patience: usize,
+    plateau_factor: f64,
+}
+
+impl Schedule {
+    /// The schedule of `config`, starting at its learning rate.
+    pub fn new(config: &TrainConfig) -> Self {
+        Self {
+            learning_rate: config.learning_rate,
+            best: f64::INFINITY,
+            since_best: 0,
+            since_decay: 0,
+            early_stopping_patience: config.early_stopping_patience,
+            plateau_patience: config.plateau_patience,
+            plateau_factor: config.plateau_factor,
+        }
+    }
+
+    /// Records an epoch's validation loss; lowers the rate after a plateau.
+    pub fn after_epoch(&mut self, validation_loss: f64) -> ScheduleStep {
+        let improved = validation_loss < self.best;
+        if improved {
+            self.best = validation_loss;
+            self.since_best = 0;
+            self.since_decay = 0;
+        } else {
+            self.since_best += 1;
+            self.since_decay += 1;
+        }
+        if self.plateau_patience > 0 && self.since_decay >= self.plateau_patience {
+            self.learning_rate *= self.plateau_factor;
+            self.since_decay = 0;
+        }
+        ScheduleStep {
+            improved,
+            stop: self.early_stopping_patience > 0
+                && self.since_best >= self.early_stopping_patience,
+        }
+    }
 }
 
 /// A batch tensor `[b, 9, n]` of standardised inputs and `[b, 3]` labels.
@@ -151,14 +265,12 @@ pub fn fit(
     checkpoint_dir: Option<&Path>,
     mut on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
-    if train.is_empty() || validation.is_empty() || config.batch_size == 0 {
+    if train.is_empty() || validation.is_empty() {
         return Err(FitError::Invalid(
-            "training needs cases in both splits and a batch size ≥ 1".into(),
+            "training needs cases in both splits".into(),
         ));
     }
-    if !(config.learning_rate.is_finite() && config.learning_rate > 0.0) {
-        return Err(FitError::Invalid("learning rate must be > 0".into()));
-    }
+    config.validate()?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let inference = Device::flex();
@@ -169,6 +281,7 @@ pub fn fit(
     let mut history = Vec::with_capacity(config.epochs);
     let mut best: Option<(f64, usize, Cnn)> = None;
     let actual: Vec<[f32; OUTPUTS]> = validation.iter().map(|&i| data.examples[i].label).collect();
+    let mut schedule = Schedule::new(config);
     for epoch in 1..=config.epochs {
         let start = Instant::now();
         let order: Vec<usize> = shuffled(train.len(), config.seed.wrapping_add(epoch as u64))
@@ -187,7 +300,7 @@ pub fn fit(
             loss_sum += value * ids.len() as f64;
             count += ids.len();
             let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(config.learning_rate, model, grads);
+            model = optim.step(schedule.learning_rate, model, grads);
         }
         let eval = model.valid();
         let predicted = predict_cases(
@@ -204,11 +317,13 @@ pub fn fit(
             train_loss: loss_sum / count.max(1) as f64,
             validation_loss,
             seconds: start.elapsed().as_secs_f64(),
+            learning_rate: schedule.learning_rate,
         };
         if !validation_loss.is_finite() {
             return Err(FitError::Diverged(epoch));
         }
-        if best.as_ref().is_none_or(|b| validation_loss < b.0) {
+        let step = schedule.after_epoch(validation_loss);
+        if step.improved {
             if let Some(dir) = checkpoint_dir {
                 save_weights(&eval, &dir.join("best"))?;
             }
@@ -220,6 +335,9 @@ pub fn fit(
         history.push(record);
         if !on_epoch(&record) {
             return Err(FitError::Cancelled(epoch));
+        }
+        if step.stop {
+            break;
         }
     }
     let (_, best_epoch, model) = best.ok_or_else(|| FitError::Invalid("no epochs".into()))?;
@@ -277,6 +395,57 @@ mod tests {
                 })
                 .collect(),
         }
+    }
+
+    #[test]
+    fn the_schedule_halves_the_rate_on_a_plateau_and_stops_after_its_patience() {
+        let config = TrainConfig {
+            learning_rate: 0.01,
+            plateau_patience: 2,
+            early_stopping_patience: 5,
+            ..TrainConfig::default()
+        };
+        let mut s = Schedule::new(&config);
+        let losses = [5.0, 4.0, 4.5, 4.2, 3.9, 4.0, 4.0, 4.0, 4.0, 4.0];
+        let steps: Vec<ScheduleStep> = losses.iter().map(|&l| s.after_epoch(l)).collect();
+        let improved: Vec<bool> = steps.iter().map(|x| x.improved).collect();
+        assert_eq!(
+            improved,
+            [
+                true, true, false, false, true, false, false, false, false, false
+            ]
+        );
+        // Plateaus of 2 epochs after epochs 4 (→ 0.005), 7 and 9 (→ 0.00125).
+        assert!(
+            (s.learning_rate - 0.00125).abs() < 1e-12,
+            "{}",
+            s.learning_rate
+        );
+        // Five epochs without improvement after epoch 5: stop at epoch 10, not before.
+        assert!(steps[..9].iter().all(|x| !x.stop));
+        assert!(steps[9].stop);
+        // The paper's constant schedule never changes the rate nor stops.
+        let mut paper = Schedule::new(&TrainConfig::default());
+        for _ in 0..100 {
+            assert!(!paper.after_epoch(1.0).stop);
+        }
+        assert_eq!(paper.learning_rate, PAPER_LEARNING_RATE);
+    }
+
+    #[test]
+    fn early_stopping_ends_training_before_the_epoch_budget() {
+        let data = tiny();
+        let config = TrainConfig {
+            learning_rate: 1e-12,
+            batch_size: 4,
+            epochs: 50,
+            early_stopping_patience: 3,
+            ..TrainConfig::default()
+        };
+        // A vanishing rate cannot improve the validation loss for long.
+        let trained = fit(&data, &[0, 1, 2], &[3], &config, None, |_| true).unwrap();
+        assert!(trained.history.len() < 50, "{}", trained.history.len());
+        assert_eq!(trained.history.len(), trained.best_epoch + 3);
     }
 
     #[test]

@@ -40,7 +40,15 @@ pub struct Args {
 /// # Errors
 /// Registration fails for good, or the cache folder cannot be made.
 pub fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+    run(Args::parse())
+}
+
+/// Runs a worker with parsed `args` (also `coordinator worker`, which `coordinator run`
+/// starts as its local workers).
+///
+/// # Errors
+/// Registration fails for good, or the cache folder cannot be made.
+pub fn run(args: Args) -> anyhow::Result<()> {
     init_tracing(args.log_json);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -276,7 +276,10 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/leases/{token}/heartbeat", post(leases::heartbeat))
         .route("/v1/leases/{token}/failure", post(leases::failure))
         .route("/v1/leases/{token}/release", post(leases::release))
-        .route("/v1/campaigns/{id}/training-runs", post(training::start))
+        .route(
+            "/v1/campaigns/{id}/training-runs",
+            post(training::start).get(training::list),
+        )
         .route("/v1/training-runs/{id}", get(training::show))
         .route("/v1/training-runs/{id}/history", get(training::history))
         .route(

@@ -22,17 +22,14 @@ pub async fn start(
     } else {
         serde_json::from_slice(&body).map_err(|e| ApiError::invalid_field("body", e.to_string()))?
     };
-    let c = &request.config;
-    if !(c.learning_rate.is_finite() && c.learning_rate > 0.0) {
+    request
+        .config
+        .validate()
+        .map_err(|e| ApiError::invalid_field("config", e.to_string()))?;
+    if request.cross_validation_folds == 1 || request.cross_validation_folds > 20 {
         return Err(ApiError::invalid_field(
-            "config.learning_rate",
-            "must be > 0",
-        ));
-    }
-    if c.batch_size == 0 || c.epochs == 0 {
-        return Err(ApiError::invalid_field(
-            "config",
-            "batch_size and epochs must be ≥ 1",
+            "cross_validation_folds",
+            "must be 0 (none) or in [2, 20]",
         ));
     }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
@@ -90,6 +87,21 @@ async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
         .training_run(id)
         .await?
         .ok_or_else(|| ApiError::not_found("training run"))
+}
+
+/// `GET /v1/campaigns/{id}/training-runs`: the campaign's runs, newest first.
+pub async fn list(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    Path(campaign): Path<i64>,
+) -> Result<axum::Json<Vec<TrainingRunRow>>, ApiError> {
+    let mut runs = Vec::new();
+    for id in state.store.training_runs_of(campaign).await? {
+        if let Some(r) = state.store.training_run(id).await? {
+            runs.push(r);
+        }
+    }
+    Ok(axum::Json(runs))
 }
 
 /// `GET /v1/training-runs/{id}`: status, epoch, losses so far, metrics when done.

@@ -140,22 +140,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .filter_map(|r| r.relative_change_to_next.map(|c| (r.value, 100.0 * c)))
             .collect();
         let cost: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.wall_s)).collect();
-        crate::plot::write_svg(
+        use sim::plot::{Panel, Series, Style, write_svg};
+        write_svg(
             path,
             &[
-                crate::plot::Panel {
-                    title: "line-2 tension: change to the next value",
-                    x_label: label,
-                    y_label: "relative RMS change [%]",
-                    series: vec![("T2", change)],
-                },
-                crate::plot::Panel {
-                    title: "cost of one run",
-                    x_label: label,
-                    y_label: "wall time [s]",
-                    series: vec![("wall", cost)],
-                },
+                Panel::new(
+                    "line-2 tension: change to the next value",
+                    label,
+                    "relative RMS change [%]",
+                )
+                .with(Series::new("T2", change, Style::LineMarkers)),
+                Panel::new("cost of one run", label, "wall time [s]").with(Series::new(
+                    "wall",
+                    cost,
+                    Style::LineMarkers,
+                )),
             ],
+            2,
             1100,
             420,
         )?;

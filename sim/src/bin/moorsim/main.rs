@@ -18,7 +18,6 @@ mod decay;
 mod hydro;
 mod model;
 mod mooring;
-mod plot;
 mod rao;
 mod statics;
 

@@ -1,0 +1,430 @@
+//! `coordinator run`: the whole study on one machine in one command.
+//!
+//! 1. Starts the coordinator in-process (embedded SQLite, loopback unless `--listen`
+//!    says otherwise) with tokens kept beside the database, so a rerun resumes.
+//! 2. Creates the preset's campaign — or finds it in the database and resumes it.
+//! 3. Starts local worker processes that join over HTTP exactly as remote ones do
+//!    (remote workers may join too, with the printed worker token).
+//! 4. Waits for the dataset, then starts (or follows, or reuses) the training run with
+//!    cross-validation and the LHS test.
+//! 5. Writes the report and the model into `--out`.
+//!
+//! Every step goes through the public HTTP API with the admin token; the report reads
+//! the store directly (it is also served by `coordinator serve`).
+
+mod local_workers;
+pub mod preset;
+mod progress;
+mod tokens;
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context as _, bail};
+use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
+
+use crate::config::Config;
+use crate::store::TrainingRunRow;
+pub use preset::Preset;
+use progress::{Mode, Progress};
+
+/// How often the run polls the API for progress.
+const POLL: Duration = Duration::from_millis(500);
+
+/// Flags of `coordinator run`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// Which setup (quick: minutes, not the paper's numbers; paper: the paper's study).
+    #[arg(long, value_enum, default_value_t = Preset::Quick)]
+    pub preset: Preset,
+    /// Local worker processes (default: one per core; 0: remote workers only).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Concurrent cases per local worker.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// SQLite database (default: OUT/moorfarm.db); rerunning with it resumes.
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// Report folder (default: moorfarm-PRESET).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Listen address; a public interface (e.g. 0.0.0.0:8080) lets remote workers join.
+    #[arg(long, default_value = "127.0.0.1:0")]
+    pub listen: SocketAddr,
+    /// Worker token (default: generated once and kept in DB.tokens.json).
+    #[arg(long, env = "MOORFARM_WORKER_TOKEN", hide_env_values = true)]
+    pub worker_token: Option<String>,
+    /// Admin token (default: generated once and kept in DB.tokens.json).
+    #[arg(long, env = "MOORFARM_ADMIN_TOKEN", hide_env_values = true)]
+    pub admin_token: Option<String>,
+    /// No progress display: only the summary.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Keep serving the dashboard after the report is written, until Ctrl-C.
+    #[arg(long)]
+    pub keep_serving: bool,
+}
+
+/// A typed client of the coordinator's API with the admin token.
+struct Api {
+    http: reqwest::Client,
+    url: String,
+    token: String,
+}
+
+impl Api {
+    async fn get<T: serde::de::DeserializeOwned>(&self, path: &str) -> anyhow::Result<T> {
+        let r = self
+            .http
+            .get(format!("{}{path}", self.url))
+            .bearer_auth(&self.token)
+            .send()
+            .await?;
+        let status = r.status();
+        if !status.is_success() {
+            bail!(
+                "GET {path}: {status}: {}",
+                r.text().await.unwrap_or_default()
+            );
+        }
+        Ok(r.json().await?)
+    }
+
+    async fn post<T: serde::de::DeserializeOwned>(
+        &self,
+        path: &str,
+        body: &impl serde::Serialize,
+    ) -> anyhow::Result<T> {
+        let r = self
+            .http
+            .post(format!("{}{path}", self.url))
+            .bearer_auth(&self.token)
+            .json(body)
+            .send()
+            .await?;
+        let status = r.status();
+        if !status.is_success() {
+            bail!(
+                "POST {path}: {status}: {}",
+                r.text().await.unwrap_or_default()
+            );
+        }
+        Ok(r.json().await?)
+    }
+}
+
+/// Whether two campaign specs describe the same study (the stored spec has its model
+/// filled in; a preset leaves it to the default).
+fn same_study(stored: &CampaignSpec, wanted: &CampaignSpec) -> bool {
+    stored.name == wanted.name
+        && stored.sea_state == wanted.sea_state
+        && stored.settings == wanted.settings
+        && stored.design == wanted.design
+        && (wanted.model.is_none() || stored.model == wanted.model)
+}
+
+/// Entry point of `coordinator run`.
+///
+/// # Errors
+/// The coordinator cannot start, a worker keeps dying, training fails, or the report
+/// cannot be written. An interrupted run (Ctrl-C/SIGTERM) resumes when rerun.
+pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("moorfarm-{}", args.preset.name())));
+    std::fs::create_dir_all(&out).with_context(|| out.display().to_string())?;
+    let db = args.db.clone().unwrap_or_else(|| out.join("moorfarm.db"));
+    let tokens = tokens::Tokens::load_or_create(
+        &db,
+        args.worker_token.as_deref(),
+        args.admin_token.as_deref(),
+    )?;
+    let mut config = Config::new(db.clone());
+    config.listen = args.listen;
+    config.worker_token = Some(tokens.worker.clone());
+    config.admin_token = Some(tokens.admin.clone());
+    let (addr_tx, addr_rx) = tokio::sync::oneshot::channel();
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(crate::server::serve(
+        config,
+        move |addr| {
+            let _ = addr_tx.send(addr);
+        },
+        Some(Box::pin(async move {
+            let _ = stop_rx.await;
+        })),
+    ));
+    let Ok(addr) = addr_rx.await else {
+        return match server.await {
+            Ok(Err(e)) => Err(e.context("starting the coordinator")),
+            _ => bail!("the coordinator stopped before listening"),
+        };
+    };
+    let local = if addr.ip().is_unspecified() {
+        SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), addr.port())
+    } else {
+        addr
+    };
+    let url = format!("http://{local}");
+    let mode = Mode::pick(args.quiet, log_json);
+    let progress = Progress::new(mode);
+    progress.say(&format!(
+        "moorfarm {} preset — dashboard http://{addr}/ (admin token in {})",
+        args.preset.name(),
+        tokens.path.display()
+    ));
+    if !addr.ip().is_loopback() {
+        progress.say(&format!(
+            "remote workers: worker --join http://<this-host>:{} --token {}",
+            addr.port(),
+            tokens.worker
+        ));
+    }
+    let api = Api {
+        http: reqwest::Client::builder()
+            .timeout(Duration::from_secs(60))
+            .build()?,
+        url: url.clone(),
+        token: tokens.admin.clone(),
+    };
+    let outcome = tokio::select! {
+        r = pipeline(&api, &args, &out, &db, &url, &tokens.worker, progress, log_json, started) => r,
+        () = crate::server::wait_for_signal() => Err(anyhow::anyhow!(
+            "interrupted: rerun the same command to resume (database {})", db.display()
+        )),
+    };
+    if outcome.is_ok() && args.keep_serving {
+        eprintln!("serving http://{addr}/ until Ctrl-C");
+        crate::server::wait_for_signal().await;
+    }
+    let _ = stop_tx.send(());
+    match tokio::time::timeout(Duration::from_secs(20), server).await {
+        Ok(Ok(Err(e))) => tracing::warn!(error = %e, "coordinator shutdown"),
+        Err(_) => tracing::warn!("coordinator did not stop within 20 s"),
+        _ => {}
+    }
+    outcome
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn pipeline(
+    api: &Api,
+    args: &RunArgs,
+    out: &std::path::Path,
+    db: &std::path::Path,
+    url: &str,
+    worker_token: &str,
+    mut progress: Progress,
+    log_json: bool,
+    started: Instant,
+) -> anyhow::Result<()> {
+    let spec = args.preset.campaign();
+    let campaigns: Vec<CampaignInfo> = api.get("/v1/campaigns").await?;
+    let campaign = match campaigns.iter().find(|c| same_study(&c.spec, &spec)) {
+        Some(c) => {
+            progress.say(&format!(
+                "resuming campaign {} ({} of {} cases done)",
+                c.id,
+                c.counts.done,
+                c.counts.total()
+            ));
+            c.id
+        }
+        None => {
+            let created: CampaignCreated = api.post("/v1/campaigns", &spec).await?;
+            progress.say(&format!(
+                "campaign {}: {} cases ({} s records at {} s)",
+                created.id, created.cases, spec.settings.duration_s, spec.settings.dt_s
+            ));
+            created.id
+        }
+    };
+    let info = simulate(
+        api,
+        args,
+        out,
+        url,
+        worker_token,
+        campaign,
+        &mut progress,
+        log_json,
+    )
+    .await?;
+    let run = train(api, args, campaign, &info, &mut progress).await?;
+    progress.say("writing the report");
+    let store =
+        crate::store::Store::open(db, &crate::config::Config::new(db.to_owned()).data_dir).await?;
+    let written = crate::report::write(&store, campaign, run.id, out).await?;
+    store.close().await;
+    let summary = serde_json::json!({
+        "preset": args.preset,
+        "campaign": campaign,
+        "training_run": run.id,
+        "cases_done": info.counts.done,
+        "cases_failed": info.counts.failed,
+        "report_html": written.html,
+        "report_md": written.markdown,
+        "model": written.model,
+        "wall_s": started.elapsed().as_secs_f64(),
+        "metrics": run.metrics,
+    });
+    if log_json {
+        tracing::info!(summary = %summary, "run finished");
+    } else {
+        println!(
+            "report: {}\n        {}\nmodel:  {}\npredict a trace: {}\nwall time {:.0} s",
+            written.html.display(),
+            written.markdown.display(),
+            written.model.display(),
+            written.predict_command,
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// Runs the campaign's cases to the end with the local workers (if any).
+#[allow(clippy::too_many_arguments)]
+async fn simulate(
+    api: &Api,
+    args: &RunArgs,
+    out: &std::path::Path,
+    url: &str,
+    worker_token: &str,
+    campaign: i64,
+    progress: &mut Progress,
+    log_json: bool,
+) -> anyhow::Result<CampaignInfo> {
+    let path = format!("/v1/campaigns/{campaign}");
+    let mut info: CampaignInfo = api.get(&path).await?;
+    let unfinished = |i: &CampaignInfo| i.counts.queued + i.counts.leased;
+    if unfinished(&info) == 0 {
+        return Ok(info);
+    }
+    let count = args
+        .workers
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let mut workers = local_workers::LocalWorkers::start(
+        url,
+        worker_token,
+        count,
+        args.jobs.max(1),
+        out,
+        log_json,
+    )?;
+    if count == 0 {
+        progress.say("no local workers: waiting for remote workers to join");
+    }
+    loop {
+        info = api.get(&path).await?;
+        if info.hydro.starts_with("failed") {
+            bail!("campaign {campaign}: hydrodynamic database {}", info.hydro);
+        }
+        if info.hydro != "ready" {
+            progress.epochs(
+                &format!("solving the hydrodynamic database ({})", info.hydro),
+                0,
+                1,
+                None,
+            );
+        } else {
+            progress.cases(
+                info.counts.done,
+                info.counts.failed,
+                info.counts.total(),
+                info.throughput_cases_per_s,
+                info.eta_s,
+            );
+        }
+        if unfinished(&info) == 0 {
+            break;
+        }
+        workers.supervise()?;
+        tokio::time::sleep(POLL).await;
+    }
+    progress.finish();
+    workers.stop();
+    progress.say(&format!(
+        "dataset: {} cases done, {} failed",
+        info.counts.done, info.counts.failed
+    ));
+    Ok(info)
+}
+
+/// Starts the preset's training run — or follows the one in progress, or reuses a
+/// finished one — and waits for it.
+async fn train(
+    api: &Api,
+    args: &RunArgs,
+    campaign: i64,
+    info: &CampaignInfo,
+    progress: &mut Progress,
+) -> anyhow::Result<TrainingRunRow> {
+    let mut request = args.preset.training();
+    let runs: Vec<TrainingRunRow> = api
+        .get(&format!("/v1/campaigns/{campaign}/training-runs"))
+        .await?;
+    let wanted = serde_json::to_value(&request)?;
+    let same = |r: &TrainingRunRow| {
+        r.request.get("config") == wanted.get("config")
+            && r.request.get("cross_validation_folds") == wanted.get("cross_validation_folds")
+    };
+    let id = match runs
+        .iter()
+        .find(|r| same(r) && matches!(r.status.as_str(), "done" | "queued" | "running"))
+    {
+        Some(r) => {
+            progress.say(&format!("training run {} is {}", r.id, r.status));
+            r.id
+        }
+        None => {
+            if info.counts.failed > 0 {
+                progress.say(&format!(
+                    "{} cases failed (see the report): training on the {} done",
+                    info.counts.failed, info.counts.done
+                ));
+                request.allow_incomplete = true;
+            }
+            let created: serde_json::Value = api
+                .post(&format!("/v1/campaigns/{campaign}/training-runs"), &request)
+                .await?;
+            let id = created["id"].as_i64().context("training run id")?;
+            progress.say(&format!("training run {id} started"));
+            id
+        }
+    };
+    let max = request.config.epochs as u64;
+    loop {
+        let run: TrainingRunRow = api.get(&format!("/v1/training-runs/{id}")).await?;
+        let last = run
+            .history
+            .as_array()
+            .and_then(|h| h.last())
+            .and_then(|r| Some((r["train_loss"].as_f64()?, r["validation_loss"].as_f64()?)));
+        let phase = if run.phase.is_empty() {
+            run.status.clone()
+        } else {
+            run.phase.clone()
+        };
+        progress.epochs(&phase, u64::try_from(run.epoch).unwrap_or(0), max, last);
+        match run.status.as_str() {
+            "done" => {
+                progress.finish();
+                return Ok(run);
+            }
+            "failed" | "cancelled" => {
+                progress.finish();
+                bail!(
+                    "training run {id} {}: {}",
+                    run.status,
+                    run.error.unwrap_or_default()
+                );
+            }
+            _ => tokio::time::sleep(POLL).await,
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! The paper's figures regenerated from a campaign's data (SVG, plotters):
+//! Fig. 5 (responses for several stiffness combinations), Fig. 6 (training history),
+//! Fig. 7 (predicted vs actual on the LHS cases), Fig. 8 (cross-validation per fold).
+
+use proto::Trace;
+use proto::trace::CHANNEL_NAMES;
+use sim::plot::{Panel, PlotError, Series, Style, svg_string};
+use train::cv::CrossValidation;
+use train::fit::EpochRecord;
+use train::run::Prediction;
+
+/// Most points drawn per time series (the SVG stays small; 900 s at 0.05 s is 18,001).
+const MAX_POINTS: usize = 1_500;
+/// N → kN for the tension channels.
+const KILO: f64 = 1e-3;
+/// Index of the first tension channel.
+const FIRST_TENSION: usize = 6;
+
+/// Axis label of channel `c`.
+fn channel_label(c: usize) -> String {
+    let unit = match c {
+        0..=2 => "m",
+        3..=5 => "deg",
+        _ => "kN",
+    };
+    format!("{} [{unit}]", CHANNEL_NAMES[c])
+}
+
+/// Fig. 5: the nine channels (3 × 3 panels) of each `(label, trace)`.
+///
+/// # Errors
+/// Layout failure.
+pub fn responses(cases: &[(String, &Trace)]) -> Result<String, PlotError> {
+    let panels: Vec<Panel> = (0..CHANNEL_NAMES.len())
+        .map(|c| {
+            let mut p = Panel::new(CHANNEL_NAMES[c], "t [s]", channel_label(c));
+            for (label, t) in cases {
+                let stride = t.len().div_ceil(MAX_POINTS).max(1);
+                let scale = if c >= FIRST_TENSION { KILO } else { 1.0 };
+                let points = t.channels[c]
+                    .iter()
+                    .enumerate()
+                    .step_by(stride)
+                    .map(|(i, v)| (i as f64 * t.dt_s, f64::from(*v) * scale))
+                    .collect();
+                p = p.with(Series::new(label.clone(), points, Style::Line));
+            }
+            p
+        })
+        .collect();
+    svg_string(&panels, 3, 1200, 900)
+}
+
+/// Fig. 6: training and validation loss per epoch (log10 of the MSE in %²).
+///
+/// # Errors
+/// Layout failure.
+pub fn history(history: &[EpochRecord]) -> Result<String, PlotError> {
+    let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
+    let train = history
+        .iter()
+        .map(|r| (r.epoch as f64, log(r.train_loss)))
+        .collect();
+    let val = history
+        .iter()
+        .map(|r| (r.epoch as f64, log(r.validation_loss)))
+        .collect();
+    let panel = Panel::new("training history", "epoch", "log10 MSE [%²]")
+        .with(Series::new("training", train, Style::Line))
+        .with(Series::new("validation", val, Style::Line));
+    svg_string(&[panel], 1, 800, 420)
+}
+
+/// Fig. 7: predicted vs actual reduction per line on the LHS cases, R² in the titles.
+///
+/// # Errors
+/// Layout failure.
+pub fn predictions(predictions: &[Prediction], r2: [f64; 3]) -> Result<String, PlotError> {
+    let panels: Vec<Panel> = (0..3)
+        .map(|l| {
+            let points: Vec<(f64, f64)> = predictions
+                .iter()
+                .map(|p| {
+                    (
+                        f64::from(p.actual_percent[l]),
+                        f64::from(p.predicted_percent[l]),
+                    )
+                })
+                .collect();
+            let hi = points
+                .iter()
+                .flat_map(|p| [p.0, p.1])
+                .fold(0.0_f64, f64::max);
+            Panel::new(
+                format!("line {} (R² = {:.4})", l + 1, r2[l]),
+                "actual reduction [%]",
+                "predicted reduction [%]",
+            )
+            .with(Series::new("LHS cases", points, Style::Markers))
+            .with(Series::new(
+                "ideal",
+                vec![(0.0, 0.0), (hi, hi)],
+                Style::Reference,
+            ))
+        })
+        .collect();
+    svg_string(&panels, 3, 1200, 420)
+}
+
+/// Fig. 8: MSE, MAE and R² of each fold per line.
+///
+/// # Errors
+/// Layout failure.
+pub fn cross_validation(cv: &CrossValidation) -> Result<String, PlotError> {
+    let metric = |title: &str, unit: &str, pick: fn(&train::metrics::Scores) -> f64| {
+        let mut p = Panel::new(title, "fold", unit);
+        for l in 0..3 {
+            let points = cv
+                .folds
+                .iter()
+                .map(|f| (f.fold as f64, pick(&f.metrics.lines[l])))
+                .collect();
+            p = p.with(Series::new(
+                format!("line {}", l + 1),
+                points,
+                Style::LineMarkers,
+            ));
+        }
+        p
+    };
+    svg_string(
+        &[
+            metric("MSE", "MSE [%²]", |s| s.mse),
+            metric("MAE", "MAE [%]", |s| s.mae),
+            metric("R²", "R² [-]", |s| s.r2),
+        ],
+        3,
+        1200,
+        400,
+    )
+}

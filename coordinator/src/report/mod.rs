@@ -1,0 +1,542 @@
+//! The study's report: campaign summary, the paper's figures regenerated from our data
+//! (Fig. 5–8), the cross-validation beside the paper's Table 3, the LHS test metrics,
+//! and the trained model with the command that predicts from a new trace.
+//!
+//! [`build`] reads everything from the store (so `coordinator serve` can render it
+//! on request at `/reports/{run}`); [`write`] also writes `report.md`, `report.html`,
+//! `figures/*.svg` and a copy of the model into a folder.
+
+pub mod doc;
+pub mod figures;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use doc::Block;
+use proto::api::{CampaignInfo, CaseInfo, CaseStatus};
+use proto::{CaseKind, Trace};
+use train::cv::{CrossValidation, PAPER_TABLE_3, PAPER_TABLE_3_OVERALL};
+use train::fit::EpochRecord;
+use train::metrics::Metrics;
+use train::run::Prediction;
+
+use crate::store::{CaseFilter, Store, TrainingRunRow};
+
+/// Files of a run folder copied into the report's `model/`.
+const MODEL_FILES: [&str; 7] = [
+    "config.json",
+    "normalisation.json",
+    "history.json",
+    "metrics.json",
+    "predictions.json",
+    crate::training::CV_FILE,
+    "best",
+];
+
+/// A rendered report.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Page title.
+    pub title: String,
+    /// Its blocks.
+    pub blocks: Vec<Block>,
+}
+
+/// Where [`write`] put things.
+#[derive(Debug, Clone)]
+pub struct Written {
+    /// `report.html`.
+    pub html: PathBuf,
+    /// `report.md`.
+    pub markdown: PathBuf,
+    /// The model folder.
+    pub model: PathBuf,
+    /// The command that predicts a trace with it.
+    pub predict_command: String,
+}
+
+fn fmt4(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "—".into()
+    }
+}
+
+/// Every case of a campaign.
+async fn all_cases(store: &Store, campaign: i64) -> anyhow::Result<Vec<CaseInfo>> {
+    let mut out = Vec::new();
+    let mut after = None;
+    loop {
+        let page = store
+            .cases(&CaseFilter {
+                campaign: Some(campaign),
+                status: None,
+                kind: None,
+                limit: 1000,
+                after,
+            })
+            .await?;
+        out.extend(page.cases);
+        match page.next_after {
+            Some(a) => after = Some(a),
+            None => return Ok(out),
+        }
+    }
+}
+
+/// The grid cases shown in Fig. 5: intact, then each line alone at its largest
+/// reduction (falling back to the first done cases).
+fn figure_5_cases(cases: &[CaseInfo]) -> Vec<&CaseInfo> {
+    let done: Vec<&CaseInfo> = cases
+        .iter()
+        .filter(|c| c.status == CaseStatus::Done && c.kind == CaseKind::Grid)
+        .collect();
+    let max = done.iter().flat_map(|c| c.reductions).fold(0.0, f64::max);
+    let mut wanted = vec![[0.0; 3]];
+    for l in 0..3 {
+        let mut r = [0.0; 3];
+        r[l] = max;
+        wanted.push(r);
+    }
+    let mut picked: Vec<&CaseInfo> = wanted
+        .iter()
+        .filter_map(|w| {
+            done.iter()
+                .find(|c| {
+                    c.reductions
+                        .iter()
+                        .zip(w)
+                        .all(|(a, b)| (a - b).abs() < 1e-9)
+                })
+                .copied()
+        })
+        .collect();
+    if picked.len() < 2 {
+        picked = done.into_iter().take(4).collect();
+    }
+    picked
+}
+
+fn label(r: [f64; 3]) -> String {
+    format!(
+        "{:.0}/{:.0}/{:.0} %",
+        100.0 * r[0],
+        100.0 * r[1],
+        100.0 * r[2]
+    )
+}
+
+fn metrics_rows(m: &Metrics) -> Vec<Vec<String>> {
+    let mut rows: Vec<Vec<String>> = m
+        .lines
+        .iter()
+        .enumerate()
+        .map(|(l, s)| {
+            vec![
+                format!("line {}", l + 1),
+                fmt4(s.mse),
+                fmt4(s.mae),
+                fmt4(s.r2),
+            ]
+        })
+        .collect();
+    rows.push(vec![
+        "overall".into(),
+        fmt4(m.overall.mse),
+        fmt4(m.overall.mae),
+        fmt4(m.overall.r2),
+    ]);
+    rows
+}
+
+fn table_3_header() -> Vec<String> {
+    let mut h = vec!["fold".to_owned()];
+    for m in ["MSE", "MAE", "R²"] {
+        for l in 1..=3 {
+            h.push(format!("{m} L{l}"));
+        }
+    }
+    h
+}
+
+fn table_3_rows(cv: &CrossValidation) -> Vec<Vec<String>> {
+    let row = |name: String, m: &Metrics| {
+        let mut r = vec![name];
+        r.extend(m.lines.iter().map(|s| fmt4(s.mse)));
+        r.extend(m.lines.iter().map(|s| fmt4(s.mae)));
+        r.extend(m.lines.iter().map(|s| fmt4(s.r2)));
+        r
+    };
+    let mut rows: Vec<Vec<String>> = cv
+        .folds
+        .iter()
+        .map(|f| row(f.fold.to_string(), &f.metrics))
+        .collect();
+    rows.push(row("mean".into(), &cv.mean));
+    rows
+}
+
+fn paper_table_3_rows() -> Vec<Vec<String>> {
+    PAPER_TABLE_3
+        .iter()
+        .enumerate()
+        .map(|(f, v)| {
+            let mut r = vec![(f + 1).to_string()];
+            r.extend(v.iter().map(|x| fmt4(*x)));
+            r
+        })
+        .collect()
+}
+
+/// Renders the report of training run `run` of `campaign` from the store.
+///
+/// # Errors
+/// Unknown campaign or run, unreadable artifacts or traces.
+pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Report> {
+    let info: CampaignInfo = store
+        .campaign(campaign)
+        .await?
+        .with_context(|| format!("campaign {campaign} not found"))?;
+    let run: TrainingRunRow = store
+        .training_run(run)
+        .await?
+        .with_context(|| format!("training run {run} not found"))?;
+    let cases = all_cases(store, campaign).await?;
+    let run_dir = store.data_dir().join(&run.dir);
+    let mut blocks = Vec::new();
+    let title = format!("moorfarm report — {}", info.name);
+    blocks.push(Block::Heading(1, title.clone()));
+    blocks.push(Block::Para(format!(
+        "Mooring-line damage identification after the paper's method: a physics-based dataset of the OC4 DeepCwind semi-submersible (campaign {}, training run {}), a 1-D CNN (Table 2) trained on the grid cases and tested on the Latin-hypercube cases.",
+        info.id, run.id
+    )));
+    let paper_scale = info.spec.design.grid_levels == proto::doe::GRID_LEVELS_PER_LINE
+        && info.spec.settings.sample_count() == 18_001;
+    if !paper_scale {
+        blocks.push(Block::Note(
+            "This is a scaled-down run (fewer cases, shorter records, fewer epochs than the paper). Its numbers show the pipeline works; they are not comparable with the paper's.".into(),
+        ));
+    }
+    summary(&mut blocks, &info, &cases);
+    figure_5(&mut blocks, store, &cases).await?;
+    training(&mut blocks, &run, &run_dir)?;
+    blocks.push(Block::Heading(2, "Convergence study (Fig. 4)".into()));
+    blocks.push(Block::Para(
+        "Not part of this pipeline run: `moorsim convergence --study dt|segments|panel-size --plot fig.svg` regenerates it (results and figures in BENCHMARKS.md and docs/figures/).".into(),
+    ));
+    Ok(Report { title, blocks })
+}
+
+fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
+    let s = &info.spec;
+    blocks.push(Block::Heading(2, "Campaign".into()));
+    let model_name = s
+        .model
+        .as_ref()
+        .and_then(|m| m.get("name"))
+        .and_then(|n| n.as_str())
+        .unwrap_or("OC4 DeepCwind (built-in)");
+    let hull = s
+        .model
+        .as_ref()
+        .and_then(|m| m.get("hull"))
+        .map_or_else(|| "built-in".into(), |h| h.to_string());
+    let sim_s: f64 = cases.iter().filter_map(|c| c.sim_wall_s).sum();
+    let simulated = cases.iter().filter(|c| c.sim_wall_s.is_some()).count();
+    let first = cases.iter().filter_map(|c| c.leased_ms).min();
+    let last = cases.iter().filter_map(|c| c.finished_ms).max();
+    let span = match (first, last) {
+        (Some(a), Some(b)) if b > a => format!("{:.0} s", (b - a) as f64 / 1e3),
+        _ => "—".into(),
+    };
+    let workers: std::collections::BTreeSet<&str> =
+        cases.iter().filter_map(|c| c.worker.as_deref()).collect();
+    let rows = vec![
+        vec!["model".into(), model_name.to_owned()],
+        vec!["hull".into(), hull],
+        vec![
+            "sea state".into(),
+            format!(
+                "JONSWAP Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s, seed {}",
+                s.sea_state.hs_m,
+                s.sea_state.tp_s,
+                s.sea_state.gamma,
+                s.sea_state.heading_deg,
+                s.sea_state.current_m_s,
+                s.sea_state.seed
+            ),
+        ],
+        vec![
+            "simulation".into(),
+            format!(
+                "{} s at {} s ({} samples), {} segments per line",
+                s.settings.duration_s,
+                s.settings.dt_s,
+                s.settings.sample_count(),
+                s.settings.segments
+            ),
+        ],
+        vec![
+            "design".into(),
+            format!(
+                "{}³ grid + {} LHS cases (seed {})",
+                s.design.grid_levels, s.design.lhs_cases, s.design.lhs_seed
+            ),
+        ],
+        vec![
+            "cases".into(),
+            format!(
+                "{} total: {} done, {} failed, {} queued, {} leased",
+                info.counts.total(),
+                info.counts.done,
+                info.counts.failed,
+                info.counts.queued,
+                info.counts.leased
+            ),
+        ],
+        vec![
+            "simulation cost".into(),
+            format!(
+                "{sim_s:.1} s of worker time for {simulated} cases ({:.2} s per case), {span} wall on {} workers",
+                sim_s / simulated.max(1) as f64,
+                workers.len()
+            ),
+        ],
+    ];
+    blocks.push(Block::Table(vec!["".into(), "".into()], rows));
+    let failed: Vec<&CaseInfo> = cases
+        .iter()
+        .filter(|c| c.status == CaseStatus::Failed)
+        .collect();
+    if !failed.is_empty() {
+        blocks.push(Block::Heading(3, "Failed cases".into()));
+        blocks.push(Block::Table(
+            vec!["case".into(), "reductions".into(), "reasons".into()],
+            failed
+                .iter()
+                .map(|c| vec![c.id.to_string(), label(c.reductions), c.failures.join("; ")])
+                .collect(),
+        ));
+    }
+}
+
+async fn figure_5(
+    blocks: &mut Vec<Block>,
+    store: &Store,
+    cases: &[CaseInfo],
+) -> anyhow::Result<()> {
+    let picked = figure_5_cases(cases);
+    let mut traces: Vec<(String, Trace)> = Vec::new();
+    for c in picked {
+        if let Some(t) = store.trace_of(c.id).await? {
+            let bytes = tokio::fs::read(&t.path)
+                .await
+                .with_context(|| t.path.display().to_string())?;
+            traces.push((
+                format!("case {}: {}", c.id, label(c.reductions)),
+                Trace::from_bytes(&bytes)?,
+            ));
+        }
+    }
+    if traces.is_empty() {
+        return Ok(());
+    }
+    let refs: Vec<(String, &Trace)> = traces.iter().map(|(l, t)| (l.clone(), t)).collect();
+    blocks.push(Block::Heading(2, "Responses (Fig. 5)".into()));
+    blocks.push(Block::Figure(
+        "fig5-responses.svg".into(),
+        "Fig. 5 — platform motions and fairlead tensions for several stiffness reductions (lines 1/2/3).".into(),
+        figures::responses(&refs)?,
+    ));
+    Ok(())
+}
+
+fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow::Result<()> {
+    blocks.push(Block::Heading(2, "Training (Fig. 6)".into()));
+    blocks.push(Block::Table(
+        vec!["".into(), "".into()],
+        vec![
+            vec!["status".into(), run.status.clone()],
+            vec!["request".into(), format!("`{}`", run.request)],
+            vec![
+                "wall time".into(),
+                match (run.started_ms, run.finished_ms) {
+                    (Some(a), Some(b)) => format!("{:.0} s", (b - a) as f64 / 1e3),
+                    _ => "—".into(),
+                },
+            ],
+        ],
+    ));
+    let history: Vec<EpochRecord> = serde_json::from_value(run.history.clone()).unwrap_or_default();
+    if !history.is_empty() {
+        blocks.push(Block::Figure(
+            "fig6-history.svg".into(),
+            format!(
+                "Fig. 6 — training and validation loss per epoch ({} epochs).",
+                history.len()
+            ),
+            figures::history(&history)?,
+        ));
+    }
+    let metrics: Option<train::run::RunMetrics> = run
+        .metrics
+        .clone()
+        .and_then(|m| serde_json::from_value(m).ok());
+    if let Some(m) = &metrics {
+        blocks.push(Block::Para(format!(
+            "Model kept: epoch {} (lowest validation loss). Validation split:",
+            m.best_epoch
+        )));
+        blocks.push(Block::Table(
+            vec!["".into(), "MSE [%²]".into(), "MAE [%]".into(), "R²".into()],
+            metrics_rows(&m.validation),
+        ));
+    }
+    let predictions: Vec<Prediction> =
+        train::artifacts::read_json(&dir.join("predictions.json")).unwrap_or_default();
+    if let (Some(test), false) = (
+        metrics.as_ref().and_then(|m| m.test_lhs.as_ref()),
+        predictions.is_empty(),
+    ) {
+        blocks.push(Block::Heading(2, "Test on the LHS cases (Fig. 7)".into()));
+        blocks.push(Block::Para(format!(
+            "{} Latin-hypercube cases, never seen in training or model selection.",
+            predictions.len()
+        )));
+        blocks.push(Block::Table(
+            vec!["".into(), "MSE [%²]".into(), "MAE [%]".into(), "R²".into()],
+            metrics_rows(test),
+        ));
+        blocks.push(Block::Figure(
+            "fig7-lhs.svg".into(),
+            "Fig. 7 — predicted against actual stiffness reduction on the LHS cases.".into(),
+            figures::predictions(&predictions, test.lines.map(|s| s.r2))?,
+        ));
+    }
+    let cv: Option<CrossValidation> = run
+        .metrics
+        .as_ref()
+        .and_then(|m| m.get("cross_validation"))
+        .and_then(|v| serde_json::from_value(v.clone()).ok());
+    if let Some(cv) = cv {
+        blocks.push(Block::Heading(
+            2,
+            "Cross-validation (Table 3, Fig. 8)".into(),
+        ));
+        blocks.push(Block::Para(format!(
+            "{}-fold cross-validation over the grid cases (stiffness reduction in %; each fold held out once, a tenth of the rest selects the epoch).",
+            cv.folds.len()
+        )));
+        blocks.push(Block::Table(table_3_header(), table_3_rows(&cv)));
+        blocks.push(Block::Para("The paper's Table 3, for comparison:".into()));
+        let mut paper = paper_table_3_rows();
+        paper.push(vec![
+            "overall".into(),
+            String::new(),
+            fmt4(PAPER_TABLE_3_OVERALL.mse),
+            String::new(),
+            String::new(),
+            fmt4(PAPER_TABLE_3_OVERALL.mae),
+            String::new(),
+            String::new(),
+            fmt4(PAPER_TABLE_3_OVERALL.r2),
+            String::new(),
+        ]);
+        blocks.push(Block::Table(table_3_header(), paper));
+        blocks.push(Block::Table(
+            vec![
+                "overall".into(),
+                "MSE [%²]".into(),
+                "MAE [%]".into(),
+                "R²".into(),
+            ],
+            vec![
+                vec![
+                    "this run (mean of folds)".into(),
+                    fmt4(cv.mean.overall.mse),
+                    fmt4(cv.mean.overall.mae),
+                    fmt4(cv.mean.overall.r2),
+                ],
+                vec![
+                    "paper".into(),
+                    fmt4(PAPER_TABLE_3_OVERALL.mse),
+                    fmt4(PAPER_TABLE_3_OVERALL.mae),
+                    fmt4(PAPER_TABLE_3_OVERALL.r2),
+                ],
+            ],
+        ));
+        blocks.push(Block::Figure(
+            "fig8-cv.svg".into(),
+            "Fig. 8 — cross-validation: MSE, MAE and R² of each fold per line.".into(),
+            figures::cross_validation(&cv)?,
+        ));
+    }
+    Ok(())
+}
+
+fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for e in std::fs::read_dir(from)? {
+        let e = e?;
+        let target = to.join(e.file_name());
+        if e.file_type()?.is_dir() {
+            copy_dir(&e.path(), &target)?;
+        } else {
+            std::fs::copy(e.path(), target)?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the report of `run` into `out`: `report.md`, `report.html`,
+/// `figures/*.svg`, and the model in `model/`.
+///
+/// # Errors
+/// As [`build`], or an unwritable folder.
+pub async fn write(store: &Store, campaign: i64, run: i64, out: &Path) -> anyhow::Result<Written> {
+    let mut report = build(store, campaign, run).await?;
+    let row = store
+        .training_run(run)
+        .await?
+        .with_context(|| format!("training run {run}"))?;
+    let model = out.join("model");
+    let _ = std::fs::remove_dir_all(&model);
+    std::fs::create_dir_all(&model)?;
+    let run_dir = store.data_dir().join(&row.dir);
+    for f in MODEL_FILES {
+        let from = run_dir.join(f);
+        if from.is_dir() {
+            copy_dir(&from, &model.join(f))?;
+        } else if from.exists() {
+            std::fs::copy(&from, model.join(f))?;
+        }
+    }
+    let predict_command = format!(
+        "cargo run --release --bin train -- predict --model {} --trace TRACE.bin",
+        model.display()
+    );
+    report.blocks.push(Block::Heading(2, "The model".into()));
+    report.blocks.push(Block::Para(format!(
+        "Weights (best epoch), normalisation (training split only), configuration, history and metrics are in `{}`. Predict the three reductions of a new 9-channel trace (binary `.bin` from `moorsim case --out x.bin`, or CSV) with:",
+        model.display()
+    )));
+    report.blocks.push(Block::Code(predict_command.clone()));
+    let figures_dir = out.join("figures");
+    std::fs::create_dir_all(&figures_dir)?;
+    for b in &report.blocks {
+        if let Block::Figure(name, _, svg) = b {
+            std::fs::write(figures_dir.join(name), svg)?;
+        }
+    }
+    let markdown = out.join("report.md");
+    std::fs::write(&markdown, doc::markdown(&report.blocks))?;
+    let html = out.join("report.html");
+    std::fs::write(&html, doc::html(&report.title, &report.blocks))?;
+    Ok(Written {
+        html,
+        markdown,
+        model,
+        predict_command,
+    })
+}
