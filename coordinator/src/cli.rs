@@ -32,6 +32,8 @@ enum Command {
     /// The whole pipeline on this machine: coordinator, local workers, campaign,
     /// training, cross-validation, LHS test and report (resumes from its database).
     Run(crate::pipeline::RunArgs),
+    /// Export a campaign's dataset (traces, labels, case metadata) for numpy/pandas.
+    Export(crate::export::ExportArgs),
     /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
     #[command(hide = true)]
     Worker(worker::cli::Args),
@@ -101,6 +103,7 @@ pub fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Worker(_) => unreachable!("handled above"),
         Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json))?,
+        Command::Export(args) => runtime.block_on(crate::export::run(args))?,
         Command::Serve(args) => {
             let config = args.config()?;
             runtime.block_on(crate::server::serve(

@@ -6,6 +6,7 @@
 
 mod campaign;
 mod faults;
+mod pipeline;
 mod protocol;
 mod training;
 
@@ -58,10 +59,15 @@ pub struct Coordinator {
 impl Coordinator {
     /// Starts `coordinator serve` on `port` (0: any) with the database in `dir`.
     pub fn start(dir: &Path, port: u16, lease_ttl_s: u64) -> Self {
+        Self::start_db(&dir.join("farm.db"), port, lease_ttl_s)
+    }
+
+    /// Starts `coordinator serve` on `port` with database `db`.
+    pub fn start_db(db: &Path, port: u16, lease_ttl_s: u64) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_coordinator"))
             .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
             .arg("--db")
-            .arg(dir.join("farm.db"))
+            .arg(db)
             .args([
                 "--lease-ttl-s",
                 &lease_ttl_s.to_string(),

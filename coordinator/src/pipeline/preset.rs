@@ -15,8 +15,19 @@ pub const QUICK_GRID_LEVELS: u32 = 4;
 pub const QUICK_LHS_CASES: u32 = 16;
 /// Quick preset: simulated record [s] (1,201 samples at 0.05 s).
 pub const QUICK_DURATION_S: f64 = 60.0;
+/// Smoke preset: simulated record [s].
+pub const SMOKE_DURATION_S: f64 = 20.0;
 /// Quick preset: upper bound on epochs (early stopping usually ends sooner).
 pub const QUICK_EPOCHS: usize = 100;
+
+/// The smoke preset's coarse OC4 model: 8 m panels and 20 frequencies (a 1 s solve).
+fn smoke_model() -> sim::model::ModelSpec {
+    let mut m = sim::model::ModelSpec::oc4();
+    m.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
+    m.omega_step_rad_s = 0.1;
+    m.omega_count = 20;
+    m
+}
 
 /// A named setup.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -31,6 +42,10 @@ pub enum Preset {
     /// The paper's data and network with a CPU-practical schedule: learning rate
     /// halved on 10-epoch plateaus, early stopping after 30 (600 epochs at most).
     PaperCpu,
+    /// Seconds, for the end-to-end tests: 3³ grid + 4 LHS cases of 20 s, 3 epochs,
+    /// 2-fold CV.
+    #[value(hide = true)]
+    Smoke,
 }
 
 impl Preset {
@@ -40,12 +55,8 @@ impl Preset {
             Self::Quick => "quick",
             Self::Paper => "paper",
             Self::PaperCpu => "paper-cpu",
+            Self::Smoke => "smoke",
         }
-    }
-
-    /// Whether its numbers can be set beside the paper's.
-    pub fn is_paper_scale(self) -> bool {
-        !matches!(self, Self::Quick)
     }
 
     /// The campaign it creates.
@@ -60,6 +71,20 @@ impl Preset {
                 design: DesignSpec {
                     grid_levels: QUICK_GRID_LEVELS,
                     lhs_cases: QUICK_LHS_CASES,
+                    ..DesignSpec::default()
+                },
+                ..CampaignSpec::default()
+            },
+            Self::Smoke => CampaignSpec {
+                name: "smoke test (not the paper's numbers)".into(),
+                model: serde_json::to_value(smoke_model()).ok(),
+                settings: SimSettings {
+                    duration_s: SMOKE_DURATION_S,
+                    ..SimSettings::default()
+                },
+                design: DesignSpec {
+                    grid_levels: 3,
+                    lhs_cases: 4,
                     ..DesignSpec::default()
                 },
                 ..CampaignSpec::default()
@@ -85,12 +110,19 @@ impl Preset {
             },
             Self::Paper => TrainConfig::default(),
             Self::PaperCpu => TrainConfig::cpu_practical(),
+            Self::Smoke => TrainConfig {
+                learning_rate: 1e-3,
+                batch_size: 8,
+                epochs: 3,
+                ..TrainConfig::default()
+            },
         };
+        let folds = if self == Self::Smoke { 2 } else { PAPER_FOLDS };
         TrainingRequest {
             config,
             validation_fraction: DEFAULT_VALIDATION_FRACTION,
             allow_incomplete: false,
-            cross_validation_folds: PAPER_FOLDS,
+            cross_validation_folds: folds,
         }
     }
 }

@@ -352,13 +352,42 @@ async fn figure_5(
     Ok(())
 }
 
+/// The training request in words.
+fn schedule_summary(request: &serde_json::Value) -> String {
+    let Ok(r) = serde_json::from_value::<crate::training::TrainingRequest>(request.clone()) else {
+        return request.to_string();
+    };
+    let c = &r.config;
+    let mut s = format!(
+        "Adam lr {} (ε {:e}), batch {}, {} epochs at most, seed {}",
+        c.learning_rate, c.adam_epsilon, c.batch_size, c.epochs, c.seed
+    );
+    if c.plateau_patience > 0 {
+        s.push_str(&format!(
+            ", lr × {} after {} epochs without improvement",
+            c.plateau_factor, c.plateau_patience
+        ));
+    }
+    if c.early_stopping_patience > 0 {
+        s.push_str(&format!(", early stop after {}", c.early_stopping_patience));
+    }
+    s.push_str(&format!(
+        "; {:.0} % of the grid cases validate",
+        100.0 * r.validation_fraction
+    ));
+    if r.cross_validation_folds >= 2 {
+        s.push_str(&format!("; {}-fold CV", r.cross_validation_folds));
+    }
+    s
+}
+
 fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Training (Fig. 6)".into()));
     blocks.push(Block::Table(
         vec!["".into(), "".into()],
         vec![
             vec!["status".into(), run.status.clone()],
-            vec!["request".into(), format!("`{}`", run.request)],
+            vec!["schedule".into(), schedule_summary(&run.request)],
             vec![
                 "wall time".into(),
                 match (run.started_ms, run.finished_ms) {

@@ -1,0 +1,219 @@
+//! `coordinator export`: a campaign's dataset for other tools, loadable without
+//! moorfarm. The `npz` format (numpy's `savez` layout: a zip of `.npy` arrays, stored
+//! uncompressed so it can be memory-mapped) holds, for the `n` done cases in id order:
+//!
+//! | array        | dtype | shape             | content                               |
+//! |--------------|-------|-------------------|---------------------------------------|
+//! | `traces`     | `<f4` | `(n, 9, samples)` | surge, sway, heave [m], roll, pitch, yaw [deg], T1–T3 [N] |
+//! | `labels`     | `<f8` | `(n, 3)`          | stiffness reductions of lines 1–3 (fractions) |
+//! | `case_id`    | `<i8` | `(n,)`            | the coordinator's case ids            |
+//! | `kind`       | `<U4` | `(n,)`            | `grid` or `lhs`                       |
+//! | `index`      | `<i8` | `(n,)`            | index within the design               |
+//! | `sim_wall_s` | `<f8` | `(n,)`            | simulation wall time (NaN if unknown) |
+//! | `dt_s`       | `<f8` | `()`              | sampling step [s]                     |
+//! | `channels`   | `<U5` | `(9,)`            | channel names                         |
+//!
+//! plus `campaign.json` (the campaign spec, model included).
+
+pub mod npy;
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+use proto::Trace;
+use proto::api::{CaseInfo, CaseStatus};
+use zip::write::SimpleFileOptions;
+
+use crate::store::{CaseFilter, Store};
+
+/// Export formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// numpy `.npz` (zip of `.npy` arrays).
+    Npz,
+}
+
+/// Flags of `coordinator export`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExportArgs {
+    /// SQLite database of the coordinator.
+    #[arg(long, env = "MOORFARM_DB", default_value = "moorfarm.db")]
+    pub db: PathBuf,
+    /// Traces folder (default: `moorfarm-data` beside the database).
+    #[arg(long, env = "MOORFARM_DATA_DIR")]
+    pub data_dir: Option<PathBuf>,
+    /// Campaign id.
+    #[arg(long)]
+    pub campaign: i64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Npz)]
+    pub format: Format,
+    /// Output file.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// What an export wrote.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Exported {
+    /// Cases written.
+    pub cases: usize,
+    /// Samples per channel.
+    pub samples: usize,
+    /// File size [bytes].
+    pub bytes: u64,
+}
+
+async fn done_cases(store: &Store, campaign: i64) -> anyhow::Result<Vec<CaseInfo>> {
+    let mut out = Vec::new();
+    let mut after = None;
+    loop {
+        let page = store
+            .cases(&CaseFilter {
+                campaign: Some(campaign),
+                status: Some(CaseStatus::Done),
+                kind: None,
+                limit: 1000,
+                after,
+            })
+            .await?;
+        out.extend(page.cases);
+        match page.next_after {
+            Some(a) => after = Some(a),
+            None => return Ok(out),
+        }
+    }
+}
+
+/// Exports the done cases of `campaign` to `out` as npz.
+///
+/// # Errors
+/// Unknown campaign, no done case, unreadable traces, unwritable output.
+pub async fn export_npz(store: &Store, campaign: i64, out: &Path) -> anyhow::Result<Exported> {
+    let info = store
+        .campaign(campaign)
+        .await?
+        .with_context(|| format!("campaign {campaign} not found"))?;
+    let cases = done_cases(store, campaign).await?;
+    if cases.is_empty() {
+        bail!("campaign {campaign} has no done case to export");
+    }
+    let mut paths = Vec::with_capacity(cases.len());
+    for c in &cases {
+        let t = store
+            .trace_of(c.id)
+            .await?
+            .with_context(|| format!("case {} is done but has no trace", c.id))?;
+        paths.push(t.path);
+    }
+    let spec = serde_json::to_vec_pretty(&info.spec)?;
+    let out = out.to_owned();
+    tokio::task::spawn_blocking(move || write_npz(&out, &cases, &paths, &spec))
+        .await
+        .context("export thread")?
+}
+
+fn write_npz(
+    out: &Path,
+    cases: &[CaseInfo],
+    paths: &[PathBuf],
+    spec: &[u8],
+) -> anyhow::Result<Exported> {
+    let tmp = out.with_extension("npz.partial");
+    let file = std::fs::File::create(&tmp).with_context(|| tmp.display().to_string())?;
+    let mut zip = zip::ZipWriter::new(std::io::BufWriter::new(file));
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .large_file(true);
+    let n = cases.len();
+    // The first trace fixes the layout; every other must match it.
+    let first = Trace::from_bytes(&std::fs::read(&paths[0])?)?;
+    let (samples, dt_s) = (first.len(), first.dt_s);
+    zip.start_file("traces.npy", options)?;
+    zip.write_all(&npy::header("<f4", &[n, proto::trace::CHANNELS, samples]))?;
+    for (c, path) in cases.iter().zip(paths) {
+        let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+        let t = Trace::from_bytes(&bytes).with_context(|| format!("case {}", c.id))?;
+        if t.len() != samples || (t.dt_s - dt_s).abs() > 1e-12 {
+            bail!(
+                "case {}: {} samples at {} s, expected {samples} at {dt_s} s",
+                c.id,
+                t.len(),
+                t.dt_s
+            );
+        }
+        for ch in &t.channels {
+            for v in ch {
+                zip.write_all(&v.to_le_bytes())?;
+            }
+        }
+    }
+    zip.start_file("labels.npy", options)?;
+    let labels: Vec<f64> = cases.iter().flat_map(|c| c.reductions).collect();
+    npy::write_f64(&mut zip, &[n, 3], &labels)?;
+    zip.start_file("case_id.npy", options)?;
+    npy::write_i64(
+        &mut zip,
+        &[n],
+        &cases.iter().map(|c| c.id).collect::<Vec<_>>(),
+    )?;
+    zip.start_file("kind.npy", options)?;
+    let kinds: Vec<&str> = cases.iter().map(|c| c.kind.as_str()).collect();
+    npy::write_str(&mut zip, &kinds)?;
+    zip.start_file("index.npy", options)?;
+    npy::write_i64(
+        &mut zip,
+        &[n],
+        &cases.iter().map(|c| i64::from(c.index)).collect::<Vec<_>>(),
+    )?;
+    zip.start_file("sim_wall_s.npy", options)?;
+    npy::write_f64(
+        &mut zip,
+        &[n],
+        &cases
+            .iter()
+            .map(|c| c.sim_wall_s.unwrap_or(f64::NAN))
+            .collect::<Vec<_>>(),
+    )?;
+    zip.start_file("dt_s.npy", options)?;
+    npy::write_f64(&mut zip, &[], &[dt_s])?;
+    zip.start_file("channels.npy", options)?;
+    npy::write_str(&mut zip, &proto::trace::CHANNEL_NAMES)?;
+    zip.start_file("campaign.json", options)?;
+    zip.write_all(spec)?;
+    let mut inner = zip.finish()?;
+    inner.flush()?;
+    drop(inner);
+    std::fs::rename(&tmp, out).with_context(|| out.display().to_string())?;
+    Ok(Exported {
+        cases: n,
+        samples,
+        bytes: std::fs::metadata(out)?.len(),
+    })
+}
+
+/// Entry point of `coordinator export`.
+///
+/// # Errors
+/// As [`export_npz`], or the database cannot be opened.
+pub async fn run(args: ExportArgs) -> anyhow::Result<()> {
+    let mut config = crate::config::Config::new(args.db.clone());
+    if let Some(d) = &args.data_dir {
+        config.data_dir.clone_from(d);
+    }
+    let store = Store::open(&config.db, &config.data_dir).await?;
+    let result = match args.format {
+        Format::Npz => export_npz(&store, args.campaign, &args.out).await,
+    };
+    store.close().await;
+    let e = result?;
+    println!(
+        "{}: {} cases × 9 channels × {} samples ({:.1} MB)",
+        args.out.display(),
+        e.cases,
+        e.samples,
+        e.bytes as f64 / 1e6
+    );
+    Ok(())
+}

@@ -1,0 +1,210 @@
+//! `coordinator run` end to end: interrupted mid-campaign and resumed from its
+//! database, it finishes with every case once, trains once, writes the report and the
+//! model; a rerun reuses everything; `coordinator export` writes an npz that reads back
+//! (in Rust, and in Python when numpy is there) equal to the API's traces.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use coordinator::export::npy;
+
+use super::*;
+
+/// A free loopback port (bound, then released).
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn run_command(out: &Path, port: u16) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_coordinator"));
+    cmd.args(["run", "--preset", "smoke", "--workers", "2", "--listen"])
+        .arg(format!("127.0.0.1:{port}"))
+        .arg("--out")
+        .arg(out)
+        .env("MOORFARM_WORKER_TOKEN", WORKER_TOKEN)
+        .env("MOORFARM_ADMIN_TOKEN", ADMIN_TOKEN)
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit());
+    cmd
+}
+
+fn run_to_end(out: &Path) -> String {
+    let child = run_command(out, free_port()).spawn().unwrap();
+    let output = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(output.status.success(), "coordinator run failed: {stdout}");
+    stdout
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn coordinator_run_resumes_reports_and_exports() {
+    let scratch = Scratch::new("pipeline");
+    let out = scratch.0.join("run");
+    // 1. Interrupt the first run once some cases are done.
+    let port = free_port();
+    let mut first = run_command(&out, port).spawn().unwrap();
+    let url = format!("http://127.0.0.1:{port}");
+    let start = Instant::now();
+    loop {
+        let done = async {
+            let r = http()
+                .get(format!("{url}/v1/campaigns"))
+                .bearer_auth(ADMIN_TOKEN)
+                .send()
+                .await
+                .ok()?;
+            let list: Vec<CampaignInfo> = r.json().await.ok()?;
+            list.first().map(|c| c.counts.done)
+        }
+        .await;
+        if done.is_some_and(|d| d >= 5) {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        assert!(
+            first.try_wait().unwrap().is_none(),
+            "finished too early to interrupt"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    signal(&first, "TERM");
+    let status = wait_exit(&mut first, Duration::from_secs(60));
+    assert!(!status.success(), "an interrupted run reports failure");
+
+    // 2. Rerun: resumes and finishes.
+    let stdout = run_to_end(&out);
+    assert!(stdout.contains("report:"), "{stdout}");
+    for f in [
+        "report.html",
+        "report.md",
+        "figures/fig5-responses.svg",
+        "figures/fig6-history.svg",
+        "figures/fig7-lhs.svg",
+        "figures/fig8-cv.svg",
+        "model/best/weights.bin",
+        "model/normalisation.json",
+        "model/config.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("model/metrics.json")).unwrap()).unwrap();
+    let r2 = metrics["test_lhs"]["overall"]["r2"].as_f64().unwrap();
+    assert!(
+        md.contains(&format!("{r2:.4}")),
+        "LHS R² {r2:.4} not in the report"
+    );
+    assert!(md.contains("The paper's Table 3") && md.contains("0.9994"));
+    assert!(
+        md.contains("not comparable with the paper"),
+        "scaled-down runs say so"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("<svg").count(), 4, "figures inlined");
+    assert!(!html.contains("src=\"http"), "self-contained");
+
+    // 3. A third run reuses the dataset and the trained model.
+    let again = run_to_end(&out);
+    assert!(again.contains("report:"));
+
+    // 4. Serve the database: one campaign, every case done once, one training run.
+    let c = Coordinator::start_db(&out.join("moorfarm.db"), 0, 30);
+    let cases = all_cases(&c.url, 1).await;
+    assert_eq!(cases.len(), 31);
+    assert!(
+        cases
+            .iter()
+            .all(|k| k.status == proto::api::CaseStatus::Done)
+    );
+    let runs: Vec<serde_json::Value> = http()
+        .get(format!("{}/v1/campaigns/1/training-runs", c.url))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(runs.len(), 1, "trained once");
+    assert_eq!(
+        runs[0]["metrics"]["cross_validation"]["folds"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2
+    );
+
+    // 5. Export and read back.
+    let npz = scratch.0.join("dataset.npz");
+    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
+        .args(["export", "--campaign", "1", "--format", "npz", "--db"])
+        .arg(out.join("moorfarm.db"))
+        .arg("--out")
+        .arg(&npz)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&npz).unwrap()).unwrap();
+    let mut array = |name: &str| npy::read(&mut zip.by_name(name).unwrap()).unwrap();
+    let traces = array("traces.npy");
+    let labels = array("labels.npy");
+    let ids = array("case_id.npy").i64s();
+    assert_eq!(traces.descr, "<f4");
+    assert_eq!(traces.shape, vec![31, 9, 401]);
+    assert_eq!(labels.shape, vec![31, 3]);
+    let values = traces.f32s();
+    let labels = labels.f64s();
+    for (k, case) in cases.iter().enumerate() {
+        assert_eq!(ids[k], case.id);
+        assert_eq!(&labels[3 * k..3 * k + 3], &case.reductions);
+        let t = proto::Trace::from_bytes(&trace_bytes(&c.url, case.id).await).unwrap();
+        let flat: Vec<f32> = t.channels.concat();
+        assert_eq!(
+            &values[k * 9 * 401..(k + 1) * 9 * 401],
+            flat.as_slice(),
+            "case {}",
+            case.id
+        );
+    }
+    // 6. numpy, when present, reads the same arrays.
+    let numpy = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status();
+    if numpy.is_ok_and(|s| s.success()) {
+        let script = "import json, sys, numpy as np\n\
+            d = np.load(sys.argv[1])\n\
+            print(json.dumps({'shape': list(d['traces'].shape), 'sum': float(d['traces'].astype('f8').sum()),\n\
+            'labels': d['labels'].tolist(), 'kind': d['kind'].tolist(), 'dt': float(d['dt_s']),\n\
+            'channels': d['channels'].tolist()}))";
+        let o = Command::new("python3")
+            .args(["-c", script])
+            .arg(&npz)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let py: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(py["shape"], serde_json::json!([31, 9, 401]));
+        let sum: f64 = values.iter().map(|&v| f64::from(v)).sum();
+        assert!((py["sum"].as_f64().unwrap() - sum).abs() <= 1e-9 * sum.abs());
+        let py_labels: Vec<f64> = py["labels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
+            .collect();
+        assert_eq!(py_labels, labels);
+        assert_eq!(py["kind"][0], "grid");
+        assert_eq!(py["kind"][30], "lhs");
+        assert_eq!(py["dt"], 0.05);
+        assert_eq!(py["channels"][8], "T3");
+    } else {
+        eprintln!("python3 with numpy not found: the npz was checked in Rust only");
+    }
+    c.stop();
+}
