@@ -38,6 +38,7 @@
 pub mod api;
 pub mod cli;
 pub mod config;
+pub mod dashboard;
 pub mod export;
 pub mod hydro;
 pub mod metrics;

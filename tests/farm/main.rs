@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod campaign;
+mod dashboard;
 mod faults;
 mod pipeline;
 mod protocol;

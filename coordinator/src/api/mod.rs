@@ -171,6 +171,40 @@ pub enum Role {
     Admin,
 }
 
+/// Name of the dashboard's session cookie (it holds a token; read access only).
+pub const SESSION_COOKIE: &str = "moorfarm_token";
+
+/// The role of `token`, if it is one of the two.
+pub fn role_of_token(token: &str, state: &AppState) -> Option<Role> {
+    let h = token_hash(token.trim());
+    // Comparing fixed-size digests: no early exit leaks the token's prefix.
+    let eq =
+        |a: &[u8; 32], b: &[u8; 32]| a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0;
+    if eq(&h, &state.admin_token_sha256) {
+        Some(Role::Admin)
+    } else if eq(&h, &state.worker_token_sha256) {
+        Some(Role::Worker)
+    } else {
+        None
+    }
+}
+
+/// The token of the dashboard's session cookie, if any.
+pub fn session_token(parts: &Parts) -> Option<&str> {
+    parts
+        .headers
+        .get_all(axum::http::header::COOKIE)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(';'))
+        .filter_map(|kv| kv.trim().split_once('='))
+        .find(|(k, _)| *k == SESSION_COOKIE)
+        .map(|(_, v)| v)
+}
+
+/// The bearer token's role; without an `Authorization` header, the session cookie's
+/// — capped at [`Role::Worker`], so a cookie (which a browser sends on its own) never
+/// opens an admin endpoint.
 fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
     let unauthorized = || {
         ApiError::new(
@@ -179,22 +213,19 @@ fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
             "missing or wrong bearer token",
         )
     };
-    let header = parts
-        .headers
-        .get(axum::http::header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .ok_or_else(unauthorized)?;
-    let token = header.strip_prefix("Bearer ").ok_or_else(unauthorized)?;
-    let h = token_hash(token.trim());
-    // Comparing fixed-size digests: no early exit leaks the token's prefix.
-    let eq =
-        |a: &[u8; 32], b: &[u8; 32]| a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0;
-    if eq(&h, &state.admin_token_sha256) {
-        Ok(Role::Admin)
-    } else if eq(&h, &state.worker_token_sha256) {
-        Ok(Role::Worker)
-    } else {
-        Err(unauthorized())
+    match parts.headers.get(axum::http::header::AUTHORIZATION) {
+        Some(header) => {
+            let token = header
+                .to_str()
+                .ok()
+                .and_then(|h| h.strip_prefix("Bearer "))
+                .ok_or_else(unauthorized)?;
+            role_of_token(token, state).ok_or_else(unauthorized)
+        }
+        None => session_token(parts)
+            .and_then(|t| role_of_token(t, state))
+            .map(|_| Role::Worker)
+            .ok_or_else(unauthorized),
     }
 }
 
@@ -291,6 +322,7 @@ pub fn router(state: AppState) -> Router {
     Router::new()
         .merge(uploads)
         .merge(json)
+        .merge(crate::dashboard::routes())
         .fallback(fallback)
         .route_layer(middleware::from_fn_with_state(state.clone(), observe))
         .with_state(state)

@@ -1,0 +1,286 @@
+//! The dashboard's HTML pages (server-rendered; the script adds charts and live
+//! numbers). Every interpolated value is escaped.
+
+use std::fmt::Write as _;
+
+use proto::api::{CampaignInfo, CaseInfo, CasePage};
+
+use super::CaseQuery;
+use crate::report::doc::escape;
+use crate::store::TrainingRunRow;
+
+const CSS: &str = "body{font-family:system-ui,sans-serif;margin:0;color:#222}header{background:#12324a;color:#fff;padding:0.6em 1.2em}\
+header a{color:#fff;text-decoration:none;font-weight:bold}main{padding:1em 1.2em;max-width:1250px}\
+table{border-collapse:collapse;font-size:0.9em;margin:0.6em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\
+th{background:#f2f2f2}td.l,th.l{text-align:left}progress{width:320px}canvas{border:1px solid #eee;margin:4px}\
+.nums span{display:inline-block;min-width:6em;margin-right:1em}.nums b{font-size:1.3em}form.inline{display:inline}";
+
+/// A page with the common header.
+pub fn layout(title: &str, body: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t} — moorfarm</title><style>{CSS}</style>\
+         <script src=\"/assets/chart.js\"></script></head><body><header><a href=\"/\">moorfarm</a> · {t}</header><main>{body}</main></body></html>\n",
+        t = escape(title)
+    )
+}
+
+/// The sign-in form.
+pub fn login(error: Option<&str>) -> String {
+    let e = error.map_or_else(String::new, |e| {
+        format!("<p style=\"color:#b00\">{}</p>", escape(e))
+    });
+    layout(
+        "sign in",
+        &format!(
+            "{e}<form method=\"post\" action=\"/\"><label>Worker or admin token <input name=\"token\" type=\"password\" size=\"50\"></label> \
+             <button type=\"submit\">Sign in</button></form><p>The coordinator printed the tokens at its first start (<code>coordinator run</code> keeps them in <code>DB.tokens.json</code>).</p>"
+        ),
+    )
+}
+
+/// Seconds from the last lease to the upload (or failure).
+fn duration_s(leased_ms: Option<i64>, finished_ms: Option<i64>) -> String {
+    match (leased_ms, finished_ms) {
+        (Some(a), Some(b)) if b >= a => format!("{:.2}", (b - a) as f64 / 1e3),
+        _ => "—".into(),
+    }
+}
+
+/// The campaign list.
+pub fn campaigns(list: &[CampaignInfo]) -> String {
+    let mut b = String::from(
+        "<h2>Campaigns</h2><table id=\"campaigns\"><tr><th>id</th><th class=\"l\">name</th><th>done</th><th>failed</th><th>queued</th><th>leased</th><th>total</th><th class=\"l\">hydro</th><th>cases/s</th></tr>",
+    );
+    for c in list {
+        let _ = write!(
+            b,
+            "<tr><td><a href=\"/campaigns/{id}\">{id}</a></td><td class=\"l\"><a href=\"/campaigns/{id}\">{name}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td>{:.2}</td></tr>",
+            c.counts.done,
+            c.counts.failed,
+            c.counts.queued,
+            c.counts.leased,
+            c.counts.total(),
+            escape(&c.hydro),
+            c.throughput_cases_per_s,
+            id = c.id,
+            name = escape(&c.name),
+        );
+    }
+    b.push_str("</table>");
+    if list.is_empty() {
+        b.push_str("<p>No campaign yet: <code>POST /v1/campaigns</code> or <code>coordinator run</code>.</p>");
+    }
+    layout("campaigns", &b)
+}
+
+fn select(name: &str, current: Option<&str>, options: &[&str]) -> String {
+    let mut s = format!("<select name=\"{name}\"><option value=\"\">any {name}</option>");
+    for o in options {
+        let sel = if current == Some(*o) { " selected" } else { "" };
+        let _ = write!(s, "<option{sel}>{o}</option>");
+    }
+    s.push_str("</select>");
+    s
+}
+
+/// One campaign: live progress, training runs, the filterable case table.
+pub fn campaign(
+    info: &CampaignInfo,
+    page: &CasePage,
+    q: &CaseQuery,
+    runs: &[TrainingRunRow],
+) -> String {
+    let c = &info.counts;
+    let mut b = format!(
+        "<h2>{name}</h2><p><progress id=\"progress\" max=\"{total}\" value=\"{finished}\"></progress></p>\
+         <div class=\"nums\" id=\"counts\"><span>done <b data-field=\"done\">{}</b></span><span>failed <b data-field=\"failed\">{}</b></span>\
+         <span>queued <b data-field=\"queued\">{}</b></span><span>leased <b data-field=\"leased\">{}</b></span>\
+         <span>total <b data-field=\"total\">{total}</b></span><span>cases/s <b data-field=\"throughput\">{:.2}</b></span>\
+         <span>ETA <b data-field=\"eta\">{}</b></span><span>hydro <b data-field=\"hydro\">{}</b></span></div>",
+        c.done,
+        c.failed,
+        c.queued,
+        c.leased,
+        info.throughput_cases_per_s,
+        info.eta_s
+            .map_or_else(|| "—".into(), |s| format!("{s:.0} s")),
+        escape(&info.hydro),
+        name = escape(&info.name),
+        total = c.total(),
+        finished = c.done + c.failed,
+    );
+    let s = &info.spec;
+    let _ = write!(
+        b,
+        "<p>Hs {} m, Tp {} s, γ {}, heading {}°; {} s at {} s; {}³ grid + {} LHS.</p>",
+        s.sea_state.hs_m,
+        s.sea_state.tp_s,
+        s.sea_state.gamma,
+        s.sea_state.heading_deg,
+        s.settings.duration_s,
+        s.settings.dt_s,
+        s.design.grid_levels,
+        s.design.lhs_cases
+    );
+    if !runs.is_empty() {
+        b.push_str("<h3>Training runs</h3><table id=\"runs\"><tr><th>run</th><th class=\"l\">status</th><th>epoch</th><th>LHS R²</th><th class=\"l\">report</th></tr>");
+        for r in runs {
+            let r2 = r
+                .metrics
+                .as_ref()
+                .and_then(|m| m["test_lhs"]["overall"]["r2"].as_f64())
+                .map_or_else(|| "—".into(), |v| format!("{v:.4}"));
+            let report = if r.status == "done" {
+                format!("<a href=\"/reports/{}\">report</a>", r.id)
+            } else {
+                "—".into()
+            };
+            let _ = write!(
+                b,
+                "<tr><td><a href=\"/training-runs/{id}\">{id}</a></td><td class=\"l\">{}</td><td>{}</td><td>{r2}</td><td class=\"l\">{report}</td></tr>",
+                escape(&r.status),
+                r.epoch,
+                id = r.id
+            );
+        }
+        b.push_str("</table>");
+    }
+    let _ = write!(
+        b,
+        "<h3>Cases</h3><form method=\"get\">{} {} <button type=\"submit\">Filter</button></form>",
+        select(
+            "status",
+            q.status.as_deref(),
+            &["queued", "leased", "done", "failed"]
+        ),
+        select("kind", q.kind.as_deref(), &["grid", "lhs"]),
+    );
+    b.push_str("<table id=\"cases\"><tr><th>case</th><th class=\"l\">kind</th><th>index</th><th>R1 %</th><th>R2 %</th><th>R3 %</th><th class=\"l\">status</th><th>attempts</th><th class=\"l\">worker</th><th>sim [s]</th><th>lease→upload [s]</th></tr>");
+    for k in &page.cases {
+        b.push_str(&case_row(k));
+    }
+    b.push_str("</table>");
+    if let Some(next) = page.next_after {
+        let mut link = format!("?after={next}");
+        if let Some(st) = &q.status {
+            let _ = write!(link, "&status={}", escape(st));
+        }
+        if let Some(kd) = &q.kind {
+            let _ = write!(link, "&kind={}", escape(kd));
+        }
+        let _ = write!(b, "<p><a id=\"next\" href=\"{link}\">next page</a></p>");
+    }
+    let _ = write!(b, "<script>mfLiveCampaign({});</script>", info.id);
+    layout(&info.name, &b)
+}
+
+fn case_row(k: &CaseInfo) -> String {
+    format!(
+        "<tr data-case=\"{id}\"><td><a href=\"/cases/{id}\">{id}</a></td><td class=\"l\">{}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td></tr>",
+        k.kind.as_str(),
+        k.index,
+        100.0 * k.reductions[0],
+        100.0 * k.reductions[1],
+        100.0 * k.reductions[2],
+        k.status.as_str(),
+        k.attempts,
+        escape(k.worker.as_deref().unwrap_or("—")),
+        k.sim_wall_s
+            .map_or_else(|| "—".into(), |s| format!("{s:.2}")),
+        duration_s(k.leased_ms, k.finished_ms),
+        id = k.id,
+    )
+}
+
+/// One case with its trace viewer.
+pub fn case(k: &CaseInfo) -> String {
+    let mut b = format!(
+        "<p><a href=\"/campaigns/{}\">campaign {}</a></p><table>{}</table>",
+        k.campaign_id,
+        k.campaign_id,
+        case_row(k)
+    );
+    if !k.failures.is_empty() {
+        b.push_str("<h3>Failures</h3><ul>");
+        for f in &k.failures {
+            let _ = write!(b, "<li>{}</li>", escape(f));
+        }
+        b.push_str("</ul>");
+    }
+    if k.status == proto::api::CaseStatus::Done {
+        let _ = write!(
+            b,
+            "<h3>Trace</h3><p>Download: <a href=\"/v1/cases/{id}/trace\">binary</a> · <a href=\"/v1/cases/{id}/trace?format=csv\">CSV</a></p>\
+             <div id=\"trace\"></div><script>mfTrace({id});</script>",
+            id = k.id
+        );
+    }
+    layout(&format!("case {}", k.id), &b)
+}
+
+/// One training run: live curves, metrics, predicted vs actual, predict form.
+pub fn training_run(r: &TrainingRunRow) -> String {
+    let mut b = format!(
+        "<p><a href=\"/campaigns/{c}\">campaign {c}</a></p><div class=\"nums\"><span>status <b id=\"run-status\">{}</b></span>\
+         <span>epoch <b id=\"run-epoch\">{}</b></span></div><canvas id=\"history\" width=\"760\" height=\"320\"></canvas>",
+        escape(&r.status),
+        r.epoch,
+        c = r.campaign_id
+    );
+    if let Some(m) = &r.metrics {
+        b.push_str("<h3>Metrics</h3><table id=\"metrics\"><tr><th class=\"l\">split</th><th class=\"l\">line</th><th>MSE [%²]</th><th>MAE [%]</th><th>R²</th></tr>");
+        for split in ["validation", "test_lhs"] {
+            let s = &m[split];
+            let mut rows: Vec<(String, &serde_json::Value)> = (0..3)
+                .map(|l| (format!("line {}", l + 1), &s["lines"][l]))
+                .collect();
+            rows.push(("overall".into(), &s["overall"]));
+            for (name, v) in rows {
+                let f = |k: &str| {
+                    v[k].as_f64()
+                        .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
+                };
+                let _ = write!(
+                    b,
+                    "<tr><td class=\"l\">{split}</td><td class=\"l\">{name}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    f("mse"),
+                    f("mae"),
+                    f("r2")
+                );
+            }
+        }
+        b.push_str("</table>");
+        if let Some(cv) = m.get("cross_validation") {
+            let f = |k: &str| {
+                cv["mean"]["overall"][k]
+                    .as_f64()
+                    .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
+            };
+            let _ = write!(
+                b,
+                "<p>Cross-validation (mean of folds): MSE {}, MAE {}, R² {} — paper: 0.4635, 0.4788, 0.9994. <a href=\"/reports/{}\">Full report</a></p>",
+                f("mse"),
+                f("mae"),
+                f("r2"),
+                r.id
+            );
+        }
+    }
+    b.push_str("<h3>Predicted vs actual (LHS cases)</h3><div>");
+    for l in 0..3 {
+        let _ = write!(
+            b,
+            "<canvas id=\"lhs-{l}\" width=\"360\" height=\"300\"></canvas>"
+        );
+    }
+    b.push_str("</div>");
+    if r.status == "done" {
+        b.push_str(
+            "<h3>Predict</h3><form id=\"predict-form\"><input type=\"file\" id=\"predict-file\"> \
+             <button type=\"submit\">Predict the stiffness reductions</button></form><p id=\"predict-result\"></p>\
+             <p>A 9-channel trace of the campaign's length: binary (<code>moorsim case --out x.bin</code>) or JSON.</p>",
+        );
+    }
+    let _ = write!(b, "<script>mfTraining({});</script>", r.id);
+    layout(&format!("training run {}", r.id), &b)
+}
