@@ -206,5 +206,64 @@ async fn coordinator_run_resumes_reports_and_exports() {
     } else {
         eprintln!("python3 with numpy not found: the npz was checked in Rust only");
     }
+    // 7. Parquet: one row per sample, the same numbers.
+    let pq = scratch.0.join("dataset.parquet");
+    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
+        .args(["export", "--campaign", "1", "--format", "parquet", "--db"])
+        .arg(out.join("moorfarm.db"))
+        .arg("--out")
+        .arg(&pq)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    {
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        use parquet::record::RowAccessor;
+        let reader = SerializedFileReader::new(std::fs::File::open(&pq).unwrap()).unwrap();
+        assert_eq!(reader.metadata().num_row_groups(), 31);
+        let rows: Vec<parquet::record::Row> = reader
+            .get_row_iter(None)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        assert_eq!(rows.len(), 31 * 401);
+        for (i, row) in rows.iter().enumerate() {
+            let (k, s) = (i / 401, i % 401);
+            assert_eq!(row.get_long(0).unwrap(), cases[k].id);
+            assert_eq!(row.get_double(4).unwrap(), cases[k].reductions[1]);
+            for ch in 0..9 {
+                assert_eq!(
+                    row.get_float(7 + ch).unwrap(),
+                    values[(k * 9 + ch) * 401 + s],
+                    "case {} sample {s} channel {ch}",
+                    cases[k].id
+                );
+            }
+        }
+    }
+    let pyarrow = Command::new("python3")
+        .args(["-c", "import pyarrow"])
+        .status();
+    if pyarrow.is_ok_and(|s| s.success()) {
+        let script = "import json, sys, pyarrow.parquet as pq\n\
+            t = pq.read_table(sys.argv[1]).to_pydict()\n\
+            print(json.dumps({'rows': len(t['case_id']), 'kinds': sorted(set(t['kind'])), 't2': sum(t['T2'])}))";
+        let o = Command::new("python3")
+            .args(["-c", script])
+            .arg(&pq)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let py: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(py["rows"], 31 * 401);
+        assert_eq!(py["kinds"], serde_json::json!(["grid", "lhs"]));
+        let t2: f64 = (0..31)
+            .flat_map(|k| values[(k * 9 + 7) * 401..(k * 9 + 8) * 401].iter())
+            .map(|&v| f64::from(v))
+            .sum();
+        assert!((py["t2"].as_f64().unwrap() - t2).abs() <= 1e-9 * t2.abs());
+    } else {
+        eprintln!("python3 with pyarrow not found: the parquet file was checked in Rust only");
+    }
     c.stop();
 }

@@ -13,9 +13,11 @@
 //! | `dt_s`       | `<f8` | `()`              | sampling step [s]                     |
 //! | `channels`   | `<U5` | `(9,)`            | channel names                         |
 //!
-//! plus `campaign.json` (the campaign spec, model included).
+//! plus `campaign.json` (the campaign spec, model included). The `parquet` format is
+//! the same data in long form: see [`parquet`].
 
 pub mod npy;
+pub mod parquet;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -32,6 +34,8 @@ use crate::store::{CaseFilter, Store};
 pub enum Format {
     /// numpy `.npz` (zip of `.npy` arrays).
     Npz,
+    /// Apache Parquet, one row per sample (pandas, polars, DuckDB, Spark).
+    Parquet,
 }
 
 /// Flags of `coordinator export`.
@@ -86,11 +90,16 @@ async fn done_cases(store: &Store, campaign: i64) -> anyhow::Result<Vec<CaseInfo
     }
 }
 
-/// Exports the done cases of `campaign` to `out` as npz.
+/// Exports the done cases of `campaign` to `out` in `format`.
 ///
 /// # Errors
 /// Unknown campaign, no done case, unreadable traces, unwritable output.
-pub async fn export_npz(store: &Store, campaign: i64, out: &Path) -> anyhow::Result<Exported> {
+pub async fn export(
+    store: &Store,
+    campaign: i64,
+    format: Format,
+    out: &Path,
+) -> anyhow::Result<Exported> {
     let info = store
         .campaign(campaign)
         .await?
@@ -109,9 +118,12 @@ pub async fn export_npz(store: &Store, campaign: i64, out: &Path) -> anyhow::Res
     }
     let spec = serde_json::to_vec_pretty(&info.spec)?;
     let out = out.to_owned();
-    tokio::task::spawn_blocking(move || write_npz(&out, &cases, &paths, &spec))
-        .await
-        .context("export thread")?
+    tokio::task::spawn_blocking(move || match format {
+        Format::Npz => write_npz(&out, &cases, &paths, &spec),
+        Format::Parquet => write_parquet(&out, &cases, &paths),
+    })
+    .await
+    .context("export thread")?
 }
 
 fn write_npz(
@@ -128,13 +140,12 @@ fn write_npz(
         .large_file(true);
     let n = cases.len();
     // The first trace fixes the layout; every other must match it.
-    let first = Trace::from_bytes(&std::fs::read(&paths[0])?)?;
+    let first = read_trace(&paths[0])?;
     let (samples, dt_s) = (first.len(), first.dt_s);
     zip.start_file("traces.npy", options)?;
     zip.write_all(&npy::header("<f4", &[n, proto::trace::CHANNELS, samples]))?;
     for (c, path) in cases.iter().zip(paths) {
-        let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
-        let t = Trace::from_bytes(&bytes).with_context(|| format!("case {}", c.id))?;
+        let t = read_trace(path)?;
         if t.len() != samples || (t.dt_s - dt_s).abs() > 1e-12 {
             bail!(
                 "case {}: {} samples at {} s, expected {samples} at {dt_s} s",
@@ -193,6 +204,34 @@ fn write_npz(
     })
 }
 
+fn read_trace(path: &Path) -> anyhow::Result<Trace> {
+    let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+    Ok(Trace::from_bytes(&bytes).with_context(|| path.display().to_string())?)
+}
+
+fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::Result<Exported> {
+    let tmp = out.with_extension("parquet.partial");
+    let first = read_trace(&paths[0])?;
+    let samples = first.len();
+    parquet::write(&tmp, cases, |k| {
+        let t = read_trace(&paths[k])?;
+        if t.len() != samples {
+            bail!(
+                "case {}: {} samples, expected {samples}",
+                cases[k].id,
+                t.len()
+            );
+        }
+        Ok(t)
+    })?;
+    std::fs::rename(&tmp, out).with_context(|| out.display().to_string())?;
+    Ok(Exported {
+        cases: cases.len(),
+        samples,
+        bytes: std::fs::metadata(out)?.len(),
+    })
+}
+
 /// Entry point of `coordinator export`.
 ///
 /// # Errors
@@ -203,9 +242,7 @@ pub async fn run(args: ExportArgs) -> anyhow::Result<()> {
         config.data_dir.clone_from(d);
     }
     let store = Store::open(&config.db, &config.data_dir).await?;
-    let result = match args.format {
-        Format::Npz => export_npz(&store, args.campaign, &args.out).await,
-    };
+    let result = export(&store, args.campaign, args.format, &args.out).await;
     store.close().await;
     let e = result?;
     println!(

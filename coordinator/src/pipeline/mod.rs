@@ -173,8 +173,9 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     let mode = Mode::pick(args.quiet, log_json);
     let progress = Progress::new(mode);
     progress.say(&format!(
-        "moorfarm {} preset — dashboard http://{addr}/ (admin token in {})",
+        "moorfarm {} preset — dashboard http://{local}/?token={} (tokens in {})",
         args.preset.name(),
+        tokens.worker,
         tokens.path.display()
     ));
     if !addr.ip().is_loopback() {
