@@ -206,7 +206,7 @@ fn write_npz(
 
 fn read_trace(path: &Path) -> anyhow::Result<Trace> {
     let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
-    Ok(Trace::from_bytes(&bytes).with_context(|| path.display().to_string())?)
+    Trace::from_bytes(&bytes).with_context(|| path.display().to_string())
 }
 
 fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::Result<Exported> {
