@@ -81,7 +81,7 @@ pub async fn serve(
     for id in store.requeue_interrupted_runs().await? {
         tracing::warn!(
             run = id,
-            "training run resumed after a restart (from epoch 0)"
+            "training run resumed after a restart (from its last epoch checkpoint)"
         );
         tokio::spawn(crate::training::execute(
             store.clone(),

@@ -993,14 +993,15 @@ impl Store {
         .transpose()
     }
 
-    /// Runs left `running` by a previous process: queued again with a visible note.
+    /// Runs left `running` by a previous process: queued again with a visible note
+    /// (they resume from their last epoch checkpoint).
     ///
     /// # Errors
     /// SQL failure.
     pub async fn requeue_interrupted_runs(&self) -> Result<Vec<i64>, StoreError> {
         sqlx::query(
-            "UPDATE training_runs SET status = 'queued', restarts = restarts + 1, epoch = 0, history_json = '[]', \
-             error = 'coordinator restarted during training: restarted from epoch 0' WHERE status = 'running'",
+            "UPDATE training_runs SET status = 'queued', restarts = restarts + 1, \
+             error = 'coordinator restarted during training: resumed from the last epoch checkpoint' WHERE status = 'running'",
         )
         .execute(&self.write)
         .await?;

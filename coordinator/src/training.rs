@@ -1,7 +1,8 @@
 //! Training runs of the CNN, off the request path: one blocking thread per run, one
 //! run at a time on the machine and per campaign, progress written to the database
-//! after every epoch, cancellable, restarted (visibly, from epoch 0) when the
-//! coordinator restarts mid-run.
+//! after every epoch, cancellable, and resumed from the last epoch checkpoint (weights,
+//! Adam state, schedule: visibly, `restarts` counts it) when the coordinator restarts
+//! mid-run. An interrupted cross-validation starts its folds again.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -193,7 +194,9 @@ async fn execute_inner(
             }
         };
         phase("training");
-        let mut history: Vec<EpochRecord> = Vec::new();
+        // A resumed run starts from the epochs its checkpoint holds (the database may
+        // lag behind: epochs can finish while a stopping coordinator no longer records).
+        let mut history: Vec<EpochRecord> = train::fit::checkpoint_history(&out);
         let result = train::run::run(&data, &cases, &request.config, validation, &out, |r| {
             history.push(*r);
             let json = serde_json::to_value(&history).unwrap_or_default();

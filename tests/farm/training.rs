@@ -140,12 +140,46 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         if run_status(&url, long_id).await["epoch"]
             .as_i64()
             .unwrap_or(0)
-            >= 1
+            >= 2
         {
             break;
         }
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
+    // The coordinator stops mid-run; restarted, the run resumes from its checkpoint.
+    let port = c.port;
+    c.stop();
+    let c = Coordinator::start(&scratch.0, port, 30);
+    let after_restart = run_status(&url, long_id).await;
+    let e0 = after_restart["epoch"].as_i64().unwrap();
+    assert!(e0 >= 2, "{after_restart}");
+    assert_eq!(after_restart["restarts"], 1);
+    assert!(
+        after_restart["error"].as_str().unwrap().contains("resumed"),
+        "{after_restart}"
+    );
+    let start_t = std::time::Instant::now();
+    let resumed = loop {
+        let s = run_status(&url, long_id).await;
+        if s["epoch"].as_i64().unwrap() != e0 {
+            break s;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    let e1 = resumed["epoch"].as_i64().unwrap();
+    assert!(e1 > e0, "continued from epoch {e0}, not from 0: now {e1}");
+    let epochs: Vec<i64> = resumed["history"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["epoch"].as_i64().unwrap())
+        .collect();
+    assert_eq!(
+        epochs,
+        (1..=e1).collect::<Vec<_>>(),
+        "history kept across the restart"
+    );
     let r = http()
         .post(format!("{url}/v1/training-runs/{long_id}/cancel"))
         .bearer_auth(ADMIN_TOKEN)

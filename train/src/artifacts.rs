@@ -53,6 +53,9 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ArtifactError + '_ {
 struct Manifest {
     tensors: Vec<(String, Vec<usize>)>,
     crc32: u32,
+    /// Parameter ids (the optimizer state's keys), for resuming.
+    #[serde(default)]
+    param_ids: Vec<u64>,
 }
 
 /// Writes JSON atomically (temporary file, then rename).
@@ -100,6 +103,7 @@ pub fn save_weights(model: &Cnn, dir: &Path) -> Result<(), ArtifactError> {
     let manifest = Manifest {
         tensors: tensors.iter().map(|t| (t.0.clone(), t.1.clone())).collect(),
         crc32: crc32fast::hash(&bytes),
+        param_ids: model.param_ids(),
     };
     let path = dir.join("weights.bin");
     let tmp = dir.join("weights.bin.tmp");
@@ -138,7 +142,12 @@ pub fn load_weights(dir: &Path, samples: usize, device: &Device) -> Result<Cnn, 
         tensors.push((name, shape, values));
         offset = end;
     }
-    Cnn::from_tensors(samples, &tensors, device).map_err(corrupt)
+    let model = Cnn::from_tensors(samples, &tensors, device).map_err(corrupt)?;
+    if manifest.param_ids.is_empty() {
+        Ok(model)
+    } else {
+        model.with_param_ids(&manifest.param_ids).map_err(corrupt)
+    }
 }
 
 /// The run's description, written before training starts.

@@ -162,7 +162,7 @@ pub struct ScheduleStep {
 /// Learning rate on a validation plateau and early stopping, from the validation loss
 /// of each epoch (PyTorch's `ReduceLROnPlateau` with threshold 0, and patience-based
 /// early stopping).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Schedule {
     /// Rate for the next epoch.
     pub learning_rate: f64,
@@ -263,6 +263,103 @@ pub fn fit(
     validation: &[usize],
     config: &TrainConfig,
     checkpoint_dir: Option<&Path>,
+    on_epoch: impl FnMut(&EpochRecord) -> bool,
+) -> Result<Trained, FitError> {
+    fit_from(
+        data,
+        train,
+        validation,
+        config,
+        checkpoint_dir,
+        false,
+        on_epoch,
+    )
+}
+
+/// What is saved after every epoch in `DIR/last/` besides the weights and the Adam
+/// state, to resume an interrupted run exactly where it stopped.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct ResumeState {
+    /// Epochs finished.
+    epoch: usize,
+    /// The hyper-parameters (a resume with others is refused).
+    config: TrainConfig,
+    /// Learning-rate schedule and early stopping.
+    schedule: Schedule,
+    /// Epoch of the best model (in `DIR/best/`).
+    best_epoch: usize,
+    /// Its validation loss.
+    best_loss: f64,
+    /// The history so far.
+    history: Vec<EpochRecord>,
+}
+
+/// File of the resume state in a checkpoint folder.
+const RESUME_FILE: &str = "resume.json";
+/// File of the Adam state (burnpack) in a checkpoint folder.
+const OPTIMIZER_FILE: &str = "optimizer.bpk";
+
+/// Like [`fit`] with a checkpoint folder, but continues from its last completed epoch
+/// (weights, Adam moments, learning-rate schedule, best model and history restored;
+/// the per-epoch shuffles are seeded by epoch) when one is there — so an interrupted
+/// run ends exactly as an uninterrupted one. Starts afresh when the folder has none.
+///
+/// # Errors
+/// As [`fit`]; a checkpoint written with other hyper-parameters is refused.
+pub fn resume(
+    data: &Dataset,
+    train: &[usize],
+    validation: &[usize],
+    config: &TrainConfig,
+    checkpoint_dir: &Path,
+    on_epoch: impl FnMut(&EpochRecord) -> bool,
+) -> Result<Trained, FitError> {
+    fit_from(
+        data,
+        train,
+        validation,
+        config,
+        Some(checkpoint_dir),
+        true,
+        on_epoch,
+    )
+}
+
+/// The history of the epochs a checkpoint folder can resume from (empty: none).
+pub fn checkpoint_history(checkpoint_dir: &Path) -> Vec<EpochRecord> {
+    crate::artifacts::read_json::<ResumeState>(&checkpoint_dir.join("last").join(RESUME_FILE))
+        .map_or_else(|_| Vec::new(), |s| s.history)
+}
+
+fn save_resume(
+    dir: &Path,
+    optim: &burn::optim::ModuleOptimizer,
+    state: &ResumeState,
+) -> Result<(), FitError> {
+    let last = dir.join("last");
+    let tmp = last.join(format!("{OPTIMIZER_FILE}.tmp"));
+    optim
+        .to_record()
+        .save(&tmp)
+        .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
+    std::fs::rename(&tmp, last.join(OPTIMIZER_FILE)).map_err(|e| {
+        FitError::Artifact(ArtifactError::Io {
+            path: last.join(OPTIMIZER_FILE),
+            source: e,
+        })
+    })?;
+    crate::artifacts::write_json(&last.join(RESUME_FILE), state)?;
+    Ok(())
+}
+
+#[allow(clippy::too_many_lines)]
+fn fit_from(
+    data: &Dataset,
+    train: &[usize],
+    validation: &[usize],
+    config: &TrainConfig,
+    checkpoint_dir: Option<&Path>,
+    resume: bool,
     mut on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
     if train.is_empty() || validation.is_empty() {
@@ -282,7 +379,33 @@ pub fn fit(
     let mut best: Option<(f64, usize, Cnn)> = None;
     let actual: Vec<[f32; OUTPUTS]> = validation.iter().map(|&i| data.examples[i].label).collect();
     let mut schedule = Schedule::new(config);
-    for epoch in 1..=config.epochs {
+    let mut first_epoch = 1;
+    let saved = checkpoint_dir.filter(|_| resume).and_then(|d| {
+        crate::artifacts::read_json::<ResumeState>(&d.join("last").join(RESUME_FILE)).ok()
+    });
+    if let (Some(dir), Some(state)) = (checkpoint_dir, saved) {
+        if state.config != *config {
+            return Err(FitError::Invalid(
+                "the checkpoint was written with other hyper-parameters".into(),
+            ));
+        }
+        model = crate::artifacts::load_weights(&dir.join("last"), data.samples, &device)?;
+        let record = burn::optim::OptimizerRecord::load(dir.join("last").join(OPTIMIZER_FILE))
+            .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
+        optim = optim.load_record(record);
+        let best_model =
+            crate::artifacts::load_weights(&dir.join("best"), data.samples, &inference)?;
+        best = Some((state.best_loss, state.best_epoch, best_model));
+        schedule = state.schedule;
+        history = state.history;
+        first_epoch = state.epoch + 1;
+        let stopped = config.early_stopping_patience > 0
+            && state.epoch >= state.best_epoch + config.early_stopping_patience;
+        if stopped {
+            first_epoch = config.epochs + 1;
+        }
+    }
+    for epoch in first_epoch..=config.epochs {
         let start = Instant::now();
         let order: Vec<usize> = shuffled(train.len(), config.seed.wrapping_add(epoch as u64))
             .into_iter()
@@ -329,10 +452,23 @@ pub fn fit(
             }
             best = Some((validation_loss, epoch, eval.clone()));
         }
+        history.push(record);
         if let Some(dir) = checkpoint_dir {
             save_weights(&eval, &dir.join("last"))?;
+            let (best_loss, best_epoch) = best.as_ref().map_or((f64::NAN, 0), |b| (b.0, b.1));
+            save_resume(
+                dir,
+                &optim,
+                &ResumeState {
+                    epoch,
+                    config: config.clone(),
+                    schedule: schedule.clone(),
+                    best_epoch,
+                    best_loss,
+                    history: history.clone(),
+                },
+            )?;
         }
-        history.push(record);
         if !on_epoch(&record) {
             return Err(FitError::Cancelled(epoch));
         }
@@ -430,6 +566,69 @@ mod tests {
             assert!(!paper.after_epoch(1.0).stop);
         }
         assert_eq!(paper.learning_rate, PAPER_LEARNING_RATE);
+    }
+
+    #[test]
+    fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one() {
+        let data = tiny();
+        let config = TrainConfig {
+            learning_rate: 3e-3,
+            batch_size: 2,
+            epochs: 6,
+            plateau_patience: 2,
+            ..TrainConfig::default()
+        };
+        let dir = std::env::temp_dir().join(format!(
+            "moorfarm-resume-{}-{:?}",
+            std::process::id(),
+            std::thread::current().id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let straight = fit(
+            &data,
+            &[0, 1, 2],
+            &[3],
+            &config,
+            Some(&dir.join("a")),
+            |_| true,
+        )
+        .unwrap();
+        // Stopped after epoch 3 (as a cancel or a crash would leave it), then resumed.
+        let b = dir.join("b");
+        let stopped = fit(&data, &[0, 1, 2], &[3], &config, Some(&b), |r| r.epoch < 3);
+        assert!(matches!(stopped, Err(FitError::Cancelled(3))));
+        assert_eq!(checkpoint_history(&b).len(), 3);
+        let mut seen = Vec::new();
+        let resumed = resume(&data, &[0, 1, 2], &[3], &config, &b, |r| {
+            seen.push(r.epoch);
+            true
+        })
+        .unwrap();
+        assert_eq!(seen, [4, 5, 6], "only the missing epochs run");
+        let losses = |t: &Trained| {
+            t.history
+                .iter()
+                .map(|r| (r.epoch, r.train_loss, r.validation_loss, r.learning_rate))
+                .collect::<Vec<_>>()
+        };
+        // Adam's moments and the schedule were restored: the same numbers, not just close.
+        assert_eq!(losses(&resumed), losses(&straight));
+        assert_eq!(resumed.best_epoch, straight.best_epoch);
+        let w = |t: &Trained| {
+            t.model
+                .tensors()
+                .into_iter()
+                .flat_map(|t| t.2)
+                .collect::<Vec<f32>>()
+        };
+        assert_eq!(w(&resumed), w(&straight));
+        // Other hyper-parameters cannot resume it.
+        let other = TrainConfig {
+            learning_rate: 1e-2,
+            ..config.clone()
+        };
+        assert!(resume(&data, &[0, 1, 2], &[3], &other, &b, |_| true).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

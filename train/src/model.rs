@@ -127,6 +127,42 @@ impl Cnn {
         out
     }
 
+    /// The optimizer's keys of the parameters, in the order of [`Self::tensors`].
+    pub fn param_ids(&self) -> Vec<u64> {
+        let mut ids = vec![self.conv1.weight.id.val()];
+        ids.extend(self.conv1.bias.iter().map(|b| b.id.val()));
+        ids.push(self.conv2.weight.id.val());
+        ids.extend(self.conv2.bias.iter().map(|b| b.id.val()));
+        ids.push(self.head.weight.id.val());
+        ids.extend(self.head.bias.iter().map(|b| b.id.val()));
+        ids
+    }
+
+    /// The same network with the parameter ids `ids` (order of [`Self::tensors`]), so
+    /// that a saved optimizer state finds its parameters again.
+    ///
+    /// # Errors
+    /// A wrong number of ids.
+    pub fn with_param_ids(mut self, ids: &[u64]) -> Result<Self, String> {
+        use burn::module::ParamId;
+        if ids.len() != 6 {
+            return Err(format!("{} parameter ids, expected 6", ids.len()));
+        }
+        self.conv1.weight.id = ParamId::from(ids[0]);
+        if let Some(b) = self.conv1.bias.as_mut() {
+            b.id = ParamId::from(ids[1]);
+        }
+        self.conv2.weight.id = ParamId::from(ids[2]);
+        if let Some(b) = self.conv2.bias.as_mut() {
+            b.id = ParamId::from(ids[3]);
+        }
+        self.head.weight.id = ParamId::from(ids[4]);
+        if let Some(b) = self.head.bias.as_mut() {
+            b.id = ParamId::from(ids[5]);
+        }
+        Ok(self)
+    }
+
     /// A network for `samples` steps with the parameters of [`Self::tensors`].
     ///
     /// # Errors

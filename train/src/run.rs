@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
 use crate::data::{Dataset, train_validation_split};
 use crate::dataset_dir::DatasetCase;
-use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, fit, predict_cases};
+use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, predict_cases, resume};
 use crate::metrics::{Metrics, metrics};
 use crate::model::OUTPUTS;
 
@@ -36,7 +36,8 @@ pub struct RunMetrics {
     pub test_lhs: Option<Metrics>,
 }
 
-/// Trains on `data` (cases described by `cases`, same order) into `out`.
+/// Trains on `data` (cases described by `cases`, same order) into `out`; a run
+/// interrupted earlier in `out` continues from its last checkpoint.
 ///
 /// # Errors
 /// Too few grid cases for the split, training failure, unwritable folder.
@@ -67,7 +68,8 @@ pub fn run(
             validation_cases: val.len(),
         },
     )?;
-    let trained = fit(data, &train, &val, config, Some(out), on_epoch)?;
+    // Resumes from `out/last/` when an earlier run into `out` was interrupted.
+    let trained = resume(data, &train, &val, config, out, on_epoch)?;
     save_trained(out, &trained)?;
     let device = burn::tensor::Device::flex();
     let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
