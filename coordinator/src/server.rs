@@ -16,6 +16,9 @@ use crate::store::{Store, random_hex};
 const REAP_EVERY: Duration = Duration::from_millis(500);
 /// A passive WAL checkpoint every this many reaper ticks (1 s).
 const CHECKPOINT_EVERY_TICKS: u64 = 2;
+/// Finished campaigns with `train_when_complete` are looked for every this many ticks
+/// (2 s).
+const AUTO_TRAIN_EVERY_TICKS: u64 = 4;
 
 /// The token hash for `role`: the configured token, else the one stored at the first
 /// start, else a new one — printed once, stored only as its hash.
@@ -100,6 +103,12 @@ pub async fn serve(
                 if n % CHECKPOINT_EVERY_TICKS == 0 {
                     if let Err(e) = state.store.checkpoint().await {
                         tracing::warn!(error = %e, "WAL checkpoint");
+                    }
+                }
+                if n % AUTO_TRAIN_EVERY_TICKS == 0 {
+                    if let Err(e) = crate::training::auto_start(&state.store, &state.training).await
+                    {
+                        tracing::warn!(error = %e, "automatic training start");
                     }
                 }
                 match state.store.reap_expired(state.config.max_attempts).await {

@@ -93,6 +93,44 @@ impl Runner {
     }
 }
 
+/// Starts the `train_when_complete` run of every campaign whose cases have all
+/// finished and that has no training run yet (called periodically by the server).
+/// Failed cases do not hold it back: it trains on the done ones.
+///
+/// # Errors
+/// SQL failure.
+pub async fn auto_start(
+    store: &Store,
+    runner: &Arc<Runner>,
+) -> Result<(), crate::store::StoreError> {
+    for c in store.campaigns().await? {
+        let Some(wanted) = &c.spec.train_when_complete else {
+            continue;
+        };
+        if c.counts.queued + c.counts.leased > 0 || c.counts.done < 3 {
+            continue;
+        }
+        if !store.training_runs_of(c.id).await?.is_empty() {
+            continue;
+        }
+        let Ok(mut request) = serde_json::from_value::<TrainingRequest>(wanted.clone()) else {
+            tracing::error!(campaign = c.id, "train_when_complete no longer parses");
+            continue;
+        };
+        request.allow_incomplete = true;
+        let json = serde_json::to_value(&request).unwrap_or_default();
+        if let Some(id) = store.create_training_run(c.id, &json).await? {
+            tracing::info!(
+                campaign = c.id,
+                run = id,
+                "campaign complete: training started"
+            );
+            tokio::spawn(execute(store.clone(), runner.clone(), id));
+        }
+    }
+    Ok(())
+}
+
 /// Runs training run `id` to its end (call in a spawned task).
 pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
     let flag = Arc::new(AtomicBool::new(false));

@@ -97,6 +97,11 @@ pub struct CampaignSpec {
     /// Grid and LHS design.
     #[serde(default)]
     pub design: DesignSpec,
+    /// A training request (the body of `POST /v1/campaigns/{id}/training-runs`) the
+    /// coordinator starts by itself once every case has finished (done or failed);
+    /// absent: training starts only on request.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train_when_complete: Option<serde_json::Value>,
 }
 
 fn default_name() -> String {
@@ -111,6 +116,7 @@ impl Default for CampaignSpec {
             sea_state: SeaState::default(),
             settings: SimSettings::default(),
             design: DesignSpec::default(),
+            train_when_complete: None,
         }
     }
 }

@@ -162,6 +162,7 @@ pub fn small_spec(levels: u32, lhs: u32, duration_s: f64) -> CampaignSpec {
             lhs_cases: lhs,
             lhs_seed: 5,
         },
+        train_when_complete: None,
     }
 }
 

@@ -198,3 +198,61 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     }
     c.stop();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_finish() {
+    let scratch = Scratch::new("autotrain");
+    let c = Coordinator::start(&scratch.0, 0, 30);
+    let url = c.url.clone();
+    // A bad request is refused at creation, naming the field.
+    let mut spec = small_spec(3, 4, 20.0);
+    spec.train_when_complete = Some(serde_json::json!({"config": {"batch_size": 0}}));
+    let r = http()
+        .post(format!("{url}/v1/campaigns"))
+        .bearer_auth(ADMIN_TOKEN)
+        .json(&spec)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 422);
+    let body: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(body["field"], "train_when_complete.config", "{body}");
+    spec.train_when_complete = Some(serde_json::json!({
+        "config": {"epochs": 2, "batch_size": 8, "learning_rate": 0.001}
+    }));
+    let id = create_campaign(&url, &spec).await;
+    let runs = |url: String| async move {
+        http()
+            .get(format!("{url}/v1/campaigns/{id}/training-runs"))
+            .bearer_auth(WORKER_TOKEN)
+            .send()
+            .await
+            .unwrap()
+            .json::<Vec<serde_json::Value>>()
+            .await
+            .unwrap()
+    };
+    assert!(
+        runs(url.clone()).await.is_empty(),
+        "nothing before the cases finish"
+    );
+    let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
+    wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
+    assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
+    let start_t = std::time::Instant::now();
+    let run = loop {
+        if let Some(r) = runs(url.clone()).await.first() {
+            if r["status"] == "done" {
+                break r.clone();
+            }
+        }
+        assert!(
+            start_t.elapsed() < Duration::from_secs(120),
+            "no automatic run"
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(run["epoch"], 2);
+    assert_eq!(runs(url.clone()).await.len(), 1, "started once");
+    c.stop();
+}

@@ -17,6 +17,11 @@ pub async fn create(
 ) -> Result<(StatusCode, axum::Json<CampaignCreated>), ApiError> {
     spec.validate()
         .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
+    if let Some(t) = &spec.train_when_complete {
+        let request: crate::training::TrainingRequest = serde_json::from_value(t.clone())
+            .map_err(|e| ApiError::invalid_field("train_when_complete", e.to_string()))?;
+        super::training::validate_request(&request, "train_when_complete.")?;
+    }
     let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
     let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg);
     spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);

@@ -9,6 +9,30 @@ use super::{AdminToken, AnyToken, ApiError, AppState};
 use crate::store::TrainingRunRow;
 use crate::training::{TrainingRequest, execute};
 
+/// Checks a training request; `at` prefixes the field names (`train_when_complete.`).
+///
+/// # Errors
+/// 422 naming the first field at fault.
+pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiError> {
+    request
+        .config
+        .validate()
+        .map_err(|e| ApiError::invalid_field(format!("{at}config"), e.to_string()))?;
+    if request.cross_validation_folds == 1 || request.cross_validation_folds > 20 {
+        return Err(ApiError::invalid_field(
+            format!("{at}cross_validation_folds"),
+            "must be 0 (none) or in [2, 20]",
+        ));
+    }
+    if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
+        return Err(ApiError::invalid_field(
+            format!("{at}validation_fraction"),
+            "must be in (0, 1)",
+        ));
+    }
+    Ok(())
+}
+
 /// `POST /v1/campaigns/{id}/training-runs` (admin): starts a run; 409 while the dataset
 /// is incomplete (unless `allow_incomplete`) or another run of the campaign is active.
 pub async fn start(
@@ -22,22 +46,7 @@ pub async fn start(
     } else {
         serde_json::from_slice(&body).map_err(|e| ApiError::invalid_field("body", e.to_string()))?
     };
-    request
-        .config
-        .validate()
-        .map_err(|e| ApiError::invalid_field("config", e.to_string()))?;
-    if request.cross_validation_folds == 1 || request.cross_validation_folds > 20 {
-        return Err(ApiError::invalid_field(
-            "cross_validation_folds",
-            "must be 0 (none) or in [2, 20]",
-        ));
-    }
-    if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
-        return Err(ApiError::invalid_field(
-            "validation_fraction",
-            "must be in (0, 1)",
-        ));
-    }
+    validate_request(&request, "")?;
     let info = state
         .store
         .campaign(campaign)
