@@ -311,6 +311,37 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
         .unwrap();
     assert!(api["paths"]["/v1/leases/{token}/trace"]["put"].is_object());
     assert!(api["components"]["schemas"]["CampaignSpec"].is_object());
+    // Every endpoint of the router is described.
+    for (path, method) in [
+        ("/v1/campaigns", "post"),
+        ("/v1/campaigns", "get"),
+        ("/v1/campaigns/{id}", "get"),
+        ("/v1/campaigns/{id}/hydro", "get"),
+        ("/v1/cases", "get"),
+        ("/v1/cases/{id}", "get"),
+        ("/v1/cases/{id}/trace", "get"),
+        ("/v1/workers", "post"),
+        ("/v1/leases", "post"),
+        ("/v1/leases/{token}/heartbeat", "post"),
+        ("/v1/leases/{token}/trace", "put"),
+        ("/v1/leases/{token}/failure", "post"),
+        ("/v1/leases/{token}/release", "post"),
+        ("/v1/campaigns/{id}/training-runs", "post"),
+        ("/v1/campaigns/{id}/training-runs", "get"),
+        ("/v1/training-runs/{id}", "get"),
+        ("/v1/training-runs/{id}/history", "get"),
+        ("/v1/training-runs/{id}/predictions", "get"),
+        ("/v1/training-runs/{id}/cancel", "post"),
+        ("/v1/models/{id}/predict", "post"),
+        ("/healthz", "get"),
+        ("/metrics", "get"),
+        ("/openapi.json", "get"),
+    ] {
+        assert!(
+            api["paths"][path][method].is_object(),
+            "{method} {path} undocumented"
+        );
+    }
     let _ = id;
     c.stop();
 }
