@@ -31,6 +31,9 @@ pub enum ArtifactError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The requested backend is unavailable.
+    #[error(transparent)]
+    Device(#[from] crate::device::DeviceError),
     /// Unreadable content.
     #[error("{path}: {reason}")]
     Corrupt {
@@ -190,7 +193,11 @@ pub fn load_trained(dir: &Path) -> Result<Trained, ArtifactError> {
     let config: RunConfig = read_json(&dir.join("config.json"))?;
     let normalisation: Normalisation = read_json(&dir.join("normalisation.json"))?;
     let history: Vec<EpochRecord> = read_json(&dir.join("history.json")).unwrap_or_default();
-    let model = load_weights(&dir.join("best"), config.samples, &Device::flex())?;
+    let model = load_weights(
+        &dir.join("best"),
+        config.samples,
+        &crate::device::inference()?,
+    )?;
     let best_epoch = history
         .iter()
         .min_by(|a, b| a.validation_loss.total_cmp(&b.validation_loss))

@@ -27,6 +27,9 @@ use crate::fit::{TrainConfig, predict};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Backend: flex (CPU), or cuda, cuda:N, wgpu in builds with that feature.
+    #[arg(long, global = true, env = crate::device::DEVICE_ENV, default_value = "flex")]
+    device: String,
 }
 
 #[derive(Debug, clap::Args)]
@@ -116,7 +119,9 @@ enum Command {
 /// # Errors
 /// Bad input or a failed run.
 pub fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+    let cli = Cli::parse();
+    crate::device::select(cli.device.parse()?)?;
+    match cli.command {
         Command::Fit {
             dataset,
             out,

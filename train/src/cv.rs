@@ -82,7 +82,7 @@ pub fn cross_validate(
             data,
             &held,
             config.batch_size,
-            &burn::tensor::Device::flex(),
+            &crate::device::inference()?,
         );
         let actual: Vec<[f32; OUTPUTS]> = held.iter().map(|&i| data.examples[i].label).collect();
         let r = FoldResult {

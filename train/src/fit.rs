@@ -145,6 +145,9 @@ pub enum FitError {
     /// Stopped by the caller after this epoch.
     #[error("cancelled after epoch {0}")]
     Cancelled(usize),
+    /// The requested backend is unavailable.
+    #[error(transparent)]
+    Device(#[from] crate::device::DeviceError),
     /// The loss became NaN or infinite.
     #[error("training diverged at epoch {0} (non-finite loss)")]
     Diverged(usize),
@@ -368,9 +371,9 @@ fn fit_from(
         ));
     }
     config.validate()?;
-    let device = Device::flex().autodiff();
+    let device = crate::device::training()?;
     device.seed(config.seed);
-    let inference = Device::flex();
+    let inference = crate::device::inference()?;
     let normalisation = Normalisation::fit(data, train);
     let inputs: Vec<Vec<f32>> = normalisation.apply_all(data);
     let mut model = Cnn::new(data.samples, &device);
@@ -499,7 +502,7 @@ pub fn predict(trained: &Trained, trace: &proto::Trace) -> Result<[f32; OUTPUTS]
             trained.samples
         )));
     }
-    let device = Device::flex();
+    let device = crate::device::inference()?;
     let x = trained
         .normalisation
         .apply(&trace.channels.concat(), trained.samples);
@@ -517,6 +520,15 @@ pub fn predict(trained: &Trained, trace: &proto::Trace) -> Result<[f32; OUTPUTS]
 mod tests {
     use super::*;
     use crate::data::Example;
+
+    /// burn seeds one random generator per device, shared by the threads of this test
+    /// binary: tests that initialise networks take turns, so that a seed gives the
+    /// same initial weights in each.
+    fn serial() -> std::sync::MutexGuard<'static, ()> {
+        static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        LOCK.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 
     /// Four random traces of 40 samples with labels far from zero.
     fn tiny() -> Dataset {
@@ -570,6 +582,7 @@ mod tests {
 
     #[test]
     fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one() {
+        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             learning_rate: 3e-3,
@@ -633,6 +646,7 @@ mod tests {
 
     #[test]
     fn early_stopping_ends_training_before_the_epoch_budget() {
+        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             learning_rate: 1e-12,
@@ -649,6 +663,7 @@ mod tests {
 
     #[test]
     fn a_tiny_network_overfits_a_tiny_batch() {
+        let _rng = serial();
         let data = tiny();
         let all = [0, 1, 2, 3];
         let config = TrainConfig {
@@ -683,6 +698,7 @@ mod tests {
 
     #[test]
     fn saved_weights_predict_the_same() {
+        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             epochs: 2,

@@ -22,6 +22,7 @@ pub mod cli;
 pub mod cv;
 pub mod data;
 pub mod dataset_dir;
+pub mod device;
 pub mod fit;
 pub mod metrics;
 pub mod model;

@@ -71,7 +71,7 @@ pub fn run(
     // Resumes from `out/last/` when an earlier run into `out` was interrupted.
     let trained = resume(data, &train, &val, config, out, on_epoch)?;
     save_trained(out, &trained)?;
-    let device = burn::tensor::Device::flex();
+    let device = crate::device::inference()?;
     let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
     let score = |ids: &[usize]| {
         let p = predict_cases(

@@ -132,6 +132,8 @@ fn same_study(stored: &CampaignSpec, wanted: &CampaignSpec) -> bool {
 /// cannot be written. An interrupted run (Ctrl-C/SIGTERM) resumes when rerun.
 pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     let started = Instant::now();
+    // A backend this build lacks fails now, not after the simulations.
+    let backend = train::device::backend().context(train::device::DEVICE_ENV)?;
     let out = args
         .out
         .clone()
@@ -172,6 +174,7 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     let url = format!("http://{local}");
     let mode = Mode::pick(args.quiet, log_json);
     let progress = Progress::new(mode);
+    progress.say(&format!("training backend: {backend:?}"));
     progress.say(&format!(
         "moorfarm {} preset — dashboard http://{local}/?token={} (tokens in {})",
         args.preset.name(),
