@@ -323,27 +323,23 @@ async fn simulate(
     if count == 0 {
         progress.say("no local workers: waiting for remote workers to join");
     }
+    let mut announced = false;
     loop {
         info = api.get(&path).await?;
         if info.hydro.starts_with("failed") {
             bail!("campaign {campaign}: hydrodynamic database {}", info.hydro);
         }
-        if info.hydro != "ready" {
-            progress.epochs(
-                &format!("solving the hydrodynamic database ({})", info.hydro),
-                0,
-                1,
-                None,
-            );
-        } else {
-            progress.cases(
-                info.counts.done,
-                info.counts.failed,
-                info.counts.total(),
-                info.throughput_cases_per_s,
-                info.eta_s,
-            );
+        if info.hydro != "ready" && !announced {
+            progress.say("solving the campaign's hydrodynamic database (once; cached by hash)");
+            announced = true;
         }
+        progress.cases(
+            info.counts.done,
+            info.counts.failed,
+            info.counts.total(),
+            info.throughput_cases_per_s,
+            info.eta_s,
+        );
         if unfinished(&info) == 0 {
             break;
         }
