@@ -1,10 +1,13 @@
 //! One training step of the Table-2 network at the paper's size: batch 32 of
-//! 9 × 18,001 inputs, forward + backward + Adam, on burn's flex CPU backend.
+//! 9 × 18,001 inputs, forward + backward + Adam, and the inference forward pass alone,
+//! on burn's flex CPU backend; with `epoch`, one whole epoch of 800 cases (25 steps).
 //!
-//! `cargo bench -p moorfarm-train --bench step [-- STEPS]`
+//! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch]`
+//! (`--features x86-v4` for the AVX-512 kernels).
 
 use std::time::Instant;
 
+use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
 use train::model::Cnn;
@@ -14,6 +17,7 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(3);
+    let epoch = std::env::args().any(|a| a == "epoch");
     let device = Device::flex().autodiff();
     device.seed(1);
     let mut model = Cnn::new(18_001, &device);
@@ -44,4 +48,26 @@ fn main() {
         25.0 * mean,
         600.0 * 25.0 * mean / 3600.0
     );
+    // The forward pass alone, in inference mode (what PyTorch's 1.1 s compares with).
+    let eval = model.valid();
+    let inference = Device::flex();
+    let xi = Tensor::<3>::random([32, 9, 18_001], Distribution::Normal(0.0, 1.0), &inference);
+    let mut fwd = Vec::new();
+    for _ in 0..=steps {
+        let t = Instant::now();
+        let _ = eval.forward(xi.clone()).into_data();
+        fwd.push(t.elapsed().as_secs_f64());
+    }
+    let f = fwd[1..].iter().sum::<f64>() / (fwd.len() - 1) as f64;
+    println!("forward pass, batch 32, inference: {f:.2} s mean of {steps} (first {:.2} s)", fwd[0]);
+    if epoch {
+        let t = Instant::now();
+        for _ in 0..25 {
+            let diff = model.forward(x.clone()) - y.clone();
+            let loss = (diff.clone() * diff).mean();
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(0.01, model, grads);
+        }
+        println!("one epoch, 800 cases (25 steps of 32): {:.1} s", t.elapsed().as_secs_f64());
+    }
 }
