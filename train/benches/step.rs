@@ -59,7 +59,10 @@ fn main() {
         fwd.push(t.elapsed().as_secs_f64());
     }
     let f = fwd[1..].iter().sum::<f64>() / (fwd.len() - 1) as f64;
-    println!("forward pass, batch 32, inference: {f:.2} s mean of {steps} (first {:.2} s)", fwd[0]);
+    println!(
+        "forward pass, batch 32, inference: {f:.2} s mean of {steps} (first {:.2} s)",
+        fwd[0]
+    );
     if epoch {
         let t = Instant::now();
         for _ in 0..25 {
@@ -68,6 +71,9 @@ fn main() {
             let grads = GradientsParams::from_grads(loss.backward(), &model);
             model = optim.step(0.01, model, grads);
         }
-        println!("one epoch, 800 cases (25 steps of 32): {:.1} s", t.elapsed().as_secs_f64());
+        println!(
+            "one epoch, 800 cases (25 steps of 32): {:.1} s",
+            t.elapsed().as_secs_f64()
+        );
     }
 }

@@ -195,8 +195,18 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
         url: url.clone(),
         token: tokens.admin.clone(),
     };
+    let session = Session {
+        api: &api,
+        args: &args,
+        out: &out,
+        db: &db,
+        url: &url,
+        worker_token: &tokens.worker,
+        log_json,
+        started,
+    };
     let outcome = tokio::select! {
-        r = pipeline(&api, &args, &out, &db, &url, &tokens.worker, progress, log_json, started) => r,
+        r = pipeline(&session, progress) => r,
         () = crate::server::wait_for_signal() => Err(anyhow::anyhow!(
             "interrupted: rerun the same command to resume (database {})", db.display()
         )),
@@ -214,18 +224,28 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     outcome
 }
 
-#[allow(clippy::too_many_arguments)]
-async fn pipeline(
-    api: &Api,
-    args: &RunArgs,
-    out: &std::path::Path,
-    db: &std::path::Path,
-    url: &str,
-    worker_token: &str,
-    mut progress: Progress,
+/// What every stage of one `coordinator run` shares.
+struct Session<'a> {
+    api: &'a Api,
+    args: &'a RunArgs,
+    out: &'a std::path::Path,
+    db: &'a std::path::Path,
+    url: &'a str,
+    worker_token: &'a str,
     log_json: bool,
     started: Instant,
-) -> anyhow::Result<()> {
+}
+
+async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Result<()> {
+    let Session {
+        api,
+        args,
+        out,
+        db,
+        log_json,
+        started,
+        ..
+    } = *session;
     let spec = args.preset.campaign();
     let campaigns: Vec<CampaignInfo> = api.get("/v1/campaigns").await?;
     let campaign = match campaigns.iter().find(|c| same_study(&c.spec, &spec)) {
@@ -247,17 +267,7 @@ async fn pipeline(
             created.id
         }
     };
-    let info = simulate(
-        api,
-        args,
-        out,
-        url,
-        worker_token,
-        campaign,
-        &mut progress,
-        log_json,
-    )
-    .await?;
+    let info = simulate(session, campaign, &mut progress).await?;
     let run = train(api, args, campaign, &info, &mut progress).await?;
     progress.say("writing the report");
     let store =
@@ -292,17 +302,20 @@ async fn pipeline(
 }
 
 /// Runs the campaign's cases to the end with the local workers (if any).
-#[allow(clippy::too_many_arguments)]
 async fn simulate(
-    api: &Api,
-    args: &RunArgs,
-    out: &std::path::Path,
-    url: &str,
-    worker_token: &str,
+    session: &Session<'_>,
     campaign: i64,
     progress: &mut Progress,
-    log_json: bool,
 ) -> anyhow::Result<CampaignInfo> {
+    let Session {
+        api,
+        args,
+        out,
+        url,
+        worker_token,
+        log_json,
+        ..
+    } = *session;
     let path = format!("/v1/campaigns/{campaign}");
     let mut info: CampaignInfo = api.get(&path).await?;
     let unfinished = |i: &CampaignInfo| i.counts.queued + i.counts.leased;
