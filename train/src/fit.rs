@@ -330,28 +330,50 @@ pub fn resume(
 
 /// The history of the epochs a checkpoint folder can resume from (empty: none).
 pub fn checkpoint_history(checkpoint_dir: &Path) -> Vec<EpochRecord> {
-    crate::artifacts::read_json::<ResumeState>(&checkpoint_dir.join("last").join(RESUME_FILE))
+    crate::artifacts::read_json::<ResumeState>(&last_dir(checkpoint_dir).join(RESUME_FILE))
         .map_or_else(|_| Vec::new(), |s| s.history)
 }
 
-fn save_resume(
+/// The folder of the last complete checkpoint: `last/`, or `last.old/` when a crash
+/// came between the two renames of [`save_checkpoint`].
+fn last_dir(dir: &Path) -> std::path::PathBuf {
+    let last = dir.join("last");
+    let old = dir.join("last.old");
+    if !last.join(RESUME_FILE).exists() && old.join(RESUME_FILE).exists() {
+        old
+    } else {
+        last
+    }
+}
+
+/// Writes the epoch's checkpoint (weights with parameter ids, Adam state, resume
+/// state) into `last.next/`, then swaps it in for `last/`: a crash leaves either the
+/// previous checkpoint or this one whole, never a mix.
+fn save_checkpoint(
     dir: &Path,
+    model: &Cnn,
     optim: &burn::optim::ModuleOptimizer,
     state: &ResumeState,
 ) -> Result<(), FitError> {
+    let io = |path: std::path::PathBuf| {
+        move |source| FitError::Artifact(ArtifactError::Io { path, source })
+    };
+    let next = dir.join("last.next");
     let last = dir.join("last");
-    let tmp = last.join(format!("{OPTIMIZER_FILE}.tmp"));
+    let old = dir.join("last.old");
+    let _ = std::fs::remove_dir_all(&next);
+    save_weights(model, &next)?;
     optim
         .to_record()
-        .save(&tmp)
+        .save(next.join(OPTIMIZER_FILE))
         .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
-    std::fs::rename(&tmp, last.join(OPTIMIZER_FILE)).map_err(|e| {
-        FitError::Artifact(ArtifactError::Io {
-            path: last.join(OPTIMIZER_FILE),
-            source: e,
-        })
-    })?;
-    crate::artifacts::write_json(&last.join(RESUME_FILE), state)?;
+    crate::artifacts::write_json(&next.join(RESUME_FILE), state)?;
+    let _ = std::fs::remove_dir_all(&old);
+    if last.exists() {
+        std::fs::rename(&last, &old).map_err(io(last.clone()))?;
+    }
+    std::fs::rename(&next, &last).map_err(io(next.clone()))?;
+    let _ = std::fs::remove_dir_all(&old);
     Ok(())
 }
 
@@ -384,7 +406,7 @@ fn fit_from(
     let mut schedule = Schedule::new(config);
     let mut first_epoch = 1;
     let saved = checkpoint_dir.filter(|_| resume).and_then(|d| {
-        crate::artifacts::read_json::<ResumeState>(&d.join("last").join(RESUME_FILE)).ok()
+        crate::artifacts::read_json::<ResumeState>(&last_dir(d).join(RESUME_FILE)).ok()
     });
     if let (Some(dir), Some(state)) = (checkpoint_dir, saved) {
         if state.config != *config {
@@ -392,8 +414,9 @@ fn fit_from(
                 "the checkpoint was written with other hyper-parameters".into(),
             ));
         }
-        model = crate::artifacts::load_weights(&dir.join("last"), data.samples, &device)?;
-        let record = burn::optim::OptimizerRecord::load(dir.join("last").join(OPTIMIZER_FILE))
+        let last = last_dir(dir);
+        model = crate::artifacts::load_weights(&last, data.samples, &device)?;
+        let record = burn::optim::OptimizerRecord::load(last.join(OPTIMIZER_FILE))
             .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
         optim = optim.load_record(record);
         let best_model =
@@ -457,10 +480,10 @@ fn fit_from(
         }
         history.push(record);
         if let Some(dir) = checkpoint_dir {
-            save_weights(&eval, &dir.join("last"))?;
             let (best_loss, best_epoch) = best.as_ref().map_or((f64::NAN, 0), |b| (b.0, b.1));
-            save_resume(
+            save_checkpoint(
                 dir,
+                &eval,
                 &optim,
                 &ResumeState {
                     epoch,
@@ -610,6 +633,8 @@ mod tests {
         let b = dir.join("b");
         let stopped = fit(&data, &[0, 1, 2], &[3], &config, Some(&b), |r| r.epoch < 3);
         assert!(matches!(stopped, Err(FitError::Cancelled(3))));
+        // As if killed between the two renames of the checkpoint swap.
+        std::fs::rename(b.join("last"), b.join("last.old")).unwrap();
         assert_eq!(checkpoint_history(&b).len(), 3);
         let mut seen = Vec::new();
         let resumed = resume(&data, &[0, 1, 2], &[3], &config, &b, |r| {
