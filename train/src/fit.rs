@@ -48,15 +48,24 @@ pub struct TrainConfig {
     pub plateau_factor: f64,
 }
 
+/// Starting learning rate of the CPU-practical schedule.
+pub const CPU_LEARNING_RATE: f64 = 1e-3;
 /// Default learning-rate factor on a validation plateau.
 pub const DEFAULT_PLATEAU_FACTOR: f64 = 0.5;
 
 impl TrainConfig {
-    /// The CPU-practical schedule: the paper's network, optimiser and batch, with the
-    /// learning rate halved after 10 epochs without improvement and training stopped
-    /// after 30 (`epochs` stays the upper bound).
+    /// The CPU-practical schedule: the paper's network, Adam and batch, starting at
+    /// learning rate 1e-3, halved after 10 epochs without improvement, training
+    /// stopped after 30 (`epochs` stays the upper bound).
+    ///
+    /// Why not the paper's 0.01: on the full-size network (575,744 inputs to the read-out)
+    /// this implementation's first epoch at 0.01 overshoots (training loss 22,692 %²) and
+    /// the ReLUs die — the loss then sits at ≈ 2,830 %² ≈ E[y²], i.e. the outputs are ≈ 0
+    /// (measured on the paper-scale dataset, 2026-12-13). 1e-3 trains the quick preset and
+    /// the physics test well.
     pub fn cpu_practical() -> Self {
         Self {
+            learning_rate: CPU_LEARNING_RATE,
             early_stopping_patience: 30,
             plateau_patience: 10,
             ..Self::default()

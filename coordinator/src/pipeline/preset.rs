@@ -39,8 +39,10 @@ pub enum Preset {
     /// The paper's setup: 10³ grid + 100 LHS cases of 900 s at 0.05 s, the Table-2
     /// CNN, Adam lr 0.01, batch 32, 600 epochs, 5-fold CV (days on a CPU; for a GPU).
     Paper,
-    /// The paper's data and network with a CPU-practical schedule: learning rate
-    /// halved on 10-epoch plateaus, early stopping after 30 (600 epochs at most).
+    /// The paper's data and network with a CPU-practical schedule: Adam from
+    /// learning rate 1e-3 (the paper's 0.01 kills the ReLUs here, see
+    /// `TrainConfig::cpu_practical`), halved on 10-epoch plateaus, early stopping after
+    /// 30 (600 epochs at most).
     PaperCpu,
     /// Seconds, for the end-to-end tests: 3³ grid + 4 LHS cases of 20 s, 3 epochs,
     /// 2-fold CV.
