@@ -1086,6 +1086,35 @@ impl Store {
         Ok(())
     }
 
+    /// Every case of a campaign (all pages), optionally of one status, by id.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn all_cases(
+        &self,
+        campaign: i64,
+        status: Option<CaseStatus>,
+    ) -> Result<Vec<CaseInfo>, StoreError> {
+        let mut out = Vec::new();
+        let mut after = None;
+        loop {
+            let page = self
+                .cases(&CaseFilter {
+                    campaign: Some(campaign),
+                    status,
+                    kind: None,
+                    limit: 1000,
+                    after,
+                })
+                .await?;
+            out.extend(page.cases);
+            match page.next_after {
+                Some(a) => after = Some(a),
+                None => return Ok(out),
+            }
+        }
+    }
+
     /// Every done case of a campaign with its trace file.
     ///
     /// # Errors

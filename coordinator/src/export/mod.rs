@@ -27,7 +27,7 @@ use proto::Trace;
 use proto::api::{CaseInfo, CaseStatus};
 use zip::write::SimpleFileOptions;
 
-use crate::store::{CaseFilter, Store};
+use crate::store::Store;
 
 /// Export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -69,27 +69,6 @@ pub struct Exported {
     pub bytes: u64,
 }
 
-async fn done_cases(store: &Store, campaign: i64) -> anyhow::Result<Vec<CaseInfo>> {
-    let mut out = Vec::new();
-    let mut after = None;
-    loop {
-        let page = store
-            .cases(&CaseFilter {
-                campaign: Some(campaign),
-                status: Some(CaseStatus::Done),
-                kind: None,
-                limit: 1000,
-                after,
-            })
-            .await?;
-        out.extend(page.cases);
-        match page.next_after {
-            Some(a) => after = Some(a),
-            None => return Ok(out),
-        }
-    }
-}
-
 /// Exports the done cases of `campaign` to `out` in `format`.
 ///
 /// # Errors
@@ -104,7 +83,7 @@ pub async fn export(
         .campaign(campaign)
         .await?
         .with_context(|| format!("campaign {campaign} not found"))?;
-    let cases = done_cases(store, campaign).await?;
+    let cases = store.all_cases(campaign, Some(CaseStatus::Done)).await?;
     if cases.is_empty() {
         bail!("campaign {campaign} has no done case to export");
     }

@@ -20,7 +20,7 @@ use train::fit::EpochRecord;
 use train::metrics::Metrics;
 use train::run::Prediction;
 
-use crate::store::{CaseFilter, Store, TrainingRunRow};
+use crate::store::{Store, TrainingRunRow};
 
 /// Files of a run folder copied into the report's `model/`.
 const MODEL_FILES: [&str; 7] = [
@@ -60,28 +60,6 @@ fn fmt4(v: f64) -> String {
         format!("{v:.4}")
     } else {
         "—".into()
-    }
-}
-
-/// Every case of a campaign.
-async fn all_cases(store: &Store, campaign: i64) -> anyhow::Result<Vec<CaseInfo>> {
-    let mut out = Vec::new();
-    let mut after = None;
-    loop {
-        let page = store
-            .cases(&CaseFilter {
-                campaign: Some(campaign),
-                status: None,
-                kind: None,
-                limit: 1000,
-                after,
-            })
-            .await?;
-        out.extend(page.cases);
-        match page.next_after {
-            Some(a) => after = Some(a),
-            None => return Ok(out),
-        }
     }
 }
 
@@ -202,7 +180,7 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
         .training_run(run)
         .await?
         .with_context(|| format!("training run {run} not found"))?;
-    let cases = all_cases(store, campaign).await?;
+    let cases = store.all_cases(campaign, None).await?;
     let run_dir = store.data_dir().join(&run.dir);
     let mut blocks = Vec::new();
     let title = format!("moorfarm report — {}", info.name);
