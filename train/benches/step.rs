@@ -18,6 +18,11 @@ fn main() {
         .find_map(|a| a.parse().ok())
         .unwrap_or(3);
     let epoch = std::env::args().any(|a| a == "epoch");
+    // As every training does (see `train::alloc`); `MOORFARM_BENCH_GLIBC_MMAP=1` skips
+    // it to measure glibc's default behaviour.
+    let _heap = std::env::var_os("MOORFARM_BENCH_GLIBC_MMAP")
+        .is_none()
+        .then(train::alloc::TrainingHeap::enter);
     let device = Device::flex().autodiff();
     device.seed(1);
     let mut model = Cnn::new(18_001, &device);

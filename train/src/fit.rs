@@ -402,6 +402,7 @@ fn fit_from(
         ));
     }
     config.validate()?;
+    let _heap = crate::alloc::TrainingHeap::enter();
     let device = crate::device::training()?;
     device.seed(config.seed);
     let inference = crate::device::inference()?;

@@ -6,6 +6,7 @@
 //! batch 32, 600 epochs by default.
 //!
 //! # Layout
+//! - [`alloc`]: glibc malloc settings that keep the step's big tensors mapped.
 //! - [`model`]: the network and its shapes.
 //! - [`metrics`]: MSE, MAE, R² per line and overall (paper eqs. 11a–c).
 //! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
@@ -17,6 +18,7 @@
 //!   and the coordinator.
 //! - [`cli`]: the `train` command line.
 
+pub mod alloc;
 pub mod artifacts;
 pub mod cli;
 pub mod cv;

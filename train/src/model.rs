@@ -68,20 +68,47 @@ impl Cnn {
     /// The intermediate activations' shapes for a batch `[b, 9, n]` (for tests and
     /// reports): after each block and after flattening.
     pub fn forward_shapes(&self, x: Tensor<3>) -> Vec<Vec<usize>> {
-        let a = self.pool.forward(self.relu.forward(self.conv1.forward(x)));
-        let b = self
-            .pool
-            .forward(self.relu.forward(self.conv2.forward(a.clone())));
+        let a = self.block(&self.conv1, x);
+        let b = self.block(&self.conv2, a.clone());
         let f: Tensor<2> = b.clone().flatten(1, 2);
         vec![a.dims().to_vec(), b.dims().to_vec(), f.dims().to_vec()]
     }
 
     /// `[b, 9, n]` standardised inputs → `[b, 3]` reductions [%].
     pub fn forward(&self, x: Tensor<3>) -> Tensor<2> {
-        let x = self.pool.forward(self.relu.forward(self.conv1.forward(x)));
-        let x = self.pool.forward(self.relu.forward(self.conv2.forward(x)));
+        let x = self.block(&self.conv1, x);
+        let x = self.block(&self.conv2, x);
         self.head.forward(x.flatten(1, 2))
     }
+
+    /// Conv → ReLU → MaxPool, computed as conv → pool → ReLU: the same values and
+    /// gradients (ReLU is monotone, so it commutes with the maximum), with the ReLU on
+    /// half as many elements.
+    fn block(&self, conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
+        self.relu.forward(self.max_pool(conv.forward(x)))
+    }
+
+    /// MaxPool1d(2, stride 2), dropping an odd last step. While training (a tracked
+    /// tensor) it is burn's `MaxPool1d`, whose backward is the fastest on flex; for
+    /// inference the pairs' maximum by a reshape to `[b, c, m, 2]` gives the same
+    /// values about 4× faster (flex's pool is a generic 3-D loop that also writes i64
+    /// indices; 0.19 s against 0.05 s for a `[32, 64, 8999]` activation, measured).
+    fn max_pool(&self, x: Tensor<3>) -> Tensor<3> {
+        if x.is_tracked() {
+            return self.pool.forward(x);
+        }
+        pairwise_max(x)
+    }
+}
+
+/// The maximum of each non-overlapping pair of steps, `[b, c, n]` → `[b, c, ⌊n/2⌋]`.
+fn pairwise_max(x: Tensor<3>) -> Tensor<3> {
+    let [b, c, n] = x.dims();
+    let m = n / POOL;
+    x.narrow(2, 0, POOL * m)
+        .reshape([b, c, m, POOL])
+        .max_dim(3)
+        .reshape([b, c, m])
 }
 
 /// A named parameter tensor: shape and values (row-major).
@@ -207,6 +234,39 @@ mod tests {
         assert_eq!(shapes[1], vec![1, 128, 4_498]);
         assert_eq!(shapes[2], vec![1, 575_744]);
         assert_eq!(model.forward(x).dims(), [1, 3]);
+    }
+
+    #[test]
+    fn both_pools_and_the_block_order_agree_with_burns_max_pool() {
+        use burn::tensor::Distribution;
+        let device = Device::flex();
+        device.seed(7);
+        let pool = MaxPool1dConfig::new(POOL).init();
+        let relu = Relu::new();
+        for n in [10, 11, 401] {
+            let x = Tensor::<3>::random([3, 5, n], Distribution::Normal(0.0, 1.0), &device);
+            let reference: Vec<f32> = pool
+                .forward(x.clone())
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            let ours: Vec<f32> = pairwise_max(x.clone())
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            assert_eq!(ours, reference, "n = {n}");
+            let relu_then_pool: Vec<f32> = pool
+                .forward(relu.forward(x.clone()))
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            let pool_then_relu: Vec<f32> = relu
+                .forward(pairwise_max(x))
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            assert_eq!(pool_then_relu, relu_then_pool, "n = {n}");
+        }
     }
 
     #[test]

@@ -153,7 +153,7 @@ fn terminate(child: &mut Child) {
     const GRACE: std::time::Duration = std::time::Duration::from_secs(10);
     #[cfg(unix)]
     {
-        // kill(1) rather than libc: the workspace forbids unsafe code.
+        // kill(1) rather than libc: the workspace denies unsafe code.
         let _ = Command::new("kill")
             .arg("-TERM")
             .arg(child.id().to_string())

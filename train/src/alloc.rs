@@ -1,0 +1,63 @@
+//! Keeping freed memory in the process between training steps (glibc only).
+//!
+//! Every activation of the full-size network is a 74 MB tensor (32 × 64 × 8,999 f32),
+//! allocated and freed again several times per step. glibc's `malloc` serves blocks
+//! above its mmap threshold (at most 32 MiB) with a fresh `mmap` and gives them back
+//! with `munmap` on free, so every step faults in and zeroes some 2 million pages
+//! again: measured on the 2-core machine, a third of the step is the kernel's page
+//! fault path (`clear_page_erms`, memcg accounting). Serving those blocks from the heap
+//! and never trimming it below 2 GiB (the step's peak is ≈ 1.3 GB) keeps the pages
+//! mapped: the step drops from 4.8–5.0 s to 3.3 s and the forward pass from 1.45 s to
+//! 1.2 s (BENCHMARKS.md). jemalloc and mimalloc as global allocators, tried the same
+//! way, gave 4.0–4.2 s: they still return the pages of huge blocks.
+//!
+//! The setting is process-wide and stays: [`TrainingHeap::enter`] makes it when a
+//! training starts, and hands the heap's free pages back to the system when the
+//! training ends (the coordinator is a long-lived process).
+
+/// Largest heap top glibc keeps without trimming [bytes] (the C `int` maximum).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+const TRIM_THRESHOLD_BYTES: libc::c_int = libc::c_int::MAX;
+
+/// Serve large blocks from the heap and keep freed pages mapped (no-op off glibc).
+#[allow(unsafe_code)]
+pub fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only changes malloc parameters; glibc takes the arena locks,
+    // so it may be called at any time from any thread. Blocks already mmapped are
+    // still freed with munmap (glibc records how each block was allocated).
+    unsafe {
+        libc::mallopt(libc::M_MMAP_MAX, 0);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES);
+    }
+}
+
+/// Give the heap's free pages back to the system (no-op off glibc).
+#[allow(unsafe_code)]
+pub fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `malloc_trim` only releases free memory and takes the arena locks.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+/// Held while a training runs: created with the settings above, releases the heap's
+/// free pages when dropped.
+#[derive(Debug)]
+pub struct TrainingHeap(());
+
+impl TrainingHeap {
+    /// Applies [`keep_freed_memory`] for the training to come.
+    #[must_use]
+    pub fn enter() -> Self {
+        keep_freed_memory();
+        Self(())
+    }
+}
+
+impl Drop for TrainingHeap {
+    fn drop(&mut self) {
+        release_freed_memory();
+    }
+}
