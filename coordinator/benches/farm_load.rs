@@ -1,10 +1,11 @@
 //! Load test of the worker protocol on loopback: `CLIENTS` concurrent clients each
 //! repeating lease → heartbeat → upload of a full-size trace (9 × 18,001 f32,
-//! 648 KB) against a real coordinator (in this process, on its own runtime threads,
+//! 648 KB, packed as workers send it) against a real coordinator (in this process, on its own runtime threads,
 //! HTTP over 127.0.0.1). Prints round trips per second and the lease latency
 //! percentiles.
 //!
 //! `cargo bench -p moorfarm-coordinator --bench farm_load [-- ROUND_TRIPS [CLIENTS]]`
+//! (`PLAIN=1` uploads the plain binary layout instead).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -15,12 +16,39 @@ use proto::{SimSettings, Trace};
 const WORKER: &str = "bench-worker";
 const ADMIN: &str = "bench-admin";
 
+/// A full-size trace shaped like the farm's: per channel a mean and an irregular sea
+/// response (30 components of 0.3–1.5 rad/s with fixed pseudo-random phases) at the
+/// OC4 motions' and line tensions' scales, so it packs about as well as simulated
+/// traces do (1.80× for the paper-scale campaign's; printed below).
 fn full_trace() -> Vec<u8> {
+    const COMPONENTS: usize = 30;
+    // Mean and amplitude per channel: surge, sway, heave [m], roll, pitch, yaw [rad],
+    // T1–T3 [N].
+    const MEAN: [f64; 9] = [8.0, 0.0, -0.2, 0.0, 0.03, 0.0, 1.1e6, 1.9e6, 1.1e6];
+    const AMPLITUDE: [f64; 9] = [2.0, 0.1, 1.0, 0.005, 0.04, 0.003, 2.0e5, 6.0e5, 2.0e5];
     let settings = SimSettings::default();
     let n = settings.sample_count();
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let waves: Vec<Vec<(f64, f64)>> = (0..9)
+        .map(|_| {
+            (0..COMPONENTS)
+                .map(|_| (0.3 + 1.2 * uniform(), std::f64::consts::TAU * uniform()))
+                .collect()
+        })
+        .collect();
     let mut t = Trace::with_capacity(settings.dt_s, n);
     for k in 0..n {
-        t.push(std::array::from_fn(|c| ((k * (c + 1)) as f64 * 1e-3).sin()));
+        let time = k as f64 * settings.dt_s;
+        t.push(std::array::from_fn(|c| {
+            let sea: f64 = waves[c].iter().map(|(w, p)| (w * time + p).sin()).sum();
+            MEAN[c] + AMPLITUDE[c] * sea / (COMPONENTS as f64).sqrt()
+        }));
     }
     t.to_bytes()
 }
@@ -38,6 +66,7 @@ fn main() -> anyhow::Result<()> {
     std::fs::create_dir_all(&dir)?;
     // The server on its own runtime, as a separate process would have.
     let server_rt = tokio::runtime::Builder::new_multi_thread()
+        .thread_name("server")
         .enable_all()
         .build()?;
     let mut config = coordinator::config::Config::new(dir.join("load.db"));
@@ -57,11 +86,24 @@ fn main() -> anyhow::Result<()> {
     ));
     let addr = rx.recv_timeout(Duration::from_secs(30))?;
     let url = format!("http://{addr}");
-    // The load generator on one thread: it stands in for remote workers, and one
-    // thread keeps its own scheduling overhead off the server's cores.
-    let client_rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?;
+    // The load generator on one thread by default: it stands in for remote workers,
+    // and one thread keeps its own scheduling overhead off the server's cores
+    // (`CLIENT_THREADS=N` gives it N).
+    let client_threads: usize = std::env::var("CLIENT_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
+    let client_rt = if client_threads > 1 {
+        tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(client_threads)
+            .thread_name("client")
+            .enable_all()
+            .build()?
+    } else {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?
+    };
     let result = client_rt.block_on(async move {
         let http = reqwest::Client::new();
         let mut model = sim::model::ModelSpec::oc4();
@@ -85,7 +127,13 @@ fn main() -> anyhow::Result<()> {
             }
             tokio::time::sleep(Duration::from_millis(100)).await;
         }
-        let trace = bytes_of(full_trace());
+        // Uploaded packed, as workers do (`PLAIN=1` in the environment: the plain
+        // 648,060-byte binary layout).
+        let binary = full_trace();
+        let plain = std::env::var_os("PLAIN").is_some();
+        let body = if plain { binary.clone() } else { proto::packed::pack(&binary)? };
+        let body_bytes = body.len();
+        let trace = bytes_of(body);
         let remaining = Arc::new(std::sync::atomic::AtomicUsize::new(round_trips));
         let start = Instant::now();
         let mut tasks = tokio::task::JoinSet::new();
@@ -124,8 +172,14 @@ fn main() -> anyhow::Result<()> {
         let wall = start.elapsed().as_secs_f64();
         latencies.sort_by(f64::total_cmp);
         let pct = |p: f64| latencies[((latencies.len() as f64 - 1.0) * p).round() as usize] * 1e3;
-        println!("farm load: {} round trips (lease + heartbeat + 648,060-byte upload), {clients} clients", latencies.len());
-        println!("  {:.0} round trips/s ({:.1} s, {:.0} MB/s of traces)", latencies.len() as f64 / wall, wall, latencies.len() as f64 * 0.648 / wall);
+        println!(
+            "farm load: {} round trips (lease + heartbeat + upload of a {} trace: {body_bytes} bytes, {:.2}× smaller than {}), {clients} clients",
+            latencies.len(),
+            if plain { "plain" } else { "packed" },
+            binary.len() as f64 / body_bytes as f64,
+            binary.len()
+        );
+        println!("  {:.0} round trips/s ({:.1} s, {:.0} MB/s of traces written)", latencies.len() as f64 / wall, wall, latencies.len() as f64 * body_bytes as f64 * 1e-6 / wall);
         println!("  lease latency seen by the clients: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms", pct(0.5), pct(0.9), pct(0.99), pct(1.0));
         // The server's own view: its request-latency histogram of POST /v1/leases.
         let metrics = http.get(format!("{url}/metrics")).send().await?.text().await?;

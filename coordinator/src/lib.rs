@@ -17,7 +17,8 @@
 //! idempotent: the token that won a case keeps it, the same bytes again are
 //! acknowledged, anything from a stale lease is refused with 409.
 //!
-//! Traces are stored as files (the binary layout of `proto::trace`) under the data
+//! Traces are stored as files (the packed form of `proto::packed` as workers upload
+//! it, ≈ 1.8× smaller, or the plain binary layout of `proto::trace`) under the data
 //! directory, one per accepted case, with shape and checksum in the database: 1,100
 //! full-size traces are 0.7 GB, which would make every SQLite checkpoint and backup
 //! carry them; as files they are written in parallel outside the single writer, and the
@@ -32,6 +33,7 @@
 //! - [`hydro`]: the per-campaign hydrodynamic database (solved off the async runtime).
 //! - [`api`]: the axum router: auth, errors, endpoints, metrics, OpenAPI.
 //! - [`metrics`]: counters and latency histograms in Prometheus text format.
+//! - [`trace_file`]: reading a stored trace, packed or plain.
 //! - [`training`]: CNN training runs off the request path, and served models.
 //! - [`server`]: start-up, background tasks and graceful shutdown.
 
@@ -46,6 +48,7 @@ pub mod pipeline;
 pub mod report;
 pub mod server;
 pub mod store;
+pub mod trace_file;
 pub mod training;
 
 /// Milliseconds since the Unix epoch.

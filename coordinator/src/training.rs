@@ -204,7 +204,7 @@ async fn execute_inner(
         let mut traces = Vec::with_capacity(done.len());
         let mut cases = Vec::with_capacity(done.len());
         for c in &done {
-            let bytes = std::fs::read(&c.path)
+            let bytes = crate::trace_file::read(&c.path)
                 .map_err(|e| Failure::Other(format!("{}: {e}", c.path.display())))?;
             traces
                 .push(proto::Trace::from_bytes(&bytes).map_err(|e| Failure::Other(e.to_string()))?);

@@ -2,7 +2,8 @@
 //!
 //! Every crate of the workspace speaks in these types: the physics engine takes a
 //! [`Case`] and returns a trace, the coordinator stores them, the trainer reads
-//! them. This crate does no I/O and has no heavy dependencies.
+//! them. This crate does no I/O and has no heavy dependencies (`lz4_flex`, pure Rust,
+//! for [`packed`]).
 //!
 //! # Layout
 //! - [`api`]: the farm's REST wire types (campaign spec, leases, case listings).
@@ -13,6 +14,8 @@
 //! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
 //! - [`trace`]: [`Trace`], the 9-channel response of one case, and its binary and
 //!   CSV encodings.
+//! - [`packed`]: the lossless packed (≈ 1.8× smaller) form of a binary trace for the
+//!   wire and the coordinator's disk.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
 //!   Latin-hypercube sampling.
 //! - [`error`]: [`ProtoError`], what validation of raw input can reject.
@@ -34,6 +37,7 @@ pub mod api;
 pub mod case;
 pub mod doe;
 pub mod error;
+pub mod packed;
 pub mod reduction;
 pub mod sea_state;
 pub mod settings;

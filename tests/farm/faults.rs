@@ -11,7 +11,9 @@ async fn a_killed_workers_case_is_leased_again_and_completes_once() {
     let scratch = Scratch::new("kill");
     // 2 s leases: the killed worker's case returns to the queue quickly.
     let coordinator = Coordinator::start(&scratch.0, 0, 2);
-    let spec = small_spec(2, 0, 120.0);
+    // 480 s records: a case takes long enough (≈ 1 s) that the victim is killed
+    // mid-simulation even on a loaded machine (the campaign is polled every 200 ms).
+    let spec = small_spec(2, 0, 480.0);
     let id = create_campaign(&coordinator.url, &spec).await;
     let mut victim = start_worker(&coordinator.url, &scratch.0.join("victim"), 1, false);
     // Wait until the victim holds a case, then SIGKILL it mid-simulation.
@@ -41,19 +43,24 @@ async fn a_killed_workers_case_is_leased_again_and_completes_once() {
         "{:?}",
         again.failures
     );
-    // Exactly one trace per case on disk.
-    let traces = std::fs::read_dir(scratch.0.join("moorfarm-data/traces").join(id.to_string()))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .map(|e| e.path().extension().is_some_and(|x| x == "mftr"))
-                .unwrap_or(false)
+    // Exactly one trace per case on disk, packed as the workers upload them.
+    let files: Vec<std::path::PathBuf> =
+        std::fs::read_dir(scratch.0.join("moorfarm-data/traces").join(id.to_string()))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+    let packed = files
+        .iter()
+        .filter(|p| {
+            p.extension()
+                .is_some_and(|x| x == proto::packed::PACKED_EXTENSION)
         })
         .count();
-    assert_eq!(traces, 8);
+    assert_eq!(packed, 8, "{files:?}");
+    assert_eq!(files.len(), 8, "{files:?}");
     for c in &cases {
         let t = proto::Trace::from_bytes(&trace_bytes(&coordinator.url, c.id).await).unwrap();
-        assert_eq!(t.len(), 2401);
+        assert_eq!(t.len(), 9601);
     }
     coordinator.stop();
 }

@@ -159,6 +159,19 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
     assert!(error_of(r, 422).await.reason.contains("checksum"));
     let r = put(&url, &first.token, WORKER_TOKEN, vec![0u8; 17 << 20]).await;
     error_of(r, 413).await;
+    // The packed form (what workers send) is checked the same way once unpacked, and
+    // a damaged or oversized packed body is refused before anything is stored.
+    let packed_nan = proto::packed::pack(&nan.to_bytes()).unwrap();
+    let r = put(&url, &first.token, WORKER_TOKEN, packed_nan.clone()).await;
+    assert!(error_of(r, 422).await.reason.contains("not finite"));
+    let mut cut = packed_nan.clone();
+    cut.truncate(cut.len() / 2);
+    let r = put(&url, &first.token, WORKER_TOKEN, cut).await;
+    assert!(error_of(r, 422).await.reason.contains("corrupt"));
+    let mut bomb = packed_nan;
+    bomb[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
+    let r = put(&url, &first.token, WORKER_TOKEN, bomb).await;
+    assert!(error_of(r, 422).await.reason.contains("more than"));
     let r = put(
         &url,
         &first.token,
@@ -205,6 +218,29 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
     assert_eq!(r.status(), 200);
     let ack: serde_json::Value = r.json().await.unwrap();
     assert_eq!(ack["duplicate"], true);
+    // … and so is its packed form: the same trace.
+    let r = put(
+        &url,
+        &second.token,
+        WORKER_TOKEN,
+        proto::packed::pack(&good).unwrap(),
+    )
+    .await;
+    assert_eq!(r.status(), 200);
+    // The packed download unpacks to the stored bytes.
+    let packed = http()
+        .get(format!(
+            "{url}/v1/cases/{}/trace?format=packed",
+            first.case_id
+        ))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .bytes()
+        .await
+        .unwrap();
+    assert_eq!(proto::packed::unpack(&packed, usize::MAX).unwrap(), good);
     // Different bytes under the winning token, and the late upload of the expired
     // lease: 409, the stored trace unchanged.
     let r = put(

@@ -6,7 +6,7 @@
 //! - `train cv --dataset DIR --folds 5 [...] [--out cv.json]`: k-fold cross-validation
 //!   over the grid cases, printed in the layout of the paper's Table 3.
 //! - `train predict --model RUN --trace FILE [--json]`: the three reductions of a trace
-//!   (binary `.bin`/`.mftr` or CSV).
+//!   (binary `.bin`/`.mftr`, packed `.mftz` or CSV).
 
 use std::path::PathBuf;
 
@@ -105,7 +105,7 @@ enum Command {
         /// Run folder of `train fit`.
         #[arg(long)]
         model: PathBuf,
-        /// Trace file (.bin/.mftr binary, else CSV).
+        /// Trace file (.bin/.mftr binary, a packed .mftz trace, else CSV).
         #[arg(long)]
         trace: PathBuf,
         /// Print JSON.
@@ -167,9 +167,13 @@ pub fn main() -> anyhow::Result<()> {
         Command::Predict { model, trace, json } => {
             let trained = load_trained(&model).context("model")?;
             let bytes = std::fs::read(&trace).with_context(|| trace.display().to_string())?;
-            let t = match trace.extension().and_then(|e| e.to_str()) {
-                Some("bin" | "mftr") => proto::Trace::from_bytes(&bytes)?,
-                _ => proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?,
+            let t = if proto::packed::is_packed(&bytes) {
+                proto::Trace::from_bytes(&proto::packed::unpack(&bytes, usize::MAX)?)?
+            } else {
+                match trace.extension().and_then(|e| e.to_str()) {
+                    Some("bin" | "mftr") => proto::Trace::from_bytes(&bytes)?,
+                    _ => proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?,
+                }
             };
             let p = predict(&trained, &t)?;
             if json {

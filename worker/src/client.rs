@@ -198,7 +198,7 @@ impl Client {
         }
     }
 
-    /// Uploads a binary trace.
+    /// Uploads a trace, packed (`proto::packed`) or plain binary.
     ///
     /// # Errors
     /// [`ClientError::Stale`] (the lease is gone: drop it) or a refusal (invalid trace).
@@ -209,11 +209,16 @@ impl Client {
         sim_wall_s: f64,
     ) -> Result<UploadAccepted, ClientError> {
         let url = self.url(&format!("/v1/leases/{token}/trace"));
+        let mime = if proto::packed::is_packed(&bytes) {
+            proto::packed::PACKED_MIME
+        } else {
+            proto::trace::BINARY_MIME
+        };
         let r = self
             .send("upload", || {
                 self.http
                     .put(&url)
-                    .header(reqwest::header::CONTENT_TYPE, proto::trace::BINARY_MIME)
+                    .header(reqwest::header::CONTENT_TYPE, mime)
                     .header(SIM_WALL_HEADER, format!("{sim_wall_s:.3}"))
                     .body(bytes.clone())
             })

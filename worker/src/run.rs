@@ -190,7 +190,12 @@ async fn run_case(shared: &Shared, grant: LeaseGrant) {
     }
     match outcome {
         Ok((bytes, wall)) => {
-            let pending = shared.pending_dir.join(format!("{token}.mftr"));
+            let extension = if proto::packed::is_packed(&bytes) {
+                proto::packed::PACKED_EXTENSION
+            } else {
+                "mftr"
+            };
+            let pending = shared.pending_dir.join(format!("{token}.{extension}"));
             if let Err(e) = std::fs::write(&pending, &bytes) {
                 tracing::warn!(error = %e, "could not keep the trace on disk before upload");
             }
@@ -240,7 +245,7 @@ enum CaseFailure {
     Setup(ClientError),
 }
 
-/// Runs the simulation on the blocking pool: the trace's bytes and its wall time [s].
+/// Runs the simulation on the blocking pool: the packed trace and its wall time [s].
 async fn simulate_case(shared: &Shared, grant: &LeaseGrant) -> Result<(Vec<u8>, f64), CaseFailure> {
     let model = shared
         .models
@@ -259,7 +264,13 @@ async fn simulate_case(shared: &Shared, grant: &LeaseGrant) -> Result<(Vec<u8>, 
             settings.duration_s,
             settings.dt_s,
         )
-        .map(|trace| (trace.to_bytes(), start.elapsed().as_secs_f64()))
+        .map(|trace| {
+            // Packed for the wire and the coordinator's disk (≈ 1.8× smaller, see
+            // `proto::packed`); `pack` only refuses lengths `to_bytes` never writes.
+            let binary = trace.to_bytes();
+            let bytes = proto::packed::pack(&binary).unwrap_or(binary);
+            (bytes, start.elapsed().as_secs_f64())
+        })
         .map_err(|e| CaseFailure::Simulation(e.to_string()))
     })
     .await

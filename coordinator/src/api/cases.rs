@@ -82,8 +82,8 @@ pub struct TraceQuery {
     format: Option<String>,
 }
 
-/// `GET /v1/cases/{id}/trace[?format=bin|csv|json]`: the accepted trace, binary by
-/// default.
+/// `GET /v1/cases/{id}/trace[?format=bin|packed|csv|json]`: the accepted trace, binary
+/// by default; `packed` is the lossless packed form of `proto::packed`.
 pub async fn trace(
     State(state): State<AppState>,
     _auth: AnyToken,
@@ -92,10 +92,10 @@ pub async fn trace(
 ) -> Result<Response, ApiError> {
     let Query(q) = query.map_err(|e| query_rejection(&e))?;
     let format = q.format.as_deref().unwrap_or("bin");
-    if !matches!(format, "bin" | "csv" | "json") {
+    if !matches!(format, "bin" | "packed" | "csv" | "json") {
         return Err(ApiError::invalid_field(
             "format",
-            "must be bin, csv or json",
+            "must be bin, packed, csv or json",
         ));
     }
     let stored = state
@@ -103,9 +103,19 @@ pub async fn trace(
         .trace_of(id)
         .await?
         .ok_or_else(|| ApiError::not_found("trace"))?;
-    let bytes = tokio::fs::read(&stored.path)
+    let io = |e: std::io::Error| ApiError::internal(&format!("{}: {e}", stored.path.display()));
+    if format == "packed" {
+        let raw = tokio::fs::read(&stored.path).await.map_err(io)?;
+        let packed = if proto::packed::is_packed(&raw) {
+            raw
+        } else {
+            proto::packed::pack(&raw).map_err(|e| ApiError::internal(&e))?
+        };
+        return Ok(([(header::CONTENT_TYPE, proto::packed::PACKED_MIME)], packed).into_response());
+    }
+    let bytes = crate::trace_file::read_async(&stored.path)
         .await
-        .map_err(|e| ApiError::internal(&format!("{}: {e}", stored.path.display())))?;
+        .map_err(io)?;
     if format == "bin" {
         return Ok(([(header::CONTENT_TYPE, proto::trace::BINARY_MIME)], bytes).into_response());
     }

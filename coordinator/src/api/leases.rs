@@ -124,8 +124,9 @@ pub async fn upload(
 ) -> Result<Response, ApiError> {
     // Bounded concurrency: bodies are read and validated a few at a time, so that a
     // burst of uploads queues in TCP back-pressure instead of crowding out leases
-    // and heartbeats.
-    let _permit = state
+    // and heartbeats. The permit is given back before the file write and the commit,
+    // which wait on the disk and the writer connection rather than use a core.
+    let permit = state
         .upload_permits
         .acquire()
         .await
@@ -145,7 +146,7 @@ pub async fn upload(
                 ApiError::new(StatusCode::BAD_REQUEST, "bad_body", e.to_string())
             }
         });
-    let result = upload_inner(&state, &token, &headers, body).await;
+    let result = upload_inner(&state, &token, &headers, body, permit).await;
     match &result {
         Ok(_) => {}
         Err(e) if e.status.is_client_error() => Metrics::inc(&state.metrics.uploads_rejected),
@@ -159,8 +160,19 @@ async fn upload_inner(
     token: &str,
     headers: &HeaderMap,
     body: Result<Bytes, ApiError>,
+    permit: tokio::sync::SemaphorePermit<'_>,
 ) -> Result<Response, ApiError> {
-    let bytes = body?;
+    let received = body?;
+    // A packed upload (what workers send) is validated unpacked and stored packed.
+    let packed = proto::packed::is_packed(&received);
+    let bytes = if packed {
+        Bytes::from(
+            proto::packed::unpack(&received, TRACE_BODY_LIMIT_BYTES)
+                .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?,
+        )
+    } else {
+        received.clone()
+    };
     let holder = state.store.lease_holder(token).await?.ok_or_else(stale)?;
     let crc = crc_of(&bytes);
     if holder.status == CaseStatus::Done {
@@ -197,13 +209,20 @@ async fn upload_inner(
         .filter(|v| v.is_finite() && *v >= 0.0);
     // File first (named by case and token, so no other lease can clobber it), then the
     // commit that makes it the case's trace.
+    let extension = if packed {
+        proto::packed::PACKED_EXTENSION
+    } else {
+        "mftr"
+    };
     let relative = format!(
-        "traces/{}/{}-{}.mftr",
+        "traces/{}/{}-{}.{extension}",
         holder.campaign_id, holder.case_id, token
     );
     let path = state.store.data_dir().join(&relative);
     let size = bytes.len();
-    write_file(path.clone(), bytes)
+    drop(bytes);
+    drop(permit);
+    write_file(path.clone(), received)
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
     match state

@@ -131,7 +131,7 @@ pub fn document() -> Value {
         Op {
             method: "get",
             path: "/v1/cases/{id}/trace",
-            summary: "The stored trace: binary (application/x-moorfarm-trace) by default, ?format=csv|json",
+            summary: "The stored trace: binary (application/x-moorfarm-trace) by default, ?format=packed (application/x-moorfarm-trace-lz4, lossless, ≈ 1.8× smaller)|csv|json",
             auth: Some("worker"),
             request: None,
             status: "200",
@@ -281,7 +281,10 @@ pub fn document() -> Value {
         if op.path.ends_with("/trace") && op.method == "put" {
             o["requestBody"] = json!({
                 "required": true,
-                "content": { "application/x-moorfarm-trace": { "schema": { "type": "string", "format": "binary" } } }
+                "content": {
+                    "application/x-moorfarm-trace": { "schema": { "type": "string", "format": "binary" } },
+                    "application/x-moorfarm-trace-lz4": { "schema": { "type": "string", "format": "binary" } }
+                }
             });
         }
         if let Some(role) = op.auth {

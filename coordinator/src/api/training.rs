@@ -203,7 +203,9 @@ pub async fn predict(
             .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
         t
     } else {
-        proto::Trace::from_bytes(&body)
+        let binary = proto::packed::binary_of(body.to_vec(), crate::config::TRACE_BODY_LIMIT_BYTES)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        proto::Trace::from_bytes(&binary)
             .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
     };
     let dir = state.store.data_dir().join(&run.dir);

@@ -184,7 +184,7 @@ fn write_npz(
 }
 
 fn read_trace(path: &Path) -> anyhow::Result<Trace> {
-    let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+    let bytes = crate::trace_file::read(path).with_context(|| path.display().to_string())?;
     Trace::from_bytes(&bytes).with_context(|| path.display().to_string())
 }
 

@@ -308,7 +308,7 @@ async fn figure_5(
     let mut traces: Vec<(String, Trace)> = Vec::new();
     for c in picked {
         if let Some(t) = store.trace_of(c.id).await? {
-            let bytes = tokio::fs::read(&t.path)
+            let bytes = crate::trace_file::read_async(&t.path)
                 .await
                 .with_context(|| t.path.display().to_string())?;
             traces.push((
