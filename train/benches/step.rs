@@ -3,7 +3,7 @@
 //! on burn's flex CPU backend; with `epoch`, one whole epoch of 800 cases (25 steps).
 //!
 //! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch]`
-//! (`--features x86-v4` for the AVX-512 kernels).
+//! (`--no-default-features` leaves out the AVX-512 kernels).
 
 use std::time::Instant;
 

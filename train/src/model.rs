@@ -85,7 +85,7 @@ impl Cnn {
     /// gradients (ReLU is monotone, so it commutes with the maximum), with the ReLU on
     /// half as many elements.
     fn block(&self, conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
-        self.relu.forward(self.max_pool(conv.forward(x)))
+        self.relu.forward(self.max_pool(convolve(conv, x)))
     }
 
     /// MaxPool1d(2, stride 2), dropping an odd last step. While training (a tracked
@@ -98,6 +98,29 @@ impl Cnn {
             return self.pool.forward(x);
         }
         pairwise_max(x)
+    }
+}
+
+/// The valid convolution of `conv` (its weights and bias; stride 1, no padding or
+/// dilation, as this network's), computed as one matrix product: the `k` shifted
+/// views of the input stacked along the channels, `[b, k·c_in, L]`, times the weights
+/// laid out as `[c_out, k·c_in]`. Same values as burn's `Conv1d::forward` up to
+/// rounding (a different summation order), and on flex half the time forward +
+/// backward: 1.0 s against 2.05 s for the second convolution of a batch of 32
+/// (its backward is two plain matrix products instead of a transposed convolution).
+fn convolve(conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
+    let [_, c_in, n] = x.dims();
+    let weight = conv.weight.val();
+    let [c_out, _, k] = weight.dims();
+    let l = n + 1 - k;
+    let stacked = Tensor::cat((0..k).map(|j| x.clone().narrow(2, j, l)).collect(), 1);
+    // [c_out, c_in, k] → [c_out, k, c_in] → [1, c_out, k·c_in]: row index j·c_in + c,
+    // matching the stacking above.
+    let w = weight.swap_dims(1, 2).reshape([1, c_out, k * c_in]);
+    let y = w.matmul(stacked);
+    match &conv.bias {
+        Some(bias) => y + bias.val().reshape([1, c_out, 1]),
+        None => y,
     }
 }
 
@@ -266,6 +289,27 @@ mod tests {
                 .try_to_vec::<f32>()
                 .unwrap();
             assert_eq!(pool_then_relu, relu_then_pool, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn the_matrix_product_convolution_equals_burns_conv1d() {
+        use burn::tensor::Distribution;
+        let device = Device::flex();
+        device.seed(3);
+        for (c_in, c_out, n) in [(CHANNELS, FILTERS_1, 50), (FILTERS_1, FILTERS_2, 33)] {
+            let conv = Conv1dConfig::new(c_in, c_out, KERNEL).init(&device);
+            let x = Tensor::<3>::random([2, c_in, n], Distribution::Normal(0.0, 1.0), &device);
+            let reference: Vec<f32> = conv.forward(x.clone()).into_data().try_to_vec().unwrap();
+            let ours: Vec<f32> = convolve(&conv, x).into_data().try_to_vec().unwrap();
+            assert_eq!(ours.len(), 2 * c_out * (n - 2));
+            // f32 sums of 3·c_in ≤ 192 products of O(1) terms: 1e-5 absolute.
+            let worst = ours
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-5, "c_in {c_in}: worst difference {worst}");
         }
     }
 
