@@ -100,25 +100,34 @@ pub fn main() -> anyhow::Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
-    match cli.command {
+    let outcome = match cli.command {
         Command::Worker(_) => unreachable!("handled above"),
-        Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json))?,
-        Command::Export(args) => runtime.block_on(crate::export::run(args))?,
+        Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json)),
+        Command::Export(args) => runtime.block_on(crate::export::run(args)),
         Command::Serve(args) => {
             let config = args.config()?;
-            runtime.block_on(crate::server::serve(
-                config,
-                |addr| {
-                    println!("moorfarm coordinator listening on http://{addr}");
-                    let _ = std::io::stdout().flush();
-                },
-                None,
-            ))?;
+            runtime
+                .block_on(crate::server::serve(
+                    config,
+                    |addr| {
+                        println!("moorfarm coordinator listening on http://{addr}");
+                        let _ = std::io::stdout().flush();
+                    },
+                    None,
+                ))
+                .map_err(anyhow::Error::from)
         }
-    }
-    runtime.shutdown_timeout(Duration::from_secs(1));
-    Ok(())
+    };
+    // Whatever the outcome: a training run's blocking thread may still be inside an
+    // epoch, and dropping the runtime would wait for it (hours at paper scale). Its
+    // last epoch checkpoint is whole (see `train::fit`), the database still says
+    // `running`, and the next start resumes it from there.
+    runtime.shutdown_timeout(SHUTDOWN_GRACE);
+    outcome
 }
+
+/// How long the runtime waits for blocking tasks (a training epoch) at exit.
+const SHUTDOWN_GRACE: Duration = Duration::from_secs(1);
 
 fn init_tracing(json: bool, default_filter: &str) {
     use tracing_subscriber::EnvFilter;
