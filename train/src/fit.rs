@@ -61,8 +61,11 @@ impl TrainConfig {
     /// Why not the paper's 0.01: on the full-size network (575,744 inputs to the read-out)
     /// this implementation's first epoch at 0.01 overshoots (training loss 22,692 %²) and
     /// the ReLUs die — the loss then sits at ≈ 2,830 %² ≈ E[y²], i.e. the outputs are ≈ 0
-    /// (measured on the paper-scale dataset, 2026-12-13). 1e-3 trains the quick preset and
-    /// the physics test well.
+    /// (measured on the paper-scale dataset, 2026-12-13). PyTorch 2.15 does the same on
+    /// the same data with the same recipe (`train/reference/pytorch_table2.py`: epoch 1
+    /// training loss 34,547 %², then validation 2,828 → 2,803 %² over four epochs), so
+    /// it is the recipe at this learning rate, not this implementation. 1e-3 trains the
+    /// paper-scale data, the quick preset and the physics test well.
     pub fn cpu_practical() -> Self {
         Self {
             learning_rate: CPU_LEARNING_RATE,
