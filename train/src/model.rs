@@ -85,7 +85,11 @@ impl Cnn {
     /// gradients (ReLU is monotone, so it commutes with the maximum), with the ReLU on
     /// half as many elements.
     fn block(&self, conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
-        self.relu.forward(self.max_pool(convolve(conv, x)))
+        // Only the steps the pool uses: an even-length, contiguous convolution output,
+        // so the inference pool's reshape needs no copy.
+        let [_, _, n] = x.dims();
+        let pooled = POOL * (block_len(n));
+        self.relu.forward(self.max_pool(convolve(conv, x, pooled)))
     }
 
     /// MaxPool1d(2, stride 2), dropping an odd last step. While training (a tracked
@@ -108,11 +112,13 @@ impl Cnn {
 /// rounding (a different summation order), and on flex half the time forward +
 /// backward: 1.0 s against 2.05 s for the second convolution of a batch of 32
 /// (its backward is two plain matrix products instead of a transposed convolution).
-fn convolve(conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
+///
+/// Only the first `len` output steps are computed (at most the valid `n + 1 − k`).
+fn convolve(conv: &Conv1d, x: Tensor<3>, len: usize) -> Tensor<3> {
     let [_, c_in, n] = x.dims();
     let weight = conv.weight.val();
     let [c_out, _, k] = weight.dims();
-    let l = n + 1 - k;
+    let l = len.min(n + 1 - k);
     let stacked = Tensor::cat((0..k).map(|j| x.clone().narrow(2, j, l)).collect(), 1);
     // [c_out, c_in, k] → [c_out, k, c_in] → [1, c_out, k·c_in]: row index j·c_in + c,
     // matching the stacking above.
@@ -301,7 +307,10 @@ mod tests {
             let conv = Conv1dConfig::new(c_in, c_out, KERNEL).init(&device);
             let x = Tensor::<3>::random([2, c_in, n], Distribution::Normal(0.0, 1.0), &device);
             let reference: Vec<f32> = conv.forward(x.clone()).into_data().try_to_vec().unwrap();
-            let ours: Vec<f32> = convolve(&conv, x).into_data().try_to_vec().unwrap();
+            let ours: Vec<f32> = convolve(&conv, x, usize::MAX)
+                .into_data()
+                .try_to_vec()
+                .unwrap();
             assert_eq!(ours.len(), 2 * c_out * (n - 2));
             // f32 sums of 3·c_in ≤ 192 products of O(1) terms: 1e-5 absolute.
             let worst = ours
