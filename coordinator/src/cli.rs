@@ -106,16 +106,14 @@ pub fn main() -> anyhow::Result<()> {
         Command::Export(args) => runtime.block_on(crate::export::run(args)),
         Command::Serve(args) => {
             let config = args.config()?;
-            runtime
-                .block_on(crate::server::serve(
-                    config,
-                    |addr| {
-                        println!("moorfarm coordinator listening on http://{addr}");
-                        let _ = std::io::stdout().flush();
-                    },
-                    None,
-                ))
-                .map_err(anyhow::Error::from)
+            runtime.block_on(crate::server::serve(
+                config,
+                |addr| {
+                    println!("moorfarm coordinator listening on http://{addr}");
+                    let _ = std::io::stdout().flush();
+                },
+                None,
+            ))
         }
     };
     // Whatever the outcome: a training run's blocking thread may still be inside an
