@@ -411,7 +411,7 @@ fn fit_from(
     let inference = crate::device::inference()?;
     let normalisation = Normalisation::fit(data, train);
     let inputs: Vec<Vec<f32>> = normalisation.apply_all(data);
-    let mut model = Cnn::new(data.samples, &device);
+    let mut model = Cnn::seeded(data.samples, config.seed, &device);
     let mut optim = AdamConfig::new().with_epsilon(config.adam_epsilon).init();
     let mut history = Vec::with_capacity(config.epochs);
     let mut best: Option<(f64, usize, Cnn)> = None;
@@ -557,15 +557,6 @@ mod tests {
     use super::*;
     use crate::data::Example;
 
-    /// burn seeds one random generator per device, shared by the threads of this test
-    /// binary: tests that initialise networks take turns, so that a seed gives the
-    /// same initial weights in each.
-    fn serial() -> std::sync::MutexGuard<'static, ()> {
-        static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-        LOCK.lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-
     /// Four random traces of 40 samples with labels far from zero.
     fn tiny() -> Dataset {
         use rand::{Rng, SeedableRng};
@@ -618,7 +609,6 @@ mod tests {
 
     #[test]
     fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one() {
-        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             learning_rate: 3e-3,
@@ -684,7 +674,6 @@ mod tests {
 
     #[test]
     fn early_stopping_ends_training_before_the_epoch_budget() {
-        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             learning_rate: 1e-12,
@@ -701,7 +690,6 @@ mod tests {
 
     #[test]
     fn a_tiny_network_overfits_a_tiny_batch() {
-        let _rng = serial();
         let data = tiny();
         let all = [0, 1, 2, 3];
         let config = TrainConfig {
@@ -736,7 +724,6 @@ mod tests {
 
     #[test]
     fn saved_weights_predict_the_same() {
-        let _rng = serial();
         let data = tiny();
         let config = TrainConfig {
             epochs: 2,

@@ -65,6 +65,38 @@ impl Cnn {
         }
     }
 
+    /// A freshly initialised network whose weights depend on `seed` alone: every
+    /// parameter uniform in ±1/√fan_in (PyTorch's default for Conv1d and Linear weights
+    /// — Kaiming-uniform with a = √5 — and biases), drawn from ChaCha8 in the order of
+    /// [`Self::tensors`]. Unlike [`Self::new`], which draws from burn's random
+    /// generator (one per device, shared by every thread of the process), two
+    /// trainings running at once with the same seed start from the same weights.
+    pub fn seeded(samples: usize, seed: u64, device: &Device) -> Self {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let fan_in = |name: &str| match name.split('.').next() {
+            Some("conv1") => CHANNELS * KERNEL,
+            Some("conv2") => FILTERS_1 * KERNEL,
+            _ => FILTERS_2 * feature_len(samples),
+        };
+        let tensors: Vec<NamedTensor> = Self::new(samples, device)
+            .tensors()
+            .into_iter()
+            .map(|(name, shape, values)| {
+                let bound = 1.0 / (fan_in(&name) as f32).sqrt();
+                let drawn = (0..values.len())
+                    .map(|_| rng.random_range(-bound..bound))
+                    .collect();
+                (name, shape, drawn)
+            })
+            .collect();
+        match Self::from_tensors(samples, &tensors, device) {
+            Ok(model) => model,
+            // The tensors have the network's own names and shapes.
+            Err(e) => unreachable!("seeded initialisation: {e}"),
+        }
+    }
+
     /// The intermediate activations' shapes for a batch `[b, 9, n]` (for tests and
     /// reports): after each block and after flattening.
     pub fn forward_shapes(&self, x: Tensor<3>) -> Vec<Vec<usize>> {
@@ -320,6 +352,28 @@ mod tests {
                 .fold(0.0f32, f32::max);
             assert!(worst < 1e-5, "c_in {c_in}: worst difference {worst}");
         }
+    }
+
+    #[test]
+    fn seeded_initialisation_depends_on_the_seed_alone() {
+        let device = Device::flex();
+        let a = Cnn::seeded(401, 7, &device).tensors();
+        device.seed(99); // burn's own generator must not matter
+        let b = Cnn::seeded(401, 7, &device).tensors();
+        let c = Cnn::seeded(401, 8, &device).tensors();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        // PyTorch's bounds: ±1/√27 for the first convolution, ±1/√(128·98) for the head.
+        let bound = |name: &str| {
+            a.iter()
+                .find(|t| t.0 == name)
+                .map(|t| t.2.iter().fold(0.0f32, |m, v| m.max(v.abs())))
+                .unwrap()
+        };
+        assert!(bound("conv1.weight") <= 1.0 / 27f32.sqrt());
+        assert!(bound("conv1.weight") > 0.9 / 27f32.sqrt());
+        assert!(bound("head.weight") <= 1.0 / (128.0f32 * 98.0).sqrt());
+        assert!(bound("head.weight") > 0.9 / (128.0f32 * 98.0).sqrt());
     }
 
     #[test]
