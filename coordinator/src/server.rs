@@ -69,6 +69,7 @@ pub async fn serve(
         upload_permits: Arc::new(Semaphore::new(
             std::thread::available_parallelism().map_or(1, usize::from),
         )),
+        writer_priority: Arc::default(),
         training: Arc::new(crate::training::Runner::new()),
         worker_token_sha256: worker,
         admin_token_sha256: admin,

@@ -74,11 +74,14 @@ pub async fn lease(
         // Register interest before claiming, so a wake-up between the claim and the
         // wait is not lost.
         let notified = state.work_available.notified();
-        if let Some(grant) = state
-            .store
-            .lease(&req.worker_id, state.config.lease_ttl)
-            .await?
-        {
+        let claimed = {
+            let _urgent = state.writer_priority.urgent();
+            state
+                .store
+                .lease(&req.worker_id, state.config.lease_ttl)
+                .await?
+        };
+        if let Some(grant) = claimed {
             Metrics::inc(&state.metrics.leases_granted);
             return Ok(axum::Json(grant).into_response());
         }
@@ -102,11 +105,14 @@ pub async fn heartbeat(
     _auth: AnyToken,
     Path(token): Path<String>,
 ) -> Result<axum::Json<LeaseExtended>, ApiError> {
-    match state
-        .store
-        .heartbeat(&token, state.config.lease_ttl)
-        .await?
-    {
+    let extended = {
+        let _urgent = state.writer_priority.urgent();
+        state
+            .store
+            .heartbeat(&token, state.config.lease_ttl)
+            .await?
+    };
+    match extended {
         Ok(expires_ms) => Ok(axum::Json(LeaseExtended { expires_ms })),
         Err(_) => Err(stale()),
     }
@@ -124,8 +130,7 @@ pub async fn upload(
 ) -> Result<Response, ApiError> {
     // Bounded concurrency: bodies are read and validated a few at a time, so that a
     // burst of uploads queues in TCP back-pressure instead of crowding out leases
-    // and heartbeats. The permit is given back before the file write and the commit,
-    // which wait on the disk and the writer connection rather than use a core.
+    // and heartbeats. The permit is given back once the trace is validated.
     let permit = state
         .upload_permits
         .acquire()
@@ -173,7 +178,15 @@ async fn upload_inner(
     } else {
         received.clone()
     };
-    let holder = state.store.lease_holder(token).await?.ok_or_else(stale)?;
+    let (samples, dt_s) =
+        Trace::check_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+    // The core-bound part is over; the statements below go after leases and
+    // heartbeats (see `priority`).
+    drop(permit);
+    let holder = {
+        let _turn = state.writer_priority.yield_to_urgent().await;
+        state.store.lease_holder(token).await?.ok_or_else(stale)?
+    };
     let crc = crc_of(&bytes);
     if holder.status == CaseStatus::Done {
         return duplicate_or_conflict(state, holder.case_id, crc).await;
@@ -181,8 +194,6 @@ async fn upload_inner(
     if holder.status != CaseStatus::Leased || holder.expires_ms.is_none_or(|e| e <= now_ms()) {
         return Err(stale());
     }
-    let (samples, dt_s) =
-        Trace::check_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
     let meta = state
         .store
         .campaign_meta(holder.campaign_id)
@@ -221,11 +232,11 @@ async fn upload_inner(
     let path = state.store.data_dir().join(&relative);
     let size = bytes.len();
     drop(bytes);
-    drop(permit);
     write_file(path.clone(), received)
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
-    match state
+    let turn = state.writer_priority.yield_to_urgent().await;
+    let accepted = state
         .store
         .accept_trace(
             token,
@@ -236,8 +247,9 @@ async fn upload_inner(
             size,
             sim_wall_s,
         )
-        .await?
-    {
+        .await?;
+    drop(turn);
+    match accepted {
         Ok(()) => {
             Metrics::inc(&state.metrics.uploads_accepted);
             Ok((

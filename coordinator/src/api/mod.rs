@@ -11,6 +11,7 @@ pub mod cases;
 pub mod leases;
 pub mod openapi;
 pub mod ops;
+pub mod priority;
 pub mod training;
 
 use std::sync::Arc;
@@ -46,6 +47,8 @@ pub struct AppState {
     pub hydro_permits: Arc<Semaphore>,
     /// Uploads read and validated at once.
     pub upload_permits: Arc<Semaphore>,
+    /// Leases and heartbeats before uploads on the writer connection.
+    pub writer_priority: Arc<priority::WriterPriority>,
     /// Training runs.
     pub training: Arc<crate::training::Runner>,
     /// SHA-256 of the worker token.
