@@ -19,7 +19,7 @@ const ADMIN: &str = "bench-admin";
 /// A full-size trace shaped like the farm's: per channel a mean and an irregular sea
 /// response (30 components of 0.3–1.5 rad/s with fixed pseudo-random phases) at the
 /// OC4 motions' and line tensions' scales, so it packs about as well as simulated
-/// traces do (1.80× for the paper-scale campaign's; printed below).
+/// traces do (1.79× for the paper-scale campaign's; printed below).
 fn full_trace() -> Vec<u8> {
     const COMPONENTS: usize = 30;
     // Mean and amplitude per channel: surge, sway, heave [m], roll, pitch, yaw [rad],

@@ -5,7 +5,8 @@
 //! uploads a second) that is 324 MB/s of disk writes, which is what the 2-core
 //! machine's disk sustains at best (330 MB/s measured with `dd … conv=fdatasync`);
 //! the coordinator then waits on page-cache writeback. Packed, the same traces are
-//! ≈ 360 KB. Measured on 40 traces of the paper-scale campaign (900 s, 20 Hz):
+//! ≈ 360 KB. Measured on 40 traces of the paper-scale campaign (900 s, 20 Hz) with a
+//! Python prototype (lz4 frames); [`pack`] itself gives 1.79× on the same traces:
 //!
 //! | transform of the samples | lz4 | zstd -1 | deflate -1 |
 //! |---|---|---|---|
