@@ -15,6 +15,8 @@ use proto::{SimSettings, Trace};
 
 const WORKER: &str = "bench-worker";
 const ADMIN: &str = "bench-admin";
+/// Round trips per line of the throughput-over-time figures.
+const WINDOW: usize = 1000;
 
 /// A full-size trace shaped like the farm's: per channel a mean and an irregular sea
 /// response (30 components of 0.3–1.5 rad/s with fixed pseudo-random phases) at the
@@ -154,13 +156,14 @@ fn main() -> anyhow::Result<()> {
                         .send().await?;
                     anyhow::ensure!(r.status() == 200, "lease: {}", r.status());
                     let grant: LeaseGrant = r.json().await?;
-                    lease_latency.push(t0.elapsed().as_secs_f64());
+                    let lease_s = t0.elapsed().as_secs_f64();
                     let r = http.post(format!("{url}/v1/leases/{}/heartbeat", grant.token)).bearer_auth(WORKER).send().await?;
                     anyhow::ensure!(r.status() == 200, "heartbeat: {}", r.status());
                     let r = http.put(format!("{url}/v1/leases/{}/trace", grant.token)).bearer_auth(WORKER)
                         .header("content-type", proto::trace::BINARY_MIME)
                         .body(trace.clone()).send().await?;
                     anyhow::ensure!(r.status() == 201, "upload: {} {}", r.status(), r.text().await?);
+                    lease_latency.push((start.elapsed().as_secs_f64(), lease_s));
                 }
                 anyhow::Ok(lease_latency)
             });
@@ -170,6 +173,21 @@ fn main() -> anyhow::Result<()> {
             latencies.extend(r??);
         }
         let wall = start.elapsed().as_secs_f64();
+        // By thousand round trips in order of completion: does a long run slow down?
+        latencies.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let windows: Vec<String> = latencies
+            .chunks(WINDOW)
+            .scan(0.0, |since, w| {
+                let end = w.last().map_or(*since, |l| l.0);
+                let rate = w.len() as f64 / (end - *since).max(1e-9);
+                let mut lease: Vec<f64> = w.iter().map(|l| l.1).collect();
+                lease.sort_by(f64::total_cmp);
+                let p99 = lease[((lease.len() as f64 - 1.0) * 0.99).round() as usize] * 1e3;
+                *since = end;
+                Some(format!("{rate:.0}/s p99 {p99:.1} ms"))
+            })
+            .collect();
+        let mut latencies: Vec<f64> = latencies.into_iter().map(|l| l.1).collect();
         latencies.sort_by(f64::total_cmp);
         let pct = |p: f64| latencies[((latencies.len() as f64 - 1.0) * p).round() as usize] * 1e3;
         println!(
@@ -181,6 +199,7 @@ fn main() -> anyhow::Result<()> {
         );
         println!("  {:.0} round trips/s ({:.1} s, {:.0} MB/s of traces written)", latencies.len() as f64 / wall, wall, latencies.len() as f64 * body_bytes as f64 * 1e-6 / wall);
         println!("  lease latency seen by the clients: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms", pct(0.5), pct(0.9), pct(0.99), pct(1.0));
+        println!("  by {WINDOW} round trips: {}", windows.join(", "));
         // The server's own view: its request-latency histogram of POST /v1/leases.
         let metrics = http.get(format!("{url}/metrics")).send().await?.text().await?;
         for route in ["/v1/leases", "/v1/leases/{token}/heartbeat", "/v1/leases/{token}/trace"] {

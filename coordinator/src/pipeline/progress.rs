@@ -1,15 +1,18 @@
 //! What `coordinator run` shows while it works: indicatif bars on a terminal (cases
-//! done/failed/total with rate and ETA, then epochs with losses), a log line every few
-//! seconds when stderr is not a terminal or logs are JSON, nothing but the summary in
-//! quiet mode.
+//! done/failed/total with rate and ETA, then epochs with losses), a log line when
+//! something changed (at most every few seconds, and once a minute while nothing does)
+//! when stderr is not a terminal or logs are JSON, nothing but the summary in quiet mode.
 
 use std::io::IsTerminal as _;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// Interval of progress log lines in non-interactive mode.
+/// Shortest interval of progress log lines in non-interactive mode.
 const LINE_EVERY: Duration = Duration::from_secs(5);
+/// Interval of a repeated line while nothing changes (an epoch of the paper-scale
+/// training takes about a minute on a 2-core CPU: one line per epoch, not twelve).
+const UNCHANGED_EVERY: Duration = Duration::from_secs(60);
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,7 +43,8 @@ impl Mode {
 pub struct Progress {
     mode: Mode,
     bar: Option<ProgressBar>,
-    last_line: Option<Instant>,
+    /// When the last line was logged, and what it said.
+    last_line: Option<(Instant, String)>,
 }
 
 impl Progress {
@@ -81,13 +85,18 @@ impl Progress {
         Some(bar)
     }
 
-    fn line_due(&mut self) -> bool {
-        if self.mode != Mode::Lines {
-            return false;
-        }
-        let due = self.last_line.is_none_or(|t| t.elapsed() >= LINE_EVERY);
+    fn line_due(&mut self, what: &str) -> bool {
+        self.mode == Mode::Lines && self.line_due_at(what, Instant::now())
+    }
+
+    /// Whether a line saying `what` is due at `now` (and if so, records it).
+    fn line_due_at(&mut self, what: &str, now: Instant) -> bool {
+        let due = self.last_line.as_ref().is_none_or(|(at, said)| {
+            let since = now.saturating_duration_since(*at);
+            since >= UNCHANGED_EVERY || (since >= LINE_EVERY && said != what)
+        });
         if due {
-            self.last_line = Some(Instant::now());
+            self.last_line = Some((now, what.to_owned()));
         }
         due
     }
@@ -101,7 +110,7 @@ impl Progress {
         ) {
             bar.set_position(done + failed);
             bar.set_message(format!("({failed} failed, {rate:.2} cases/s, ETA {eta})"));
-        } else if self.line_due() {
+        } else if self.line_due(&format!("{done} {failed} {total}")) {
             tracing::info!(done, failed, total, rate_per_s = rate, eta = %eta, "cases");
         }
     }
@@ -118,7 +127,7 @@ impl Progress {
         ) {
             bar.set_position(epoch);
             bar.set_message(msg);
-        } else if self.line_due() {
+        } else if self.line_due(&format!("{epoch} {msg}")) {
             tracing::info!(epoch, max, "{msg}");
         }
     }
@@ -129,5 +138,35 @@ impl Progress {
             bar.finish();
         }
         self.last_line = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_follow_changes_and_repeat_only_once_a_minute() {
+        let mut p = Progress::new(Mode::Lines);
+        let t0 = Instant::now();
+        assert!(p.line_due_at("epoch 1", t0), "the first line is always due");
+        assert!(
+            !p.line_due_at("epoch 1", t0 + LINE_EVERY),
+            "unchanged: not after 5 s"
+        );
+        assert!(
+            !p.line_due_at("epoch 2", t0 + LINE_EVERY / 2),
+            "changed, but too soon"
+        );
+        assert!(
+            p.line_due_at("epoch 2", t0 + LINE_EVERY),
+            "changed and 5 s on"
+        );
+        let t1 = t0 + LINE_EVERY;
+        assert!(!p.line_due_at("epoch 2", t1 + UNCHANGED_EVERY / 2));
+        assert!(
+            p.line_due_at("epoch 2", t1 + UNCHANGED_EVERY),
+            "a minute unchanged"
+        );
     }
 }
