@@ -169,8 +169,14 @@ fn main() -> anyhow::Result<()> {
             });
         }
         let mut latencies = Vec::new();
+        // Each client's first lease: all 64 clients ask in the same millisecond, so
+        // the last of them waits for the other 63 (a campaign's start looks like that
+        // once; the steady state does not).
+        let mut first_leases = Vec::new();
         while let Some(r) = tasks.join_next().await {
-            latencies.extend(r??);
+            let mine = r??;
+            first_leases.extend(mine.first().map(|l| l.1));
+            latencies.extend(mine);
         }
         let wall = start.elapsed().as_secs_f64();
         // By thousand round trips in order of completion: does a long run slow down?
@@ -190,6 +196,14 @@ fn main() -> anyhow::Result<()> {
         let mut latencies: Vec<f64> = latencies.into_iter().map(|l| l.1).collect();
         latencies.sort_by(f64::total_cmp);
         let pct = |p: f64| latencies[((latencies.len() as f64 - 1.0) * p).round() as usize] * 1e3;
+        let mut steady = latencies.clone();
+        for first in &first_leases {
+            if let Some(k) = steady.iter().position(|l| l == first) {
+                steady.remove(k);
+            }
+        }
+        let steady_p99 = steady.get(((steady.len() as f64 - 1.0) * 0.99).round() as usize).map_or(f64::NAN, |l| l * 1e3);
+        let start_max = first_leases.iter().copied().fold(0.0, f64::max) * 1e3;
         println!(
             "farm load: {} round trips (lease + heartbeat + upload of a {} trace: {body_bytes} bytes, {:.2}× smaller than {}), {clients} clients",
             latencies.len(),
@@ -199,6 +213,7 @@ fn main() -> anyhow::Result<()> {
         );
         println!("  {:.0} round trips/s ({:.1} s, {:.0} MB/s of traces written)", latencies.len() as f64 / wall, wall, latencies.len() as f64 * body_bytes as f64 * 1e-6 / wall);
         println!("  lease latency seen by the clients: p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms", pct(0.5), pct(0.9), pct(0.99), pct(1.0));
+        println!("  steady state (each client's first lease left out): p99 {steady_p99:.2} ms; the {} first leases, asked at once: max {start_max:.2} ms", first_leases.len());
         println!("  by {WINDOW} round trips: {}", windows.join(", "));
         // The server's own view: its request-latency histogram of POST /v1/leases.
         let metrics = http.get(format!("{url}/metrics")).send().await?.text().await?;

@@ -39,3 +39,10 @@ fn check_bytes(b: divan::Bencher) {
     let binary = full_trace();
     b.bench(|| Trace::check_bytes(divan::black_box(&binary)).is_ok());
 }
+
+/// What the coordinator does with a packed upload: validated without unpacking it whole.
+#[divan::bench(sample_count = 50)]
+fn check_packed(b: divan::Bencher) {
+    let packed = proto::packed::pack(&full_trace()).unwrap_or_default();
+    b.bench(|| proto::packed::check(divan::black_box(&packed), usize::MAX).is_ok());
+}

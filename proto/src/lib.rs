@@ -14,6 +14,8 @@
 //! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
 //! - [`trace`]: [`Trace`], the 9-channel response of one case, and its binary and
 //!   CSV encodings.
+//! - [`trace_check`]: [`trace_check::TraceCheck`], the trace's validation fed in
+//!   pieces (a packed upload is checked without being unpacked whole).
 //! - [`packed`]: the lossless packed (≈ 1.8× smaller) form of a binary trace for the
 //!   wire and the coordinator's disk.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
@@ -42,6 +44,7 @@ pub mod reduction;
 pub mod sea_state;
 pub mod settings;
 pub mod trace;
+pub mod trace_check;
 
 pub use case::{Case, CaseKind};
 pub use error::ProtoError;

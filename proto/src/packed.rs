@@ -29,7 +29,8 @@
 
 use thiserror::Error;
 
-use crate::trace::{BINARY_HEADER_BYTES, BINARY_TRAILER_BYTES};
+use crate::trace::{BINARY_HEADER_BYTES, BINARY_TRAILER_BYTES, TraceFormatError};
+use crate::trace_check::{Checked, TraceCheck};
 
 /// Magic bytes opening a packed trace.
 pub const PACKED_MAGIC: [u8; 4] = *b"MFTZ";
@@ -110,6 +111,32 @@ pub fn pack(binary: &[u8]) -> Result<Vec<u8>, PackError> {
 /// # Errors
 /// Bad magic or version, a length over `limit`, a corrupt block.
 pub fn unpack(packed: &[u8], limit: usize) -> Result<Vec<u8>, PackError> {
+    let len = unpacked_len(packed, limit)?;
+    let region = sample_region(len)?;
+    let staged = lz4_flex::block::decompress(&packed[PACKED_HEADER_BYTES..], len)
+        .map_err(|e| PackError::Corrupt(e.to_string()))?;
+    if staged.len() != len {
+        return Err(PackError::Corrupt(format!(
+            "{} bytes unpacked, {len} announced",
+            staged.len()
+        )));
+    }
+    let mut out = Vec::with_capacity(len);
+    out.extend_from_slice(&staged[..region.start]);
+    out.resize(region.end, 0);
+    let mut previous = 0u32;
+    from_planes(
+        &staged[region.clone()],
+        0..,
+        &mut previous,
+        &mut out[region.clone()],
+    );
+    out.extend_from_slice(&staged[region.end..]);
+    Ok(out)
+}
+
+/// The binary trace's length announced by a packed header, checked against `limit`.
+fn unpacked_len(packed: &[u8], limit: usize) -> Result<usize, PackError> {
     if packed.len() < PACKED_HEADER_BYTES {
         return Err(PackError::Length(packed.len()));
     }
@@ -124,21 +151,76 @@ pub fn unpack(packed: &[u8], limit: usize) -> Result<Vec<u8>, PackError> {
     if len > limit {
         return Err(PackError::TooLarge { got: len, limit });
     }
+    Ok(len)
+}
+
+/// Why a packed upload is refused by [`check`].
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CheckError {
+    /// Not a packed trace, or a corrupt one.
+    #[error(transparent)]
+    Pack(#[from] PackError),
+    /// It unpacks, but not to a valid binary trace.
+    #[error(transparent)]
+    Trace(#[from] TraceFormatError),
+}
+
+/// Sample words undone and checked per piece by [`check`] (16 KB: stays in L1/L2).
+const CHECK_PIECE_WORDS: usize = 4096;
+/// Largest lz4 staging buffer a thread keeps between calls of [`check`] (a
+/// full-size trace is 648 KB; larger uploads use a buffer of their own).
+const KEPT_STAGING_BYTES: usize = 4 << 20;
+
+thread_local! {
+    /// The lz4 block's output, reused: no allocation or zeroing per upload.
+    static STAGING: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Validates a packed trace as [`crate::Trace::check_bytes`] validates the unpacked
+/// one — the same checks and the same verdict — without making the unpacked trace:
+/// the lz4 block is decoded into a reused per-thread buffer and the samples are
+/// restored a piece at a time, each piece checked (finite, CRC) while in cache.
+/// What the coordinator does with every upload, which it stores packed.
+///
+/// # Errors
+/// [`CheckError::Pack`] as [`unpack`]; [`CheckError::Trace`] as `check_bytes`.
+pub fn check(packed: &[u8], limit: usize) -> Result<Checked, CheckError> {
+    let len = unpacked_len(packed, limit)?;
     let region = sample_region(len)?;
-    let staged = lz4_flex::block::decompress(&packed[PACKED_HEADER_BYTES..], len)
-        .map_err(|e| PackError::Corrupt(e.to_string()))?;
-    if staged.len() != len {
-        return Err(PackError::Corrupt(format!(
-            "{} bytes unpacked, {len} announced",
-            staged.len()
-        )));
+    let block = &packed[PACKED_HEADER_BYTES..];
+    let verdict = |staged: &mut Vec<u8>| -> Result<Checked, CheckError> {
+        if staged.len() < len {
+            staged.resize(len, 0);
+        }
+        let staged = &mut staged[..len];
+        let got = lz4_flex::block::decompress_into(block, staged)
+            .map_err(|e| PackError::Corrupt(e.to_string()))?;
+        if got != len {
+            return Err(
+                PackError::Corrupt(format!("{got} bytes unpacked, {len} announced")).into(),
+            );
+        }
+        let mut trace = TraceCheck::start(&staged[..region.start], len)?;
+        let planes = &staged[region.clone()];
+        let words = planes.len() / 4;
+        let mut piece = [0u8; 4 * CHECK_PIECE_WORDS];
+        let mut previous = 0u32;
+        for first in (0..words).step_by(CHECK_PIECE_WORDS) {
+            let count = CHECK_PIECE_WORDS.min(words - first);
+            let out = &mut piece[..4 * count];
+            from_planes(planes, first..first + count, &mut previous, out);
+            trace.feed(out);
+        }
+        Ok(trace.finish(&staged[region.end..])?)
+    };
+    if len > KEPT_STAGING_BYTES {
+        return verdict(&mut Vec::new());
     }
-    let mut out = Vec::with_capacity(len);
-    out.extend_from_slice(&staged[..region.start]);
-    out.resize(region.end, 0);
-    from_planes(&staged[region.clone()], &mut out[region.clone()]);
-    out.extend_from_slice(&staged[region.end..]);
-    Ok(out)
+    STAGING.with(|s| match s.try_borrow_mut() {
+        Ok(mut staged) => verdict(&mut staged),
+        // Not reentrant in practice; a fresh buffer if it ever were.
+        Err(_) => verdict(&mut Vec::new()),
+    })
 }
 
 /// The binary trace in `bytes`, unpacked when they are packed and returned as they
@@ -170,24 +252,36 @@ fn to_planes(words: &[u8], planes: &mut [u8]) {
     }
 }
 
-/// Inverse of [`to_planes`]: each difference gathered from the four planes and added
-/// to the running value (zipped iterators, so no bounds checks; the only chain between
-/// iterations is one add).
-fn from_planes(planes: &[u8], words: &mut [u8]) {
+/// Inverse of [`to_planes`] for the words `range` of the planes: each difference
+/// gathered from the four planes and added to the running value `previous` (the word
+/// before `range.start`), written to `words` (`4 × range.len()` bytes). Zipped
+/// iterators, so no bounds checks; the only chain between iterations is one add.
+fn from_planes(
+    planes: &[u8],
+    range: impl std::ops::RangeBounds<usize>,
+    previous: &mut u32,
+    words: &mut [u8],
+) {
     let n = planes.len() / 4;
     let (p0, rest) = planes.split_at(n);
     let (p1, rest) = rest.split_at(n);
     let (p2, p3) = rest.split_at(n);
-    let bytes = p0.iter().zip(p1).zip(p2).zip(p3);
-    let mut previous = 0u32;
+    let range = (range.start_bound().cloned(), range.end_bound().cloned());
+    let bytes = p0[range]
+        .iter()
+        .zip(&p1[range])
+        .zip(&p2[range])
+        .zip(&p3[range]);
+    let mut value = *previous;
     for (w, (((b0, b1), b2), b3)) in words.chunks_exact_mut(4).zip(bytes) {
         let delta = u32::from(*b0)
             | (u32::from(*b1) << 8)
             | (u32::from(*b2) << 16)
             | (u32::from(*b3) << 24);
-        previous = previous.wrapping_add(delta);
-        w.copy_from_slice(&previous.to_le_bytes());
+        value = value.wrapping_add(delta);
+        w.copy_from_slice(&value.to_le_bytes());
     }
+    *previous = value;
 }
 
 #[cfg(test)]
@@ -263,7 +357,101 @@ mod tests {
         }
     }
 
+    /// A binary trace of 9 channels × `samples` with the given words as samples
+    /// (wrapped or cut to fit), the right CRC unless `bad_crc`.
+    fn trace_of_words(samples: usize, words: &[u32], bad_crc: bool) -> Vec<u8> {
+        let mut t = Trace::with_capacity(0.05, samples);
+        for _ in 0..samples {
+            t.push([0.0; 9]);
+        }
+        let mut binary = t.to_bytes();
+        let end = binary.len() - BINARY_TRAILER_BYTES;
+        for (k, w) in binary[BINARY_HEADER_BYTES..end]
+            .chunks_exact_mut(4)
+            .enumerate()
+        {
+            if !words.is_empty() {
+                w.copy_from_slice(&words[k % words.len()].to_le_bytes());
+            }
+        }
+        let crc = crc32fast::hash(&binary[..end]) ^ u32::from(bad_crc);
+        binary[end..].copy_from_slice(&crc.to_le_bytes());
+        binary
+    }
+
+    #[test]
+    fn check_gives_check_bytes_verdict_on_a_full_size_trace() {
+        let binary = smooth(18_001);
+        let packed = pack(&binary).unwrap();
+        let checked = check(&packed, binary.len()).unwrap();
+        assert_eq!(
+            (checked.samples, checked.dt_s),
+            Trace::check_bytes(&binary).unwrap()
+        );
+        assert_eq!(checked.crc32, crc32fast::hash(&binary[..binary.len() - 4]));
+        // A NaN past the first piece is found at its place.
+        let mut nan = Trace::from_bytes(&binary).unwrap();
+        nan.channels[7][12_345] = f32::NAN;
+        let packed = pack(&nan.to_bytes()).unwrap();
+        assert_eq!(
+            check(&packed, usize::MAX),
+            Err(CheckError::Trace(TraceFormatError::NonFinite {
+                channel: 7,
+                sample: 12_345
+            }))
+        );
+        assert_eq!(
+            check(&packed, 100),
+            Err(CheckError::Pack(PackError::TooLarge {
+                got: binary.len(),
+                limit: 100
+            }))
+        );
+    }
+
     proptest! {
+        /// Any samples (NaNs and infinities included), right or wrong CRC: `check` of
+        /// the packed trace says what `check_bytes` says of the trace.
+        #[test]
+        fn check_agrees_with_check_bytes(
+            samples in 0usize..1200,
+            words in proptest::collection::vec(
+                prop_oneof![any::<u32>(), Just(0x7fc0_0000u32), Just(0x3f80_0000u32)],
+                0..50,
+            ),
+            bad_crc in any::<bool>(),
+        ) {
+            let binary = trace_of_words(samples, &words, bad_crc);
+            let packed = pack(&binary).unwrap();
+            let expected = Trace::check_bytes(&binary);
+            let got = check(&packed, usize::MAX);
+            match (expected, got) {
+                (Ok((n, dt)), Ok(c)) => {
+                    prop_assert_eq!((c.samples, c.dt_s), (n, dt));
+                    prop_assert_eq!(c.crc32, crc32fast::hash(&binary[..binary.len() - 4]));
+                }
+                (Err(e), Err(CheckError::Trace(g))) => prop_assert_eq!(e, g),
+                (e, g) => prop_assert!(false, "check_bytes {:?}, check {:?}", e, g),
+            }
+        }
+
+        /// Bytes that are not a trace (wrong header) are refused by both alike.
+        #[test]
+        fn check_refuses_what_check_bytes_refuses(
+            header in proptest::collection::vec(any::<u8>(), BINARY_HEADER_BYTES),
+            tail in proptest::collection::vec(any::<u8>(), 4..64),
+        ) {
+            let mut binary = header;
+            binary.extend_from_slice(&tail[..tail.len() / 4 * 4]);
+            let packed = pack(&binary).unwrap();
+            let expected = Trace::check_bytes(&binary).map(|_| ());
+            let got = check(&packed, usize::MAX).map(|_| ());
+            match got {
+                Err(CheckError::Trace(g)) => prop_assert_eq!(expected, Err(g)),
+                other => prop_assert!(false, "check {:?} for {:?}", other, expected),
+            }
+        }
+
         #[test]
         fn any_words_round_trip(words in proptest::collection::vec(any::<u32>(), 0..600)) {
             let mut binary = vec![7u8; BINARY_HEADER_BYTES];

@@ -9,6 +9,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::trace_check::{Checked, TraceCheck};
+
 /// Number of channels: surge, sway, heave, roll, pitch, yaw, T1, T2, T3.
 pub const CHANNELS: usize = 9;
 /// Channel names as in the CSV header.
@@ -157,63 +159,8 @@ impl Trace {
     /// # Errors
     /// The first check that fails.
     pub fn check_bytes(bytes: &[u8]) -> Result<(usize, f64), TraceFormatError> {
-        let (samples, dt_s) = Self::check_layout(bytes)?;
-        let data = &bytes[BINARY_HEADER_BYTES..bytes.len() - BINARY_TRAILER_BYTES];
-        if let Some(k) = data
-            .chunks_exact(4)
-            .position(|b| !f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite())
-        {
-            return Err(TraceFormatError::NonFinite {
-                channel: k / samples.max(1),
-                sample: k % samples.max(1),
-            });
-        }
-        Ok((samples, dt_s))
-    }
-
-    /// Header, length, checksum, channel count and step; the samples and step.
-    fn check_layout(bytes: &[u8]) -> Result<(usize, f64), TraceFormatError> {
-        let min = BINARY_HEADER_BYTES + BINARY_TRAILER_BYTES;
-        if bytes.len() < min {
-            return Err(TraceFormatError::Length {
-                expected: min,
-                got: bytes.len(),
-            });
-        }
-        if bytes[..4] != BINARY_MAGIC {
-            return Err(TraceFormatError::Magic);
-        }
-        let u16_at = |i: usize| u16::from_le_bytes([bytes[i], bytes[i + 1]]);
-        let version = u16_at(4);
-        if version != BINARY_VERSION {
-            return Err(TraceFormatError::Version(version));
-        }
-        let channels = usize::from(u16_at(6));
-        let samples = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
-        let expected = BINARY_HEADER_BYTES + 4 * channels * samples + BINARY_TRAILER_BYTES;
-        if bytes.len() != expected {
-            return Err(TraceFormatError::Length {
-                expected,
-                got: bytes.len(),
-            });
-        }
-        let body = &bytes[..expected - BINARY_TRAILER_BYTES];
-        let tail = &bytes[expected - BINARY_TRAILER_BYTES..];
-        let stored = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
-        let computed = crc32fast::hash(body);
-        if stored != computed {
-            return Err(TraceFormatError::Checksum { stored, computed });
-        }
-        if channels != CHANNELS {
-            return Err(TraceFormatError::Channels(channels));
-        }
-        let mut dt = [0u8; 8];
-        dt.copy_from_slice(&bytes[12..20]);
-        let dt_s = f64::from_le_bytes(dt);
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(TraceFormatError::Step(dt_s));
-        }
-        Ok((samples, dt_s))
+        let checked = TraceCheck::whole(bytes)?;
+        Ok((checked.samples, checked.dt_s))
     }
 
     /// Parses and validates [`Self::to_bytes`] output: layout, checksum, channel count,
@@ -222,21 +169,16 @@ impl Trace {
     /// # Errors
     /// The first check that fails.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, TraceFormatError> {
-        let (samples, dt_s) = Self::check_layout(bytes)?;
-        let channels = CHANNELS;
+        let Checked { samples, dt_s, .. } = TraceCheck::whole(bytes)?;
         let data = &bytes[BINARY_HEADER_BYTES..bytes.len() - BINARY_TRAILER_BYTES];
-        let mut out = Vec::with_capacity(channels);
-        for c in 0..channels {
-            let chunk = &data[4 * c * samples..4 * (c + 1) * samples];
-            let values: Vec<f32> = chunk
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect();
-            if let Some(sample) = values.iter().position(|v| !v.is_finite()) {
-                return Err(TraceFormatError::NonFinite { channel: c, sample });
-            }
-            out.push(values);
-        }
+        let out = (0..CHANNELS)
+            .map(|c| {
+                data[4 * c * samples..4 * (c + 1) * samples]
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect()
+            })
+            .collect();
         Ok(Self {
             dt_s,
             channels: out,

@@ -7,7 +7,6 @@ use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
-use proto::Trace;
 use proto::api::{
     CaseStatus, FailureReport, LeaseExtended, LeaseRequest, RegisterWorker, SIM_WALL_HEADER,
     UploadAccepted, WorkerRegistered,
@@ -168,18 +167,21 @@ async fn upload_inner(
     permit: tokio::sync::SemaphorePermit<'_>,
 ) -> Result<Response, ApiError> {
     let received = body?;
-    // A packed upload (what workers send) is validated unpacked and stored packed.
+    // A packed upload (what workers send) is validated without being unpacked whole
+    // and stored as it came; a plain one is validated in place.
     let packed = proto::packed::is_packed(&received);
-    let bytes = if packed {
-        Bytes::from(
-            proto::packed::unpack(&received, TRACE_BODY_LIMIT_BYTES)
-                .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?,
-        )
+    let checked = if packed {
+        proto::packed::check(&received, TRACE_BODY_LIMIT_BYTES)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
     } else {
-        received.clone()
+        proto::trace_check::TraceCheck::whole(&received)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
     };
-    let (samples, dt_s) =
-        Trace::check_bytes(&bytes).map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+    let (samples, dt_s, crc) = (checked.samples, checked.dt_s, checked.crc32);
+    // Stored sizes are the unpacked trace's.
+    let size = proto::trace::BINARY_HEADER_BYTES
+        + 4 * proto::trace::CHANNELS * samples
+        + proto::trace::BINARY_TRAILER_BYTES;
     // The core-bound part is over; the statements below go after leases and
     // heartbeats (see `priority`).
     drop(permit);
@@ -187,7 +189,6 @@ async fn upload_inner(
         let _turn = state.writer_priority.yield_to_urgent().await;
         state.store.lease_holder(token).await?.ok_or_else(stale)?
     };
-    let crc = crc_of(&bytes);
     if holder.status == CaseStatus::Done {
         return duplicate_or_conflict(state, holder.case_id, crc).await;
     }
@@ -230,8 +231,6 @@ async fn upload_inner(
         holder.campaign_id, holder.case_id, token
     );
     let path = state.store.data_dir().join(&relative);
-    let size = bytes.len();
-    drop(bytes);
     write_file(path.clone(), received)
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
@@ -273,15 +272,6 @@ async fn upload_inner(
             }
         }
     }
-}
-
-/// The CRC-32 trailer of a binary trace (0 when too short to have one).
-fn crc_of(bytes: &[u8]) -> u32 {
-    let n = bytes.len();
-    if n < 4 {
-        return 0;
-    }
-    u32::from_le_bytes([bytes[n - 4], bytes[n - 3], bytes[n - 2], bytes[n - 1]])
 }
 
 async fn duplicate_or_conflict(
