@@ -25,7 +25,9 @@
 //! `u32`, then the lz4 block of the binary trace with its samples transformed: the
 //! 20-byte header and the CRC trailer as they are, the samples as byte planes of the
 //! word differences. [`unpack`] restores the exact bytes of [`crate::Trace::to_bytes`],
-//! so the trace's own CRC-32 checks the whole round trip.
+//! so the trace's own CRC-32 checks the whole round trip; [`check`] gives
+//! [`crate::Trace::check_bytes`]'s verdict on a packed trace without making the
+//! unpacked one (what the coordinator does with every upload, which it stores packed).
 
 use thiserror::Error;
 
