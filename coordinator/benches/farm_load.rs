@@ -2,7 +2,9 @@
 //! repeating lease → heartbeat → upload of a full-size trace (9 × 18,001 f32,
 //! 648 KB, packed as workers send it) against a real coordinator (in this process, on its own runtime threads,
 //! HTTP over 127.0.0.1). Prints round trips per second and the lease latency
-//! percentiles.
+//! percentiles: over the run, in steady state (without each client's first lease,
+//! which all 64 clients ask for at once) and by thousand round trips (a long run's
+//! trend).
 //!
 //! `cargo bench -p moorfarm-coordinator --bench farm_load [-- ROUND_TRIPS [CLIENTS]]`
 //! (`PLAIN=1` uploads the plain binary layout instead).
