@@ -175,11 +175,14 @@ fn main() -> anyhow::Result<()> {
         // the last of them waits for the other 63 (a campaign's start looks like that
         // once; the steady state does not).
         let mut first_leases = Vec::new();
+        let mut steady = Vec::new();
         while let Some(r) = tasks.join_next().await {
             let mine = r??;
             first_leases.extend(mine.first().map(|l| l.1));
+            steady.extend(mine.iter().skip(1).map(|l| l.1));
             latencies.extend(mine);
         }
+        steady.sort_by(f64::total_cmp);
         let wall = start.elapsed().as_secs_f64();
         // By thousand round trips in order of completion: does a long run slow down?
         latencies.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -198,12 +201,6 @@ fn main() -> anyhow::Result<()> {
         let mut latencies: Vec<f64> = latencies.into_iter().map(|l| l.1).collect();
         latencies.sort_by(f64::total_cmp);
         let pct = |p: f64| latencies[((latencies.len() as f64 - 1.0) * p).round() as usize] * 1e3;
-        let mut steady = latencies.clone();
-        for first in &first_leases {
-            if let Some(k) = steady.iter().position(|l| l == first) {
-                steady.remove(k);
-            }
-        }
         let steady_p99 = steady.get(((steady.len() as f64 - 1.0) * 0.99).round() as usize).map_or(f64::NAN, |l| l * 1e3);
         let start_max = first_leases.iter().copied().fold(0.0, f64::max) * 1e3;
         println!(

@@ -25,6 +25,8 @@ pub struct Checked {
     pub dt_s: f64,
     /// The trace's CRC-32 (its trailer).
     pub crc32: u32,
+    /// Length of the binary trace [bytes] (unpacked, for a packed one).
+    pub bytes: usize,
 }
 
 /// A binary trace being validated: started from its header, fed its sample bytes in
@@ -34,6 +36,8 @@ pub struct TraceCheck {
     channels: usize,
     samples: usize,
     dt_s: f64,
+    /// Length of the whole binary trace [bytes].
+    len: usize,
     hasher: crc32fast::Hasher,
     /// Sample words fed so far.
     seen: usize,
@@ -80,6 +84,7 @@ impl TraceCheck {
             channels,
             samples,
             dt_s: f64::from_le_bytes(dt),
+            len: total_len,
             hasher,
             seen: 0,
             first_non_finite: None,
@@ -150,6 +155,7 @@ impl TraceCheck {
             samples: self.samples,
             dt_s: self.dt_s,
             crc32: stored,
+            bytes: self.len,
         })
     }
 

@@ -171,17 +171,13 @@ async fn upload_inner(
     // and stored as it came; a plain one is validated in place.
     let packed = proto::packed::is_packed(&received);
     let checked = if packed {
-        proto::packed::check(&received, TRACE_BODY_LIMIT_BYTES)
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
+        proto::packed::check(&received, TRACE_BODY_LIMIT_BYTES).map_err(|e| e.to_string())
     } else {
-        proto::trace_check::TraceCheck::whole(&received)
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
-    };
-    let (samples, dt_s, crc) = (checked.samples, checked.dt_s, checked.crc32);
+        proto::trace_check::TraceCheck::whole(&received).map_err(|e| e.to_string())
+    }
+    .map_err(|e| ApiError::invalid_field("trace", e))?;
     // Stored sizes are the unpacked trace's.
-    let size = proto::trace::BINARY_HEADER_BYTES
-        + 4 * proto::trace::CHANNELS * samples
-        + proto::trace::BINARY_TRAILER_BYTES;
+    let (samples, dt_s, crc, size) = (checked.samples, checked.dt_s, checked.crc32, checked.bytes);
     // The core-bound part is over; the statements below go after leases and
     // heartbeats (see `priority`).
     drop(permit);
