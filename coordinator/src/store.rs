@@ -1041,6 +1041,24 @@ impl Store {
         Ok(())
     }
 
+    /// Records the metrics known so far of a running run (the main fit's while its
+    /// cross-validation goes on, with the folds finished).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_metrics(
+        &self,
+        id: i64,
+        metrics: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET metrics_json = ? WHERE id = ?")
+            .bind(metrics.to_string())
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
     /// Records what a run is doing now.
     ///
     /// # Errors

@@ -2,7 +2,8 @@
 //! run at a time on the machine and per campaign, progress written to the database
 //! after every epoch, cancellable, and resumed from the last epoch checkpoint (weights,
 //! Adam state, schedule: visibly, `restarts` counts it) when the coordinator restarts
-//! mid-run. An interrupted cross-validation starts its folds again.
+//! mid-run; an interrupted cross-validation keeps its finished folds and resumes the
+//! one in progress the same way (its folds live in the run folder's `cv/`).
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,6 +18,9 @@ use crate::store::Store;
 
 /// The cross-validation result in a run folder.
 pub const CV_FILE: &str = "cv.json";
+/// The folder of the cross-validation's folds (checkpoints, models, results) in a run
+/// folder.
+pub const CV_DIR: &str = "cv";
 
 /// Default share of the grid cases held out for validation (paper: 200 of 1,000).
 pub const DEFAULT_VALIDATION_FRACTION: f64 = 0.2;
@@ -251,6 +255,16 @@ async fn execute_inner(
         let mut json = serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))?;
         let k = request.cross_validation_folds;
         if k >= 2 {
+            // The main fit's scores are visible (API, dashboard) while the folds train,
+            // and each fold's as it finishes: a paper-scale CV takes hours.
+            let record = |metrics: &serde_json::Value| {
+                if let Err(e) = handle.block_on(progress_store.training_metrics(id, metrics)) {
+                    tracing::warn!(run = id, error = %e, "metrics not recorded");
+                }
+            };
+            let mut partial = json.clone();
+            partial["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
+            record(&partial);
             let grid_ids: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
                 .collect();
@@ -259,6 +273,7 @@ async fn execute_inner(
                 &grid_ids,
                 k,
                 &request.config,
+                Some(&out.join(CV_DIR)),
                 |fold, r| {
                     phase(&format!(
                         "cross-validation fold {fold}/{k}, epoch {}",
@@ -272,7 +287,14 @@ async fn execute_inner(
                         fold = f.fold,
                         r2 = f.metrics.overall.r2,
                         "fold done"
-                    )
+                    );
+                    if let (Some(folds), Ok(v)) = (
+                        partial["cross_validation"]["folds"].as_array_mut(),
+                        serde_json::to_value(f),
+                    ) {
+                        folds.push(v);
+                    }
+                    record(&partial);
                 },
             )
             .map_err(|e| match e {

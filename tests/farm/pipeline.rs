@@ -139,6 +139,17 @@ async fn coordinator_run_resumes_reports_and_exports() {
             .len(),
         2
     );
+    // Each fold left its model and result in the run folder (what a restart keeps).
+    let run_dir = out
+        .join("moorfarm-data/runs")
+        .join(runs[0]["id"].as_i64().unwrap().to_string());
+    for f in ["cv/fold-1/result.json", "cv/fold-2/best/weights.bin"] {
+        assert!(
+            run_dir.join(f).exists(),
+            "{f} missing in {}",
+            run_dir.display()
+        );
+    }
 
     // 5. Export and read back.
     let npz = scratch.0.join("dataset.npz");

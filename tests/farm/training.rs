@@ -1,6 +1,7 @@
 //! Training through the coordinator: 409 while the dataset is incomplete, a run on a
 //! finished campaign with its history, metrics, LHS predictions and a served model,
-//! bad prediction inputs refused, a long run cancelled.
+//! bad prediction inputs refused, a long run resumed after a restart and cancelled, a
+//! cross-validation resumed after a restart with its finished folds kept.
 
 use std::time::Duration;
 
@@ -196,6 +197,62 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
+
+    // A cross-validation interrupted by a restart keeps its finished folds: fold 1's
+    // result is visible while fold 2 trains, and is not trained again afterwards.
+    let r = start(
+        &url,
+        id,
+        serde_json::json!({"config": {"epochs": 40, "batch_size": 8, "learning_rate": 0.001},
+            "cross_validation_folds": 2}),
+    )
+    .await;
+    let cv_id = r.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    let start_t = std::time::Instant::now();
+    let partial = loop {
+        let s = run_status(&url, cv_id).await;
+        if s["metrics"]["cross_validation"]["folds"]
+            .as_array()
+            .is_some_and(|f| f.len() == 1)
+        {
+            break s;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    c.stop();
+    assert_eq!(partial["status"], "running", "{partial}");
+    assert!(partial["metrics"]["test_lhs"]["overall"]["r2"].is_number());
+    assert_eq!(partial["metrics"]["cross_validation"]["folds_planned"], 2);
+    let fold_1 = scratch
+        .0
+        .join(format!("moorfarm-data/runs/{cv_id}/cv/fold-1/result.json"));
+    let written = std::fs::metadata(&fold_1).unwrap().modified().unwrap();
+    let c = Coordinator::start(&scratch.0, port, 30);
+    let start_t = std::time::Instant::now();
+    let done = loop {
+        let s = run_status(&url, cv_id).await;
+        if s["status"] == "done" || s["status"] == "failed" {
+            break s;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(done["status"], "done", "{done}");
+    let cv = &done["metrics"]["cross_validation"];
+    assert_eq!(cv["folds"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        cv["folds"][0], partial["metrics"]["cross_validation"]["folds"][0],
+        "fold 1 kept"
+    );
+    assert!(cv["mean"]["overall"]["mse"].is_number());
+    assert_eq!(
+        std::fs::metadata(&fold_1).unwrap().modified().unwrap(),
+        written,
+        "fold 1 not trained again"
+    );
     c.stop();
 }
 

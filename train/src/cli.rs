@@ -97,6 +97,10 @@ enum Command {
         /// Write the result as JSON here.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Keep each fold's checkpoints, model, history and result in this folder; run
+        /// again with the same folder to resume an interrupted cross-validation.
+        #[arg(long)]
+        dir: Option<PathBuf>,
         #[command(flatten)]
         hyper: Hyper,
     },
@@ -143,6 +147,7 @@ pub fn main() -> anyhow::Result<()> {
             dataset,
             folds,
             out,
+            dir,
             hyper,
         } => {
             let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
@@ -154,7 +159,14 @@ pub fn main() -> anyhow::Result<()> {
                 &grid,
                 folds,
                 &hyper.config(),
-                |_, _| true,
+                dir.as_deref(),
+                |fold, r| {
+                    eprintln!(
+                        "fold {fold} epoch {:>4}: train {:.4}  selection {:.4}  ({:.1} s)",
+                        r.epoch, r.train_loss, r.validation_loss, r.seconds
+                    );
+                    true
+                },
                 |f| {
                     eprintln!("fold {}: overall R² {:.4}", f.fold, f.metrics.overall.r2);
                 },

@@ -4,10 +4,15 @@
 //! them set aside to pick the best epoch, so the held-out fold never influences the
 //! model it scores.
 
+use std::path::{Path, PathBuf};
+
 use serde::{Deserialize, Serialize};
 
+use crate::artifacts::{RunConfig, read_json, save_config, save_trained, write_json};
 use crate::data::{Dataset, folds, shuffled};
-use crate::fit::{EpochRecord, FitError, TrainConfig, fit, predict_cases};
+use crate::fit::{
+    EpochRecord, FitError, TrainConfig, fit, predict_cases, remove_checkpoint, resume,
+};
 use crate::metrics::{Metrics, Scores, metrics};
 use crate::model::OUTPUTS;
 
@@ -44,23 +49,86 @@ fn mean_scores(s: &[Scores]) -> Scores {
     }
 }
 
+/// The settings a cross-validation folder was started with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Settings {
+    config: TrainConfig,
+    folds: usize,
+    cases: Vec<usize>,
+}
+
+/// File of the settings in a cross-validation folder.
+const SETTINGS_FILE: &str = "settings.json";
+/// File of a finished fold's result in its folder.
+const FOLD_RESULT_FILE: &str = "result.json";
+
+/// Records `settings` in `dir`, or checks them against those recorded there: the
+/// checkpoints and results of another cross-validation are refused, never mixed in.
+fn claim(dir: &Path, settings: &Settings) -> Result<(), FitError> {
+    let path = dir.join(SETTINGS_FILE);
+    if path.exists() {
+        let recorded: Settings = read_json(&path)?;
+        if recorded != *settings {
+            return Err(FitError::Invalid(format!(
+                "{} holds another cross-validation (other hyper-parameters, folds or cases)",
+                dir.display()
+            )));
+        }
+        Ok(())
+    } else {
+        Ok(write_json(&path, settings)?)
+    }
+}
+
+/// The folder of fold `fold` (1-based) in a cross-validation folder: its checkpoints
+/// while it trains, then its model, history and result (a model folder, as a run's).
+pub fn fold_dir(dir: &Path, fold: usize) -> PathBuf {
+    dir.join(format!("fold-{fold}"))
+}
+
 /// Cross-validates over `cases` (indices into `data`) with `k` seeded folds.
 /// `on_epoch(fold, record)` sees every epoch of every fold (1-based fold) and returns
 /// whether to go on; `on_fold` sees each fold's result.
 ///
+/// With a folder, every fold trains with per-epoch checkpoints in
+/// [`fold_dir`]`(dir, fold)` and leaves its model, history and result there: an
+/// interrupted cross-validation started again into the same folder keeps the folds
+/// already finished and resumes the one in progress from its last epoch, ending as an
+/// uninterrupted one.
+///
 /// # Errors
-/// Too few cases for `k` folds, a failing fold, or a stop asked by `on_epoch`.
+/// Too few cases for `k` folds, a failing fold, a stop asked by `on_epoch`, or a folder
+/// holding folds of other settings.
 pub fn cross_validate(
     data: &Dataset,
     cases: &[usize],
     k: usize,
     config: &TrainConfig,
+    dir: Option<&Path>,
     mut on_epoch: impl FnMut(usize, &EpochRecord) -> bool,
     mut on_fold: impl FnMut(&FoldResult),
 ) -> Result<CrossValidation, FitError> {
     let parts = folds(cases.len(), k, config.seed).map_err(|e| FitError::Invalid(e.to_string()))?;
+    if let Some(d) = dir {
+        claim(
+            d,
+            &Settings {
+                config: config.clone(),
+                folds: k,
+                cases: cases.to_vec(),
+            },
+        )?;
+    }
     let mut results = Vec::with_capacity(k);
     for (f, held) in parts.iter().enumerate() {
+        let fold_dir = dir.map(|d| fold_dir(d, f + 1));
+        let done = fold_dir.as_ref().map(|d| d.join(FOLD_RESULT_FILE));
+        if let Some(path) = done.as_ref().filter(|p| p.exists()) {
+            let r: FoldResult = read_json(path)?;
+            on_fold(&r);
+            results.push(r);
+            continue;
+        }
         let held: Vec<usize> = held.iter().map(|&i| cases[i]).collect();
         let rest: Vec<usize> = cases
             .iter()
@@ -72,9 +140,22 @@ pub fn cross_validate(
             ((rest.len() as f64 * SELECTION_FRACTION).round() as usize).clamp(1, rest.len() - 1);
         let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
         let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
-        let trained = fit(data, &train, &selection, config, None, |r| {
-            on_epoch(f + 1, r)
-        })?;
+        let epoch = |r: &EpochRecord| on_epoch(f + 1, r);
+        let trained = match &fold_dir {
+            Some(d) => {
+                save_config(
+                    d,
+                    &RunConfig {
+                        train: config.clone(),
+                        samples: data.samples,
+                        train_cases: train.len(),
+                        validation_cases: selection.len(),
+                    },
+                )?;
+                resume(data, &train, &selection, config, d, epoch)?
+            }
+            None => fit(data, &train, &selection, config, None, epoch)?,
+        };
         let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
         let predicted = predict_cases(
             &trained.model,
@@ -90,6 +171,12 @@ pub fn cross_validate(
             metrics: metrics(&actual, &predicted),
             best_epoch: trained.best_epoch,
         };
+        if let (Some(d), Some(path)) = (&fold_dir, &done) {
+            save_trained(d, &trained)?;
+            write_json(path, &r)?;
+            // The result is what a restart needs; the resume state is 3× the model.
+            remove_checkpoint(d);
+        }
         on_fold(&r);
         results.push(r);
     }
@@ -165,4 +252,96 @@ pub fn table_3_markdown(cv: &CrossValidation) -> String {
         PAPER_TABLE_3_OVERALL.mse, PAPER_TABLE_3_OVERALL.mae, PAPER_TABLE_3_OVERALL.r2
     ));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::random_dataset;
+
+    /// Scores equal up to the last digit JSON keeps (a finished fold is read back).
+    fn same(a: &CrossValidation, b: &CrossValidation) -> bool {
+        let close = |x: &Scores, y: &Scores| {
+            [(x.mse, y.mse), (x.mae, y.mae), (x.r2, y.r2)]
+                .iter()
+                .all(|(p, q)| {
+                    (p.is_nan() && q.is_nan()) || (p - q).abs() <= 1e-12 * p.abs().max(1.0)
+                })
+        };
+        let all = |m: &Metrics, n: &Metrics| {
+            m.lines.iter().zip(&n.lines).all(|(x, y)| close(x, y)) && close(&m.overall, &n.overall)
+        };
+        a.folds.len() == b.folds.len()
+            && a.folds.iter().zip(&b.folds).all(|(x, y)| {
+                x.fold == y.fold && x.best_epoch == y.best_epoch && all(&x.metrics, &y.metrics)
+            })
+            && all(&a.mean, &b.mean)
+    }
+
+    #[test]
+    fn an_interrupted_cross_validation_resumed_ends_as_an_uninterrupted_one() {
+        let data = random_dataset(6, 40);
+        let cases: Vec<usize> = (0..6).collect();
+        let config = TrainConfig {
+            learning_rate: 3e-3,
+            batch_size: 2,
+            epochs: 4,
+            ..TrainConfig::default()
+        };
+        let straight =
+            cross_validate(&data, &cases, 3, &config, None, |_, _| true, |_| {}).unwrap();
+        let dir = std::env::temp_dir().join(format!("moorfarm-cv-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        // Stopped in fold 2 after its epoch 2 (as a cancel or a crash would leave it).
+        let stopped = cross_validate(
+            &data,
+            &cases,
+            3,
+            &config,
+            Some(&dir),
+            |fold, r| !(fold == 2 && r.epoch == 2),
+            |_| {},
+        );
+        assert!(matches!(stopped, Err(FitError::Cancelled(2))));
+        assert!(fold_dir(&dir, 1).join(FOLD_RESULT_FILE).exists());
+        assert!(
+            !fold_dir(&dir, 1).join("last").exists(),
+            "a finished fold drops its resume state"
+        );
+        // A finished fold's folder is a model folder (`train predict --model` takes it).
+        let fold_1 = crate::artifacts::load_trained(&fold_dir(&dir, 1)).unwrap();
+        assert_eq!(fold_1.samples, 40);
+        let (mut seen, mut reported) = (Vec::new(), Vec::new());
+        let resumed = cross_validate(
+            &data,
+            &cases,
+            3,
+            &config,
+            Some(&dir),
+            |fold, r| {
+                seen.push((fold, r.epoch));
+                true
+            },
+            |f| reported.push(f.fold),
+        )
+        .unwrap();
+        assert_eq!(
+            seen,
+            [(2, 3), (2, 4), (3, 1), (3, 2), (3, 3), (3, 4)],
+            "fold 1 kept, fold 2 resumed at epoch 3"
+        );
+        assert_eq!(reported, [1, 2, 3]);
+        assert!(same(&resumed, &straight), "{resumed:?}\n{straight:?}");
+        // A folder of another cross-validation is refused, not mixed in.
+        let other = TrainConfig {
+            learning_rate: 1e-2,
+            ..config.clone()
+        };
+        let again = |k, c: &TrainConfig| {
+            cross_validate(&data, &cases, k, c, Some(&dir), |_, _| true, |_| {})
+        };
+        assert!(matches!(again(3, &other), Err(FitError::Invalid(_))));
+        assert!(matches!(again(2, &config), Err(FitError::Invalid(_))));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -188,6 +188,25 @@ pub fn folds(n: usize, k: usize, seed: u64) -> Result<Vec<Vec<usize>>, DataError
         .collect())
 }
 
+/// `n` traces of `samples` uniform random values with labels far from zero, for the
+/// training tests (the same data for the same `n` and `samples`).
+#[cfg(test)]
+pub(crate) fn random_dataset(n: usize, samples: usize) -> Dataset {
+    use rand::Rng;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    Dataset {
+        samples,
+        examples: (0..n)
+            .map(|i| Example {
+                input: (0..CHANNELS * samples)
+                    .map(|_| rng.random::<f32>())
+                    .collect(),
+                label: [10.0 * i as f32, 80.0 - 15.0 * i as f32, 45.0],
+            })
+            .collect(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

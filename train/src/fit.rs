@@ -346,6 +346,14 @@ pub fn checkpoint_history(checkpoint_dir: &Path) -> Vec<EpochRecord> {
         .map_or_else(|_| Vec::new(), |s| s.history)
 }
 
+/// Removes the resume state of a finished run from `checkpoint_dir` (its best model
+/// stays): for a caller that keeps the run's result elsewhere, to save the disk.
+pub fn remove_checkpoint(checkpoint_dir: &Path) {
+    for d in ["last", "last.old", "last.next"] {
+        let _ = std::fs::remove_dir_all(checkpoint_dir.join(d));
+    }
+}
+
 /// The folder of the last complete checkpoint: `last/`, or `last.old/` when a crash
 /// came between the two renames of [`save_checkpoint`].
 fn last_dir(dir: &Path) -> std::path::PathBuf {
@@ -555,21 +563,10 @@ pub fn predict(trained: &Trained, trace: &proto::Trace) -> Result<[f32; OUTPUTS]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::Example;
 
     /// Four random traces of 40 samples with labels far from zero.
     fn tiny() -> Dataset {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        Dataset {
-            samples: 40,
-            examples: (0..4)
-                .map(|i| Example {
-                    input: (0..CHANNELS * 40).map(|_| rng.random::<f32>()).collect(),
-                    label: [10.0 * i as f32, 80.0 - 15.0 * i as f32, 45.0],
-                })
-                .collect(),
-        }
+        crate::data::random_dataset(4, 40)
     }
 
     #[test]

@@ -6,19 +6,28 @@
 //! "Overall" pools every line's values into one set of n·3 pairs (R² about the pooled
 //! mean), as the paper's Table 3 reports a single overall figure.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::model::OUTPUTS;
 
-/// MSE, MAE and R² of one set of pairs.
+/// MSE, MAE and R² of one set of pairs. In JSON a NaN is `null` (JSON has no NaN),
+/// and `null` reads back as NaN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Scores {
     /// Mean squared error [%²].
+    #[serde(deserialize_with = "null_as_nan")]
     pub mse: f64,
     /// Mean absolute error [%].
+    #[serde(deserialize_with = "null_as_nan")]
     pub mae: f64,
     /// Coefficient of determination [-].
+    #[serde(deserialize_with = "null_as_nan")]
     pub r2: f64,
+}
+
+/// Reads a number, or `null` (what serde_json writes for NaN) as NaN.
+fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Scores per line and overall.
@@ -65,6 +74,17 @@ pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metri
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_undefined_r2_survives_json() {
+        let s = scores([(2.0, 1.0), (2.0, 3.0)].into_iter());
+        assert!(s.r2.is_nan());
+        let text = serde_json::to_string(&s).unwrap();
+        assert!(text.contains("\"r2\":null"), "{text}");
+        let back: Scores = serde_json::from_str(&text).unwrap();
+        assert!(back.r2.is_nan());
+        assert_eq!((back.mse, back.mae), (1.0, 1.0));
+    }
 
     #[test]
     fn hand_computed_values() {
