@@ -891,7 +891,8 @@ pub struct TrainingRunRow {
     pub phase: String,
     /// Loss per epoch so far.
     pub history: serde_json::Value,
-    /// Scores when done.
+    /// Scores when done; while a cross-validation runs, the main fit's with the folds
+    /// finished so far (`cross_validation`: `folds`, `folds_planned`, no `mean` yet).
     pub metrics: Option<serde_json::Value>,
     /// Why it failed or was restarted.
     pub error: Option<String>,

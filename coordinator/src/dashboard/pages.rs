@@ -250,7 +250,34 @@ pub fn training_run(r: &TrainingRunRow) -> String {
             }
         }
         b.push_str("</table>");
-        if let Some(cv) = m.get("cross_validation") {
+        let cv = m.get("cross_validation");
+        if let Some(cv) = cv.filter(|cv| cv.get("mean").is_none()) {
+            // Still running: the folds finished so far (a paper-scale CV takes hours).
+            let done = cv["folds"].as_array().map_or(&[][..], Vec::as_slice);
+            let _ = write!(
+                b,
+                "<p id=\"cv-progress\">Cross-validation: {} of {} folds done",
+                done.len(),
+                cv["folds_planned"].as_u64().unwrap_or(0)
+            );
+            for fold in done {
+                let _ = write!(
+                    b,
+                    "; fold {}: MSE {:.4}, MAE {:.4}, R² {:.4}",
+                    fold["fold"],
+                    fold["metrics"]["overall"]["mse"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN),
+                    fold["metrics"]["overall"]["mae"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN),
+                    fold["metrics"]["overall"]["r2"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN)
+                );
+            }
+            b.push_str(".</p>");
+        } else if let Some(cv) = cv {
             let f = |k: &str| {
                 cv["mean"]["overall"][k]
                     .as_f64()
@@ -283,4 +310,54 @@ pub fn training_run(r: &TrainingRunRow) -> String {
     }
     let _ = write!(b, "<script>mfTraining({});</script>", r.id);
     layout(&format!("training run {}", r.id), &b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(metrics: serde_json::Value) -> TrainingRunRow {
+        TrainingRunRow {
+            id: 7,
+            campaign_id: 1,
+            status: "running".into(),
+            request: serde_json::json!({}),
+            epoch: 132,
+            phase: "cross-validation fold 2/5, epoch 3".into(),
+            history: serde_json::json!([]),
+            metrics: Some(metrics),
+            error: None,
+            restarts: 0,
+            dir: "runs/7".into(),
+            created_ms: 0,
+            started_ms: None,
+            finished_ms: None,
+        }
+    }
+
+    #[test]
+    fn a_running_cross_validation_shows_its_finished_folds() {
+        let scores = serde_json::json!({"mse": 0.25, "mae": 0.5, "r2": 0.9995});
+        let fold = serde_json::json!({"fold": 1, "best_epoch": 90,
+            "metrics": {"lines": [scores, scores, scores], "overall": scores}});
+        let page = training_run(&run(serde_json::json!({
+            "validation": {"lines": [scores, scores, scores], "overall": scores},
+            "test_lhs": {"lines": [scores, scores, scores], "overall": scores},
+            "cross_validation": {"folds": [fold], "folds_planned": 5}
+        })));
+        assert!(
+            page.contains(
+                "Cross-validation: 1 of 5 folds done; fold 1: MSE 0.2500, MAE 0.5000, R² 0.9995."
+            ),
+            "{page}"
+        );
+        assert!(!page.contains("mean of folds"));
+        let finished = training_run(&run(serde_json::json!({
+            "cross_validation": {"folds": [fold], "mean": {"lines": [scores, scores, scores], "overall": scores}}
+        })));
+        assert!(
+            finished.contains("(mean of folds): MSE 0.2500"),
+            "{finished}"
+        );
+    }
 }
