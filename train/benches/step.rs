@@ -1,6 +1,6 @@
 //! One training step of the Table-2 network at the paper's size: batch 32 of
 //! 9 × 18,001 inputs, forward + backward + Adam, and the inference forward pass alone,
-//! on burn's flex CPU backend; with `epoch`, one whole epoch of 800 cases (25 steps).
+//! on burn's flex CPU backend and in `train::infer`'s own kernels; with `epoch`, one whole epoch of 800 cases (25 steps).
 //!
 //! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch]`
 //! (`--no-default-features` leaves out the AVX-512 kernels).
@@ -12,7 +12,7 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
 use train::model::Cnn;
 
-fn main() {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps: usize = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())
@@ -68,6 +68,23 @@ fn main() {
         "forward pass, batch 32, inference: {f:.2} s mean of {steps} (first {:.2} s)",
         fwd[0]
     );
+    // The same pass in this crate's cache-blocked kernels (`train::infer`), on the
+    // same records.
+    let cpu = train::infer::CpuCnn::new(&eval, 18_001)?;
+    let records: Vec<f32> = xi.into_data().try_to_vec().map_err(|e| format!("{e:?}"))?;
+    let views: Vec<&[f32]> = records.chunks_exact(9 * 18_001).collect();
+    let mut own = Vec::new();
+    for _ in 0..=steps {
+        let t = Instant::now();
+        let _ = cpu.forward(&views);
+        own.push(t.elapsed().as_secs_f64());
+    }
+    let o = own[1..].iter().sum::<f64>() / (own.len() - 1) as f64;
+    println!(
+        "forward pass, batch 32, train::infer: {o:.3} s mean of {steps} (first {:.3} s, min {:.3} s)",
+        own[0],
+        own[1..].iter().copied().fold(f64::INFINITY, f64::min)
+    );
     if epoch {
         let t = Instant::now();
         for _ in 0..25 {
@@ -81,4 +98,5 @@ fn main() {
             t.elapsed().as_secs_f64()
         );
     }
+    Ok(())
 }

@@ -11,6 +11,7 @@
 //! - [`metrics`]: MSE, MAE, R² per line and overall (paper eqs. 11a–c).
 //! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
 //! - [`fit`]: the training loop (Adam, best-on-validation, checkpoints) and prediction.
+//! - [`infer`]: the inference forward pass in this crate's own cache-blocked kernels.
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
 //! - [`cv`]: k-fold cross-validation and the Table-3 layout.
 //! - [`dataset_dir`]: a dataset folder (cases.json + binary traces).
@@ -26,6 +27,7 @@ pub mod data;
 pub mod dataset_dir;
 pub mod device;
 pub mod fit;
+pub mod infer;
 pub mod metrics;
 pub mod model;
 pub mod run;
