@@ -19,6 +19,19 @@ async fn run_status(url: &str, id: i64) -> serde_json::Value {
         .unwrap()
 }
 
+/// The run's status once it is done or failed (at most 120 s).
+async fn until_finished(url: &str, id: i64) -> serde_json::Value {
+    let start_t = std::time::Instant::now();
+    loop {
+        let s = run_status(url, id).await;
+        if s["status"] == "done" || s["status"] == "failed" {
+            return s;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
 async fn start(url: &str, campaign: i64, body: serde_json::Value) -> reqwest::Response {
     http()
         .post(format!("{url}/v1/campaigns/{campaign}/training-runs"))
@@ -50,15 +63,7 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     // One run per campaign at a time.
     let again = start(&url, id, quick).await;
     assert_eq!(again.status(), 409);
-    let start_t = std::time::Instant::now();
-    let status = loop {
-        let s = run_status(&url, run_id).await;
-        if s["status"] == "done" || s["status"] == "failed" {
-            break s;
-        }
-        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    };
+    let status = until_finished(&url, run_id).await;
     assert_eq!(status["status"], "done", "{status}");
     assert_eq!(status["epoch"], 3);
     assert_eq!(status["history"].as_array().unwrap().len(), 3);
@@ -231,15 +236,7 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         .join(format!("moorfarm-data/runs/{cv_id}/cv/fold-1/result.json"));
     let written = std::fs::metadata(&fold_1).unwrap().modified().unwrap();
     let c = Coordinator::start(&scratch.0, port, 30);
-    let start_t = std::time::Instant::now();
-    let done = loop {
-        let s = run_status(&url, cv_id).await;
-        if s["status"] == "done" || s["status"] == "failed" {
-            break s;
-        }
-        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    };
+    let done = until_finished(&url, cv_id).await;
     assert_eq!(done["status"], "done", "{done}");
     let cv = &done["metrics"]["cross_validation"];
     assert_eq!(cv["folds"].as_array().unwrap().len(), 2);
