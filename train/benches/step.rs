@@ -1,15 +1,17 @@
 //! One training step of the Table-2 network at the paper's size: batch 32 of
 //! 9 × 18,001 inputs, forward + backward + Adam, and the inference forward pass alone,
-//! on burn's flex CPU backend and in `train::infer`'s own kernels; with `epoch`, one whole epoch of 800 cases (25 steps).
+//! on burn's flex CPU backend and in `train::infer`'s own kernels; with `epoch`, one
+//! whole epoch of 800 cases (25 steps).
 //!
 //! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch]`
-//! (`--no-default-features` leaves out the AVX-512 kernels).
+//! (`--no-default-features` leaves out the AVX-512 kernels). On a GPU build
+//! (`--features wgpu` or `cuda`), `MOORFARM_DEVICE=wgpu` or `cuda` times burn on the GPU.
 
 use std::time::Instant;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::{Device, Distribution, Tensor};
+use burn::tensor::{Distribution, Tensor};
 use train::model::Cnn;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -23,7 +25,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let _heap = std::env::var_os("MOORFARM_BENCH_GLIBC_MMAP")
         .is_none()
         .then(train::alloc::TrainingHeap::enter);
-    let device = Device::flex().autodiff();
+    // `MOORFARM_DEVICE=wgpu|cuda` (with the crate built `--features wgpu|cuda`) times
+    // a GPU instead.
+    let backend = train::device::backend()?;
+    let device = train::device::training()?;
     device.seed(1);
     let mut model = Cnn::new(18_001, &device);
     let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
@@ -43,7 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rest = &times[1..];
     let mean = rest.iter().sum::<f64>() / rest.len() as f64;
     println!(
-        "training step, batch 32 × 9 × 18,001, flex CPU ({} threads): {mean:.2} s mean of {} (first {:.2} s)",
+        "training step, batch 32 × 9 × 18,001, {backend:?} ({} CPU threads): {mean:.2} s mean of {} (first {:.2} s)",
         std::thread::available_parallelism().map_or(1, usize::from),
         rest.len(),
         times[0]
@@ -55,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     // The forward pass alone, in inference mode (what PyTorch's 1.1 s compares with).
     let eval = model.valid();
-    let inference = Device::flex();
+    let inference = train::device::inference()?;
     let xi = Tensor::<3>::random([32, 9, 18_001], Distribution::Normal(0.0, 1.0), &inference);
     let mut fwd = Vec::new();
     for _ in 0..=steps {
