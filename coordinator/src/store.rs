@@ -887,7 +887,7 @@ pub struct TrainingRunRow {
     /// Epochs finished (of the main training).
     pub epoch: i64,
     /// What the run is doing now (`training`, `testing`, `cross-validation fold 2/5,
-    /// epoch 13`, …).
+    /// epoch 13: train 0.412, selection 0.530 %²`, …).
     pub phase: String,
     /// Loss per epoch so far.
     pub history: serde_json::Value,

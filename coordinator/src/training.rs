@@ -276,8 +276,8 @@ async fn execute_inner(
                 Some(&out.join(CV_DIR)),
                 |fold, r| {
                     phase(&format!(
-                        "cross-validation fold {fold}/{k}, epoch {}",
-                        r.epoch
+                        "cross-validation fold {fold}/{k}, epoch {}: train {:.3}, selection {:.3} %²",
+                        r.epoch, r.train_loss, r.validation_loss
                     ));
                     !cancel.load(Ordering::SeqCst)
                 },

@@ -413,11 +413,13 @@ async fn train(
     let max = request.config.epochs as u64;
     loop {
         let run: TrainingRunRow = api.get(&format!("/v1/training-runs/{id}")).await?;
+        // The main fit's last losses; a cross-validation's phase carries its fold's.
         let last = run
             .history
             .as_array()
             .and_then(|h| h.last())
-            .and_then(|r| Some((r["train_loss"].as_f64()?, r["validation_loss"].as_f64()?)));
+            .and_then(|r| Some((r["train_loss"].as_f64()?, r["validation_loss"].as_f64()?)))
+            .filter(|_| !run.phase.starts_with("cross-validation"));
         let phase = if run.phase.is_empty() {
             run.status.clone()
         } else {
