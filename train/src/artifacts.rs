@@ -208,5 +208,6 @@ pub fn load_trained(dir: &Path) -> Result<Trained, ArtifactError> {
         samples: config.samples,
         best_epoch,
         history,
+        cpu: std::sync::OnceLock::new(),
     })
 }

@@ -144,6 +144,9 @@ pub struct Trained {
     pub best_epoch: usize,
     /// Loss per epoch.
     pub history: Vec<EpochRecord>,
+    /// `model` laid out for [`crate::infer`], made at the first CPU prediction (a
+    /// served model predicts many traces).
+    pub(crate) cpu: std::sync::OnceLock<Option<CpuCnn>>,
 }
 
 /// Training errors.
@@ -537,6 +540,7 @@ fn fit_from(
         samples: data.samples,
         best_epoch,
         history,
+        cpu: std::sync::OnceLock::new(),
     })
 }
 
@@ -564,7 +568,15 @@ pub fn predict(trained: &Trained, trace: &proto::Trace) -> Result<[f32; OUTPUTS]
     let x = trained
         .normalisation
         .apply(&trace.channels.concat(), trained.samples);
-    if let Some(cpu) = cpu_network(&trained.model, trained.samples, &device) {
+    let cpu = (device == Device::flex())
+        .then(|| {
+            trained
+                .cpu
+                .get_or_init(|| CpuCnn::new(&trained.model, trained.samples).ok())
+                .as_ref()
+        })
+        .flatten();
+    if let Some(cpu) = cpu {
         return Ok(cpu.forward_one(&x));
     }
     let x = Tensor::<3>::from_data(TensorData::new(x, [1, CHANNELS, trained.samples]), &device);
