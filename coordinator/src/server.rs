@@ -132,10 +132,15 @@ pub async fn serve(
     tracing::info!(%addr, db = %config.db.display(), "coordinator listening");
     on_listen(addr);
     let shutdown = shutdown.unwrap_or_else(|| Box::pin(wait_for_signal()));
+    let training = state.training.clone();
     axum::serve(listener, router(state))
         .with_graceful_shutdown(shutdown)
         .await?;
     reaper.abort();
+    // A training run ends after its epoch in progress and stays `running` (resumed
+    // from that epoch's checkpoint at the next start) without writing to the closed
+    // database.
+    training.shutdown();
     store.close().await;
     tracing::info!("coordinator stopped");
     Ok(())

@@ -55,6 +55,10 @@ impl Default for TrainingRequest {
 #[derive(Debug)]
 pub struct Runner {
     cancel: Mutex<HashMap<i64, Arc<AtomicBool>>>,
+    /// Set when the coordinator stops: runs end after their current epoch (its
+    /// checkpoint written) and stay `running` in the database, to resume at the next
+    /// start; they record nothing more (the database is closing).
+    stopping: Arc<AtomicBool>,
     models: Mutex<HashMap<i64, Arc<Trained>>>,
     permits: Arc<Semaphore>,
 }
@@ -70,6 +74,7 @@ impl Runner {
     pub fn new() -> Self {
         Self {
             cancel: Mutex::default(),
+            stopping: Arc::default(),
             models: Mutex::default(),
             permits: Arc::new(Semaphore::new(1)),
         }
@@ -82,6 +87,13 @@ impl Runner {
             .ok()
             .and_then(|m| m.get(&id).map(|f| f.store(true, Ordering::SeqCst)))
             .is_some()
+    }
+
+    /// Called when the coordinator stops: every run ends after its current epoch and
+    /// stays `running` (resumed at the next start from that epoch's checkpoint); no run
+    /// writes to the database after this.
+    pub fn shutdown(&self) {
+        self.stopping.store(true, Ordering::SeqCst);
     }
 
     /// The trained model of a finished run (loaded once from its folder).
@@ -142,11 +154,24 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
         m.insert(id, flag.clone());
     }
     let _permit = runner.permits.clone().acquire_owned().await;
-    let outcome = execute_inner(&store, id, flag).await;
+    let stopping = runner.stopping.clone();
+    let outcome = if stopping.load(Ordering::SeqCst) {
+        // The coordinator stopped while this run waited for its turn.
+        Err(Failure::Stopped)
+    } else {
+        execute_inner(&store, id, flag, stopping).await
+    };
     if let Ok(mut m) = runner.cancel.lock() {
         m.remove(&id);
     }
     let result = match outcome {
+        Err(Failure::Stopped) => {
+            tracing::info!(
+                run = id,
+                "training paused: the coordinator stopped (resumes at the next start)"
+            );
+            return;
+        }
         Ok(metrics) => {
             store
                 .set_training_status(id, "done", None, Some(&metrics))
@@ -176,6 +201,8 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
 
 enum Failure {
     Cancelled(usize),
+    /// The coordinator is stopping ([`Runner::shutdown`]).
+    Stopped,
     Other(String),
 }
 
@@ -183,6 +210,7 @@ async fn execute_inner(
     store: &Store,
     id: i64,
     cancel: Arc<AtomicBool>,
+    stopping: Arc<AtomicBool>,
 ) -> Result<serde_json::Value, Failure> {
     let other = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
     let run = store
@@ -205,6 +233,18 @@ async fn execute_inner(
     let progress_store = store.clone();
     tracing::info!(run = id, cases = done.len(), "training run started");
     tokio::task::spawn_blocking(move || -> Result<serde_json::Value, Failure> {
+        // The epoch loop ends on a cancel (recorded as such) or when the coordinator
+        // stops (nothing recorded: the database is closing; the run resumes at the next
+        // start from the checkpoint of the epoch that ended).
+        let is_stopping = || stopping.load(Ordering::SeqCst);
+        let go_on = || !cancel.load(Ordering::SeqCst) && !is_stopping();
+        let ended = |epoch: usize| {
+            if is_stopping() {
+                Failure::Stopped
+            } else {
+                Failure::Cancelled(epoch)
+            }
+        };
         let mut traces = Vec::with_capacity(done.len());
         let mut cases = Vec::with_capacity(done.len());
         for c in &done {
@@ -231,6 +271,9 @@ async fn execute_inner(
         let validation = ((grid as f64 * request.validation_fraction).round() as usize)
             .clamp(1, grid.saturating_sub(1).max(1));
         let phase = |p: &str| {
+            if is_stopping() {
+                return;
+            }
             if let Err(e) = handle.block_on(progress_store.training_phase(id, p)) {
                 tracing::warn!(run = id, error = %e, "phase not recorded");
             }
@@ -241,15 +284,17 @@ async fn execute_inner(
         let mut history: Vec<EpochRecord> = train::fit::checkpoint_history(&out);
         let result = train::run::run(&data, &cases, &request.config, validation, &out, |r| {
             history.push(*r);
-            let json = serde_json::to_value(&history).unwrap_or_default();
-            if let Err(e) = handle.block_on(progress_store.training_progress(id, r.epoch, &json)) {
-                tracing::warn!(run = id, error = %e, "progress not recorded");
+            if !is_stopping() {
+                let json = serde_json::to_value(&history).unwrap_or_default();
+                if let Err(e) = handle.block_on(progress_store.training_progress(id, r.epoch, &json)) {
+                    tracing::warn!(run = id, error = %e, "progress not recorded");
+                }
             }
-            !cancel.load(Ordering::SeqCst)
+            go_on()
         });
         let metrics = match result {
             Ok((_, metrics, _)) => metrics,
-            Err(train::fit::FitError::Cancelled(epoch)) => return Err(Failure::Cancelled(epoch)),
+            Err(train::fit::FitError::Cancelled(epoch)) => return Err(ended(epoch)),
             Err(e) => return Err(Failure::Other(e.to_string())),
         };
         let mut json = serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))?;
@@ -258,6 +303,9 @@ async fn execute_inner(
             // The main fit's scores are visible (API, dashboard) while the folds train,
             // and each fold's as it finishes: a paper-scale CV takes hours.
             let record = |metrics: &serde_json::Value| {
+                if is_stopping() {
+                    return;
+                }
                 if let Err(e) = handle.block_on(progress_store.training_metrics(id, metrics)) {
                     tracing::warn!(run = id, error = %e, "metrics not recorded");
                 }
@@ -279,7 +327,7 @@ async fn execute_inner(
                         "cross-validation fold {fold}/{k}, epoch {}: train {:.3}, selection {:.3} %²",
                         r.epoch, r.train_loss, r.validation_loss
                     ));
-                    !cancel.load(Ordering::SeqCst)
+                    go_on()
                 },
                 |f| {
                     tracing::info!(
@@ -298,7 +346,7 @@ async fn execute_inner(
                 },
             )
             .map_err(|e| match e {
-                train::fit::FitError::Cancelled(epoch) => Failure::Cancelled(epoch),
+                train::fit::FitError::Cancelled(epoch) => ended(epoch),
                 e => Failure::Other(format!("cross-validation: {e}")),
             })?;
             train::artifacts::write_json(&out.join(CV_FILE), &cv)

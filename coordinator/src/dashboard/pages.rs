@@ -219,6 +219,14 @@ pub fn case(k: &CaseInfo) -> String {
 }
 
 /// One training run: live curves, metrics, predicted vs actual, predict form.
+/// One score (`mse`, `mae` or `r2`) of a metrics object, to four decimals; "—" where
+/// it is missing or not a number (JSON `null`: an R² of constant labels).
+fn score(scores: &serde_json::Value, key: &str) -> String {
+    scores[key]
+        .as_f64()
+        .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
+}
+
 pub fn training_run(r: &TrainingRunRow) -> String {
     let mut b = format!(
         "<p><a href=\"/campaigns/{c}\">campaign {c}</a></p><div class=\"nums\"><span>status <b id=\"run-status\">{}</b></span>\
@@ -236,16 +244,12 @@ pub fn training_run(r: &TrainingRunRow) -> String {
                 .collect();
             rows.push(("overall".into(), &s["overall"]));
             for (name, v) in rows {
-                let f = |k: &str| {
-                    v[k].as_f64()
-                        .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
-                };
                 let _ = write!(
                     b,
                     "<tr><td class=\"l\">{split}</td><td class=\"l\">{name}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                    f("mse"),
-                    f("mae"),
-                    f("r2")
+                    score(v, "mse"),
+                    score(v, "mae"),
+                    score(v, "r2")
                 );
             }
         }
@@ -261,28 +265,20 @@ pub fn training_run(r: &TrainingRunRow) -> String {
                 cv["folds_planned"].as_u64().unwrap_or(0)
             );
             for fold in done {
+                let overall = &fold["metrics"]["overall"];
                 let _ = write!(
                     b,
-                    "; fold {}: MSE {:.4}, MAE {:.4}, R² {:.4}",
+                    "; fold {}: MSE {}, MAE {}, R² {}",
                     fold["fold"],
-                    fold["metrics"]["overall"]["mse"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN),
-                    fold["metrics"]["overall"]["mae"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN),
-                    fold["metrics"]["overall"]["r2"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN)
+                    score(overall, "mse"),
+                    score(overall, "mae"),
+                    score(overall, "r2")
                 );
             }
             b.push_str(".</p>");
         } else if let Some(cv) = cv {
-            let f = |k: &str| {
-                cv["mean"]["overall"][k]
-                    .as_f64()
-                    .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
-            };
+            let mean = &cv["mean"]["overall"];
+            let f = |k: &str| score(mean, k);
             let _ = write!(
                 b,
                 "<p>Cross-validation (mean of folds): MSE {}, MAE {}, R² {} — paper: 0.4635, 0.4788, 0.9994. <a href=\"/reports/{}\">Full report</a></p>",
