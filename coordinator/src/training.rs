@@ -313,6 +313,9 @@ async fn execute_inner(
             let mut partial = json.clone();
             partial["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
             record(&partial);
+            // Until its first epoch ends (a minute at paper scale), a resumed CV would
+            // still read "training".
+            phase(&format!("cross-validation ({k} folds)"));
             let grid_ids: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
                 .collect();
