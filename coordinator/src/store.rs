@@ -466,7 +466,7 @@ impl Store {
                 reductions,
             },
             model: meta.model.clone(),
-            sea_state: meta.spec.sea_state,
+            sea_state: meta.spec.sea_state.for_case(kind, index),
             settings: meta.spec.settings,
             hydro_hash: meta.hydro_hash.clone(),
         }))

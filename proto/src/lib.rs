@@ -49,6 +49,6 @@ pub mod trace_check;
 pub use case::{Case, CaseKind};
 pub use error::ProtoError;
 pub use reduction::{LINE_COUNT, Reductions, StiffnessReduction};
-pub use sea_state::SeaState;
+pub use sea_state::{SeaState, WaveSeeds};
 pub use settings::SimSettings;
 pub use trace::{Trace, TraceFormatError};

@@ -1,8 +1,14 @@
-//! The irregular sea of a campaign.
+//! The irregular sea of a campaign, and the wave realisation each of its cases sees.
+//!
+//! A campaign's cases share one sea state (Hs, Tp, γ, heading, current). Its random
+//! wave phases come from `seed`, and [`WaveSeeds`] says whether every case sees the
+//! same realisation (the paper's set-up: one wave train, the cases differ only in
+//! their damage) or each its own (`per_case`: seeds drawn from `seed` and the case,
+//! so a detector must find the damage in any wave train, not memorise one).
 
 use serde::{Deserialize, Serialize};
 
-use crate::ProtoError;
+use crate::{CaseKind, ProtoError};
 
 /// Default significant wave height [m] (REFERENCE.md "Wave condition": our default,
 /// the paper does not state its sea state).
@@ -13,6 +19,20 @@ pub const DEFAULT_TP_S: f64 = 10.0;
 pub const DEFAULT_GAMMA: f64 = 2.87;
 /// Default random-phase seed shared by every case of a campaign.
 pub const DEFAULT_WAVE_SEED: u64 = 20_140_601;
+
+/// Which wave realisation each case of a campaign sees.
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum WaveSeeds {
+    /// Every case sees the same wave train (`seed`): the paper's set-up.
+    #[default]
+    Shared,
+    /// Each case sees its own wave train, its seed drawn from `seed`, the case's
+    /// design (grid or LHS) and its index ([`SeaState::for_case`]).
+    PerCase,
+}
 
 /// Long-crested JONSWAP sea state (DNV-RP-C205 form), plus an optional uniform current.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -34,6 +54,15 @@ pub struct SeaState {
     pub current_heading_deg: f64,
     /// Seed of the random wave phases.
     pub seed: u64,
+    /// One wave realisation for all cases (`shared`, the default) or one per case
+    /// (`per_case`).
+    #[serde(default, skip_serializing_if = "is_shared")]
+    pub seeds: WaveSeeds,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if signature
+fn is_shared(s: &WaveSeeds) -> bool {
+    *s == WaveSeeds::Shared
 }
 
 impl Default for SeaState {
@@ -46,11 +75,46 @@ impl Default for SeaState {
             current_m_s: 0.0,
             current_heading_deg: 0.0,
             seed: DEFAULT_WAVE_SEED,
+            seeds: WaveSeeds::Shared,
         }
     }
 }
 
 impl SeaState {
+    /// The wave realisations in words, for reports: "one wave train for every case
+    /// (seed N)" or "a wave train per case (seeds drawn from N)".
+    #[must_use]
+    pub fn realisations(&self) -> String {
+        match self.seeds {
+            WaveSeeds::Shared => format!("one wave train for every case (seed {})", self.seed),
+            WaveSeeds::PerCase => format!("a wave train per case (seeds drawn from {})", self.seed),
+        }
+    }
+
+    /// The sea one case is simulated in: this one with the case's own seed where the
+    /// seeds are per case (then `seeds` is `shared`: the result names one
+    /// realisation), unchanged otherwise. The seed is a SplitMix64 hash of the
+    /// campaign seed, the design and the index, so it is reproducible, differs between
+    /// cases and between designs, and never equals the campaign seed by construction.
+    #[must_use]
+    pub fn for_case(&self, kind: CaseKind, index: u32) -> Self {
+        match self.seeds {
+            WaveSeeds::Shared => *self,
+            WaveSeeds::PerCase => {
+                let design: u64 = match kind {
+                    CaseKind::Grid => 1,
+                    CaseKind::Lhs => 2,
+                };
+                let mixed = splitmix64(splitmix64(self.seed ^ (design << 32)) ^ u64::from(index));
+                Self {
+                    seed: mixed,
+                    seeds: WaveSeeds::Shared,
+                    ..*self
+                }
+            }
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -82,6 +146,15 @@ impl SeaState {
     }
 }
 
+/// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijection on u64 that
+/// spreads neighbouring inputs over the whole range.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 pub(crate) fn finite(field: &'static str, value: f64) -> Result<(), ProtoError> {
     if value.is_finite() {
         Ok(())
@@ -101,6 +174,54 @@ pub(crate) fn out_of_range(field: &'static str, value: f64, reason: &'static str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn per_case_seeds_are_reproducible_distinct_and_leave_shared_seas_alone() {
+        let shared = SeaState::default();
+        assert_eq!(shared.for_case(CaseKind::Grid, 7), shared);
+        let per_case = SeaState {
+            seeds: WaveSeeds::PerCase,
+            ..shared
+        };
+        let mut seen = std::collections::HashSet::new();
+        for kind in [CaseKind::Grid, CaseKind::Lhs] {
+            for index in 0..1_000 {
+                let sea = per_case.for_case(kind, index);
+                assert_eq!(sea, per_case.for_case(kind, index), "reproducible");
+                assert_eq!(sea.seeds, WaveSeeds::Shared);
+                assert_eq!((sea.hs_m, sea.tp_s), (shared.hs_m, shared.tp_s));
+                assert_ne!(sea.seed, shared.seed);
+                assert!(seen.insert(sea.seed), "{kind:?} {index}: seed repeated");
+            }
+        }
+        // Another campaign seed gives other realisations.
+        let other = SeaState {
+            seed: 1,
+            ..per_case
+        };
+        assert_ne!(
+            other.for_case(CaseKind::Grid, 0).seed,
+            per_case.for_case(CaseKind::Grid, 0).seed
+        );
+    }
+
+    #[test]
+    fn seeds_default_to_shared_and_are_written_only_when_per_case() {
+        let old: SeaState = serde_json::from_str(
+            r#"{"hs_m": 6, "tp_s": 10, "gamma": 2.87, "heading_deg": 0, "seed": 3}"#,
+        )
+        .unwrap();
+        assert_eq!(old.seeds, WaveSeeds::Shared);
+        assert!(!serde_json::to_string(&old).unwrap().contains("seeds"));
+        let per_case: SeaState = serde_json::from_str(r#"{"seeds": "per_case"}"#).unwrap();
+        assert_eq!(per_case.seeds, WaveSeeds::PerCase);
+        assert!(
+            serde_json::to_string(&per_case)
+                .unwrap()
+                .contains(r#""seeds":"per_case""#)
+        );
+        assert!(serde_json::from_str::<SeaState>(r#"{"seeds": "each"}"#).is_err());
+    }
 
     #[test]
     fn default_is_valid_and_bad_fields_are_named() {

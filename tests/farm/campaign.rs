@@ -1,5 +1,6 @@
 //! A small campaign run by two worker processes; every trace from the API is
-//! bit-identical to `moorsim case` with the same inputs.
+//! bit-identical to `moorsim case` with the same inputs, each case in its own wave
+//! realisation (`seeds: per_case`).
 
 use std::path::Path;
 use std::time::Duration;
@@ -14,7 +15,7 @@ use super::*;
 /// `sim/tests/engine/cli.rs` against the binary of the same build. (Builds with
 /// different optimisation levels may differ in the last bits: `powi` and friends are
 /// not specified to round identically across them.)
-fn local_trace(spec: &CampaignSpec, reductions: [f64; 3], dir: &Path) -> Vec<u8> {
+fn local_trace(spec: &CampaignSpec, case: &proto::api::CaseInfo, dir: &Path) -> Vec<u8> {
     let built = coarse_model()
         .build(
             0.0,
@@ -22,8 +23,10 @@ fn local_trace(spec: &CampaignSpec, reductions: [f64; 3], dir: &Path) -> Vec<u8>
             Some(&dir.join("cache")),
         )
         .unwrap();
-    let r = proto::Reductions::from_fractions(reductions).unwrap();
-    let sea = sim::platform::simulate::SeaInput::from_state(&spec.sea_state);
+    let r = proto::Reductions::from_fractions(case.reductions).unwrap();
+    let sea = sim::platform::simulate::SeaInput::from_state(
+        &spec.sea_state.for_case(case.kind, case.index),
+    );
     sim::platform::simulate::simulate(
         &built,
         &r,
@@ -39,7 +42,8 @@ fn local_trace(spec: &CampaignSpec, reductions: [f64; 3], dir: &Path) -> Vec<u8>
 async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim() {
     let scratch = Scratch::new("campaign");
     let coordinator = Coordinator::start(&scratch.0, 0, 30);
-    let spec = small_spec(3, 5, 20.0);
+    let mut spec = small_spec(3, 5, 20.0);
+    spec.sea_state.seeds = proto::WaveSeeds::PerCase;
     let id = create_campaign(&coordinator.url, &spec).await;
     let mut a = start_worker(&coordinator.url, &scratch.0.join("wa"), 1, true);
     let mut b = start_worker(&coordinator.url, &scratch.0.join("wb"), 1, true);
@@ -71,7 +75,7 @@ async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim(
         let trace = proto::Trace::from_bytes(&bytes).unwrap();
         assert_eq!((trace.channels.len(), trace.len()), (9, 401));
         if k % 4 == 0 || case.kind == proto::CaseKind::Lhs {
-            let local = local_trace(&spec, case.reductions, &scratch.0);
+            let local = local_trace(&spec, case, &scratch.0);
             assert!(
                 local == bytes,
                 "case {} ({:?}) differs from moorsim",

@@ -112,11 +112,12 @@ pub fn campaign(
     let s = &info.spec;
     let _ = write!(
         b,
-        "<p>Hs {} m, Tp {} s, γ {}, heading {}°; {} s at {} s; {}³ grid + {} LHS.</p>",
+        "<p>Hs {} m, Tp {} s, γ {}, heading {}°, {}; {} s at {} s; {}³ grid + {} LHS.</p>",
         s.sea_state.hs_m,
         s.sea_state.tp_s,
         s.sea_state.gamma,
         s.sea_state.heading_deg,
+        s.sea_state.realisations(),
         s.settings.duration_s,
         s.settings.dt_s,
         s.design.grid_levels,

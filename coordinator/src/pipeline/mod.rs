@@ -65,6 +65,34 @@ pub struct RunArgs {
     /// Keep serving the dashboard after the report is written, until Ctrl-C.
     #[arg(long)]
     pub keep_serving: bool,
+    /// Each case in its own wave realisation (same sea state, other random phases)
+    /// instead of the paper's one shared wave train: the detector must then find the
+    /// damage in any wave train, and its LHS test is on wave trains it never saw.
+    /// Another campaign (default folder moorfarm-PRESET-per-case-waves).
+    #[arg(long)]
+    pub per_case_waves: bool,
+}
+
+impl RunArgs {
+    /// The campaign this run creates or resumes.
+    fn campaign(&self) -> CampaignSpec {
+        let mut spec = self.preset.campaign();
+        if self.per_case_waves {
+            spec.sea_state.seeds = proto::WaveSeeds::PerCase;
+            spec.name.push_str(", a wave realisation per case");
+        }
+        spec
+    }
+
+    /// The default output folder.
+    fn default_out(&self) -> PathBuf {
+        let suffix = if self.per_case_waves {
+            "-per-case-waves"
+        } else {
+            ""
+        };
+        PathBuf::from(format!("moorfarm-{}{suffix}", self.preset.name()))
+    }
 }
 
 /// A typed client of the coordinator's API with the admin token.
@@ -134,10 +162,7 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     let started = Instant::now();
     // A backend this build lacks fails now, not after the simulations.
     let backend = train::device::backend().context(train::device::DEVICE_ENV)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("moorfarm-{}", args.preset.name())));
+    let out = args.out.clone().unwrap_or_else(|| args.default_out());
     std::fs::create_dir_all(&out).with_context(|| out.display().to_string())?;
     let db = args.db.clone().unwrap_or_else(|| out.join("moorfarm.db"));
     let tokens = tokens::Tokens::load_or_create(
@@ -246,7 +271,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         started,
         ..
     } = *session;
-    let spec = args.preset.campaign();
+    let spec = args.campaign();
     let campaigns: Vec<CampaignInfo> = api.get("/v1/campaigns").await?;
     let campaign = match campaigns.iter().find(|c| same_study(&c.spec, &spec)) {
         Some(c) => {

@@ -236,13 +236,13 @@ fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
         vec![
             "sea state".into(),
             format!(
-                "JONSWAP Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s, seed {}",
+                "JONSWAP Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s; {}",
                 s.sea_state.hs_m,
                 s.sea_state.tp_s,
                 s.sea_state.gamma,
                 s.sea_state.heading_deg,
                 s.sea_state.current_m_s,
-                s.sea_state.seed
+                s.sea_state.realisations()
             ),
         ],
         vec![

@@ -242,5 +242,40 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
     let r = proto::Reductions::from_fractions([0.45, 0.9, 0.1]).unwrap();
     let expected = simulate(&model, &r, &sea, 15.0, 0.05).unwrap().to_bytes();
     assert!(std::fs::read(&out).unwrap() == expected);
+    // The wave train of one case of a per-case-waves campaign (campaign seed 11).
+    super::run_ok(
+        super::moorsim_cmd()
+            .args(["case", "--reductions", "0.45,0.9,0.1", "--duration", "15"])
+            .args([
+                "--segments",
+                "10",
+                "--seed",
+                "11",
+                "--waves-of-case",
+                "lhs:3",
+            ])
+            .arg("--model")
+            .arg(&toml)
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .arg("--out")
+            .arg(&out),
+    );
+    let campaign = proto::SeaState {
+        seed: 11,
+        seeds: proto::WaveSeeds::PerCase,
+        ..proto::SeaState::default()
+    };
+    let sea = SeaInput::from_state(&campaign.for_case(proto::CaseKind::Lhs, 3));
+    let per_case = simulate(&model, &r, &sea, 15.0, 0.05).unwrap().to_bytes();
+    assert!(per_case != expected, "another wave train");
+    assert!(std::fs::read(&out).unwrap() == per_case);
+    let bad = super::moorsim_cmd()
+        .args(["case", "--waves-of-case", "lhs-3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("KIND:INDEX"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -56,6 +56,10 @@ pub struct Args {
     /// Wave phase seed.
     #[arg(long, default_value_t = proto::sea_state::DEFAULT_WAVE_SEED)]
     seed: u64,
+    /// The wave train of case KIND:INDEX (grid:17, lhs:3) of a campaign with a wave
+    /// realisation per case and campaign seed `--seed` (its trace, bit for bit).
+    #[arg(long, value_name = "KIND:INDEX", value_parser = parse_case)]
+    waves_of_case: Option<(proto::CaseKind, u32)>,
     /// Significant wave height [m].
     #[arg(long, default_value_t = proto::sea_state::DEFAULT_HS_M)]
     hs: f64,
@@ -87,6 +91,22 @@ pub struct Args {
     format: Option<TraceFormat>,
 }
 
+/// `grid:17` → (Grid, 17).
+fn parse_case(s: &str) -> Result<(proto::CaseKind, u32), String> {
+    let (kind, index) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected KIND:INDEX (grid:17, lhs:3)"))?;
+    let kind = match kind {
+        "grid" => proto::CaseKind::Grid,
+        "lhs" => proto::CaseKind::Lhs,
+        _ => return Err(format!("{kind:?}: the design is grid or lhs")),
+    };
+    let index = index
+        .parse()
+        .map_err(|e| format!("{index:?}: not a case index ({e})"))?;
+    Ok((kind, index))
+}
+
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let reductions =
         proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
@@ -104,8 +124,17 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         current_m_s: args.current,
         current_heading_deg: args.current_heading,
         seed: args.seed,
+        seeds: if args.waves_of_case.is_some() {
+            proto::WaveSeeds::PerCase
+        } else {
+            proto::WaveSeeds::Shared
+        },
     };
     sea_state.validate().context("invalid sea state")?;
+    let sea_state = match args.waves_of_case {
+        Some((kind, index)) => sea_state.for_case(kind, index),
+        None => sea_state,
+    };
     let start = Instant::now();
     let model = args
         .model
