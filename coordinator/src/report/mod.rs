@@ -196,6 +196,11 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
             "This is a scaled-down run (fewer cases, shorter records, fewer epochs than the paper). Its numbers show the pipeline works; they are not comparable with the paper's.".into(),
         ));
     }
+    if info.spec.sea_state.seeds == proto::WaveSeeds::Shared {
+        blocks.push(Block::Note(
+            "Every case of this campaign sees the same wave train (the paper's set-up), the LHS test cases included: the test scores below measure damage identification in that wave train only. A network trained so can fail in any other one (our paper-scale model scores R² below 0 on LHS cases re-simulated in two other wave trains of the same sea state; BENCHMARKS.md). `coordinator run --per-case-waves` gives every case its own wave train, so that the test is on wave trains the network never saw.".into(),
+        ));
+    }
     summary(&mut blocks, &info, &cases);
     figure_5(&mut blocks, store, &cases).await?;
     training(&mut blocks, &run, &run_dir)?;
