@@ -105,6 +105,10 @@ async fn coordinator_run_resumes_reports_and_exports() {
         md.contains("not comparable with the paper"),
         "scaled-down runs say so"
     );
+    assert!(
+        md.contains("same wave train"),
+        "a one-wave-train campaign's report says what its test does not measure"
+    );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert_eq!(html.matches("<svg").count(), 4, "figures inlined");
     assert!(!html.contains("src=\"http"), "self-contained");
@@ -183,6 +187,51 @@ async fn coordinator_run_resumes_reports_and_exports() {
             case.id
         );
     }
+    // 5b. The dataset folder `train --dataset` reads: the same cases and traces, and
+    // the trained model scores its LHS cases exactly as the run's own test did.
+    let dir = scratch.0.join("dataset");
+    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
+        .args(["export", "--campaign", "1", "--format", "dir", "--db"])
+        .arg(out.join("moorfarm.db"))
+        .arg("--out")
+        .arg(&dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (data, dir_cases) = train::dataset_dir::read(&dir).unwrap();
+    assert_eq!(dir_cases.len(), 31);
+    for (k, (case, example)) in dir_cases.iter().zip(&data.examples).enumerate() {
+        assert_eq!(
+            (case.id, case.reductions),
+            (cases[k].id, cases[k].reductions)
+        );
+        assert_eq!(example.input, &values[k * 9 * 401..(k + 1) * 9 * 401]);
+    }
+    let trained = train::artifacts::load_trained(&out.join("model")).unwrap();
+    let lhs: Vec<usize> = (0..dir_cases.len())
+        .filter(|&i| dir_cases[i].kind == proto::CaseKind::Lhs)
+        .collect();
+    let (scores, predictions) = train::run::evaluate(&trained, &data, &dir_cases, &lhs).unwrap();
+    assert_eq!(predictions.len(), lhs.len());
+    for (k, key) in [(0, "mse"), (1, "mae"), (2, "r2")] {
+        let own = metrics["test_lhs"]["overall"][key].as_f64().unwrap();
+        let again = [scores.overall.mse, scores.overall.mae, scores.overall.r2][k];
+        assert!(
+            (own - again).abs() <= 1e-6 * own.abs().max(1.0),
+            "{key}: {own} vs {again}"
+        );
+    }
+    let again = Command::new(env!("CARGO_BIN_EXE_coordinator"))
+        .args(["export", "--campaign", "1", "--format", "dir", "--db"])
+        .arg(out.join("moorfarm.db"))
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        !again.status.success(),
+        "an existing folder is not overwritten"
+    );
     // 6. numpy, when present, reads the same arrays.
     let numpy = Command::new("python3")
         .args(["-c", "import numpy"])

@@ -7,6 +7,9 @@
 //!   over the grid cases, printed in the layout of the paper's Table 3.
 //! - `train predict --model RUN --trace FILE [--json]`: the three reductions of a trace
 //!   (binary `.bin`/`.mftr`, packed `.mftz` or CSV).
+//! - `train evaluate --model RUN --dataset DIR [--cases lhs|grid|all] [--json]`: a
+//!   trained model's scores on another dataset's cases (e.g. `coordinator export
+//!   --format dir` of a campaign in other wave trains).
 
 use std::path::PathBuf;
 
@@ -104,6 +107,21 @@ enum Command {
         #[command(flatten)]
         hyper: Hyper,
     },
+    /// Score a trained model on the cases of a dataset folder.
+    Evaluate {
+        /// Run folder of `train fit` (or of a coordinator training run).
+        #[arg(long)]
+        model: PathBuf,
+        /// Dataset folder (`coordinator export --format dir`).
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Which cases.
+        #[arg(long, value_enum, default_value_t = Cases::Lhs)]
+        cases: Cases,
+        /// Print JSON (metrics and per-case predictions).
+        #[arg(long)]
+        json: bool,
+    },
     /// Predict the reductions of one trace.
     Predict {
         /// Run folder of `train fit`.
@@ -116,6 +134,17 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Which cases of a dataset `train evaluate` scores.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Cases {
+    /// The Latin-hypercube (test) cases.
+    Lhs,
+    /// The grid cases.
+    Grid,
+    /// Every case.
+    All,
 }
 
 /// Entry point of the `train` binary.
@@ -174,6 +203,42 @@ pub fn main() -> anyhow::Result<()> {
             print!("{}", crate::cv::table_3_markdown(&cv));
             if let Some(path) = out {
                 write_json(&path, &cv)?;
+            }
+        }
+        Command::Evaluate {
+            model,
+            dataset,
+            cases: which,
+            json,
+        } => {
+            let trained = load_trained(&model).context("model")?;
+            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let ids: Vec<usize> = (0..cases.len())
+                .filter(|&i| match which {
+                    Cases::Lhs => cases[i].kind == CaseKind::Lhs,
+                    Cases::Grid => cases[i].kind == CaseKind::Grid,
+                    Cases::All => true,
+                })
+                .collect();
+            anyhow::ensure!(!ids.is_empty(), "the dataset has no {which:?} case");
+            let (m, predictions) = crate::run::evaluate(&trained, &data, &cases, &ids)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({"cases": ids.len(), "metrics": m, "predictions": predictions})
+                );
+            } else {
+                println!("{} cases", ids.len());
+                println!("| line | MSE [%²] | MAE [%] | R² |\n|---|---|---|---|");
+                let rows = [
+                    ("1", &m.lines[0]),
+                    ("2", &m.lines[1]),
+                    ("3", &m.lines[2]),
+                    ("overall", &m.overall),
+                ];
+                for (name, s) in rows {
+                    println!("| {name} | {:.4} | {:.4} | {:.5} |", s.mse, s.mae, s.r2);
+                }
             }
         }
         Command::Predict { model, trace, json } => {

@@ -1,6 +1,8 @@
 //! A whole training run on a dataset: split the grid cases, write the config, train
 //! with checkpoints, test on the LHS cases, write predictions and metrics. Shared by
-//! the `train fit` command and the coordinator's training runs.
+//! the `train fit` command and the coordinator's training runs. [`evaluate`] scores a
+//! trained model on any cases of any dataset of its record length (`train evaluate`:
+//! e.g. the LHS cases of another campaign, in other wave trains).
 
 use std::path::Path;
 
@@ -71,35 +73,12 @@ pub fn run(
     // Resumes from `out/last/` when an earlier run into `out` was interrupted.
     let trained = resume(data, &train, &val, config, out, on_epoch)?;
     save_trained(out, &trained)?;
-    let device = crate::device::inference()?;
-    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
-    let score = |ids: &[usize]| {
-        let p = predict_cases(
-            &trained.model,
-            &inputs,
-            data,
-            ids,
-            config.batch_size,
-            &device,
-        );
-        let a: Vec<[f32; OUTPUTS]> = ids.iter().map(|&i| data.examples[i].label).collect();
-        (metrics(&a, &p), p)
-    };
-    let (validation_metrics, _) = score(&val);
+    let (validation_metrics, _) = evaluate(&trained, data, cases, &val)?;
     let (test_lhs, predictions) = if lhs.is_empty() {
         (None, Vec::new())
     } else {
-        let (m, p) = score(&lhs);
-        let predictions = lhs
-            .iter()
-            .zip(p)
-            .map(|(&i, p)| Prediction {
-                id: cases[i].id,
-                actual_percent: data.examples[i].label,
-                predicted_percent: p,
-            })
-            .collect();
-        (Some(m), predictions)
+        let (m, p) = evaluate(&trained, data, cases, &lhs)?;
+        (Some(m), p)
     };
     let summary = RunMetrics {
         best_epoch: trained.best_epoch,
@@ -109,4 +88,48 @@ pub fn run(
     write_json(&out.join("predictions.json"), &predictions)?;
     write_json(&out.join("metrics.json"), &summary)?;
     Ok((trained, summary, predictions))
+}
+
+/// Cases predicted per batch where burn's forward pass is used (a GPU); the CPU path
+/// streams one record at a time.
+const EVALUATION_BATCH: usize = 32;
+
+/// Scores `trained` on cases `ids` of `data` (described by `cases`, same order): the
+/// metrics of eqs. 11a–c and one prediction per case, in `ids` order.
+///
+/// # Errors
+/// Records of another length than the model was trained on; an unavailable backend.
+pub fn evaluate(
+    trained: &Trained,
+    data: &Dataset,
+    cases: &[DatasetCase],
+    ids: &[usize],
+) -> Result<(Metrics, Vec<Prediction>), FitError> {
+    if data.samples != trained.samples {
+        return Err(FitError::Invalid(format!(
+            "the dataset's records have {} samples per channel, the model was trained on {}",
+            data.samples, trained.samples
+        )));
+    }
+    let device = crate::device::inference()?;
+    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
+    let predicted = predict_cases(
+        &trained.model,
+        &inputs,
+        data,
+        ids,
+        EVALUATION_BATCH,
+        &device,
+    );
+    let actual: Vec<[f32; OUTPUTS]> = ids.iter().map(|&i| data.examples[i].label).collect();
+    let predictions = ids
+        .iter()
+        .zip(&predicted)
+        .map(|(&i, p)| Prediction {
+            id: cases[i].id,
+            actual_percent: data.examples[i].label,
+            predicted_percent: *p,
+        })
+        .collect();
+    Ok((metrics(&actual, &predicted), predictions))
 }

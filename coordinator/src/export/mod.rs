@@ -14,7 +14,10 @@
 //! | `channels`   | `<U5` | `(9,)`            | channel names                         |
 //!
 //! plus `campaign.json` (the campaign spec, model included). The `parquet` format is
-//! the same data in long form: see [`parquet`].
+//! the same data in long form: see [`parquet`]. The `dir` format is the dataset folder
+//! the `train` command reads (`train fit|cv|evaluate --dataset DIR`, see
+//! `train::dataset_dir`): `cases.json` and one binary trace per case in `traces/`,
+//! plus `campaign.json`.
 
 pub mod npy;
 pub mod parquet;
@@ -36,6 +39,8 @@ pub enum Format {
     Npz,
     /// Apache Parquet, one row per sample (pandas, polars, DuckDB, Spark).
     Parquet,
+    /// A dataset folder for `train --dataset` (`cases.json` + `traces/ID.mftr`).
+    Dir,
 }
 
 /// Flags of `coordinator export`.
@@ -53,7 +58,7 @@ pub struct ExportArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Npz)]
     pub format: Format,
-    /// Output file.
+    /// Output file (a folder for `--format dir`).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -100,6 +105,7 @@ pub async fn export(
     tokio::task::spawn_blocking(move || match format {
         Format::Npz => write_npz(&out, &cases, &paths, &spec),
         Format::Parquet => write_parquet(&out, &cases, &paths),
+        Format::Dir => write_dir(&out, &cases, &paths, &spec),
     })
     .await
     .context("export thread")?
@@ -180,6 +186,55 @@ fn write_npz(
         cases: n,
         samples,
         bytes: std::fs::metadata(out)?.len(),
+    })
+}
+
+/// The dataset folder of `train --dataset`, written into `out.partial` and renamed
+/// when complete (an interrupted export leaves no folder that looks whole).
+fn write_dir(
+    out: &Path,
+    cases: &[CaseInfo],
+    paths: &[PathBuf],
+    spec: &[u8],
+) -> anyhow::Result<Exported> {
+    if out.exists() {
+        bail!("{} exists: export into a new folder", out.display());
+    }
+    let tmp = out.with_extension("partial");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).with_context(|| tmp.display().to_string())?;
+    }
+    std::fs::create_dir_all(tmp.join("traces")).with_context(|| tmp.display().to_string())?;
+    let mut index = Vec::with_capacity(cases.len());
+    let (mut samples, mut bytes_written) = (None, 0_u64);
+    for (c, path) in cases.iter().zip(paths) {
+        let bytes = crate::trace_file::read(path).with_context(|| path.display().to_string())?;
+        let t = Trace::from_bytes(&bytes).with_context(|| path.display().to_string())?;
+        if *samples.get_or_insert(t.len()) != t.len() {
+            bail!(
+                "case {}: {} samples, the first case has {samples:?}",
+                c.id,
+                t.len()
+            );
+        }
+        let rel = format!("traces/{}.mftr", c.id);
+        std::fs::write(tmp.join(&rel), &bytes).with_context(|| rel.clone())?;
+        bytes_written += bytes.len() as u64;
+        index.push(train::dataset_dir::DatasetCase {
+            id: c.id,
+            kind: c.kind,
+            index: c.index,
+            reductions: c.reductions,
+            trace: rel,
+        });
+    }
+    train::artifacts::write_json(&tmp.join("cases.json"), &index)?;
+    std::fs::write(tmp.join("campaign.json"), spec)?;
+    std::fs::rename(&tmp, out).with_context(|| out.display().to_string())?;
+    Ok(Exported {
+        cases: cases.len(),
+        samples: samples.unwrap_or(0),
+        bytes: bytes_written,
     })
 }
 
