@@ -33,6 +33,17 @@ fn run_command(out: &Path, port: u16) -> Command {
     cmd
 }
 
+/// `coordinator export` of campaign 1 of the run in `out` as `format` into `to`.
+fn export(out: &Path, format: &str, to: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_coordinator"))
+        .args(["export", "--campaign", "1", "--format", format, "--db"])
+        .arg(out.join("moorfarm.db"))
+        .arg("--out")
+        .arg(to)
+        .output()
+        .unwrap()
+}
+
 fn run_to_end(out: &Path) -> String {
     let child = run_command(out, free_port()).spawn().unwrap();
     let output = child.wait_with_output().unwrap();
@@ -157,14 +168,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
 
     // 5. Export and read back.
     let npz = scratch.0.join("dataset.npz");
-    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
-        .args(["export", "--campaign", "1", "--format", "npz", "--db"])
-        .arg(out.join("moorfarm.db"))
-        .arg("--out")
-        .arg(&npz)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(export(&out, "npz", &npz).status.success());
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&npz).unwrap()).unwrap();
     let mut array = |name: &str| npy::read(&mut zip.by_name(name).unwrap()).unwrap();
     let traces = array("traces.npy");
@@ -190,14 +194,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
     // 5b. The dataset folder `train --dataset` reads: the same cases and traces, and
     // the trained model scores its LHS cases exactly as the run's own test did.
     let dir = scratch.0.join("dataset");
-    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
-        .args(["export", "--campaign", "1", "--format", "dir", "--db"])
-        .arg(out.join("moorfarm.db"))
-        .arg("--out")
-        .arg(&dir)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(export(&out, "dir", &dir).status.success());
     let (data, dir_cases) = train::dataset_dir::read(&dir).unwrap();
     assert_eq!(dir_cases.len(), 31);
     for (k, (case, example)) in dir_cases.iter().zip(&data.examples).enumerate() {
@@ -221,13 +218,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
             "{key}: {own} vs {again}"
         );
     }
-    let again = Command::new(env!("CARGO_BIN_EXE_coordinator"))
-        .args(["export", "--campaign", "1", "--format", "dir", "--db"])
-        .arg(out.join("moorfarm.db"))
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let again = export(&out, "dir", &dir);
     assert!(
         !again.status.success(),
         "an existing folder is not overwritten"
@@ -268,14 +259,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
     }
     // 7. Parquet: one row per sample, the same numbers.
     let pq = scratch.0.join("dataset.parquet");
-    let status = Command::new(env!("CARGO_BIN_EXE_coordinator"))
-        .args(["export", "--campaign", "1", "--format", "parquet", "--db"])
-        .arg(out.join("moorfarm.db"))
-        .arg("--out")
-        .arg(&pq)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(export(&out, "parquet", &pq).status.success());
     {
         use parquet::file::reader::{FileReader, SerializedFileReader};
         use parquet::record::RowAccessor;
