@@ -51,14 +51,11 @@ async fn main() -> anyhow::Result<()> {
     let train_ids: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
     let val_ids: Vec<usize> = va.iter().map(|&k| grid[k]).collect();
     let normalisation = train::data::Normalisation::fit(&data, &train_ids);
-    let inputs = normalisation.apply_all(&data);
     let device = train::device::inference()?;
     let best = data_dir.join("runs").join(run.to_string()).join("best");
     let model = train::artifacts::load_weights(&best, data.samples, &device)?;
     for (name, ids) in [("validation", &val_ids), ("LHS test", &lhs)] {
-        let predicted = train::fit::predict_cases(&model, &inputs, &data, ids, 32, &device);
-        let actual: Vec<[f32; 3]> = ids.iter().map(|&i| data.examples[i].label).collect();
-        let m = train::metrics::metrics(&actual, &predicted);
+        let (m, _) = train::fit::score(&model, &normalisation, &data, ids, &device);
         println!(
             "{name} ({} cases): {}",
             ids.len(),

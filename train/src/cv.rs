@@ -10,11 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{RunConfig, read_json, save_config, save_trained, write_json};
 use crate::data::{Dataset, folds, shuffled};
-use crate::fit::{
-    EpochRecord, FitError, TrainConfig, fit, predict_cases, remove_checkpoint, resume,
-};
-use crate::metrics::{Metrics, Scores, metrics};
-use crate::model::OUTPUTS;
+use crate::fit::{EpochRecord, FitError, TrainConfig, fit, remove_checkpoint, resume, score};
+use crate::metrics::{Metrics, Scores};
 
 /// Fraction of the training folds used to select the epoch.
 pub const SELECTION_FRACTION: f64 = 0.1;
@@ -156,19 +153,16 @@ pub fn cross_validate(
             }
             None => fit(data, &train, &selection, config, None, epoch)?,
         };
-        let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
-        let predicted = predict_cases(
+        let (metrics, _) = score(
             &trained.model,
-            &inputs,
+            &trained.normalisation,
             data,
             &held,
-            config.batch_size,
             &crate::device::inference()?,
         );
-        let actual: Vec<[f32; OUTPUTS]> = held.iter().map(|&i| data.examples[i].label).collect();
         let r = FoldResult {
             fold: f + 1,
-            metrics: metrics(&actual, &predicted),
+            metrics,
             best_epoch: trained.best_epoch,
         };
         if let (Some(d), Some(path)) = (&fold_dir, &done) {

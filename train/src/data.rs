@@ -81,6 +81,11 @@ impl Dataset {
     pub fn is_empty(&self) -> bool {
         self.examples.is_empty()
     }
+
+    /// The labels [%] of cases `ids`, in `ids` order.
+    pub fn labels(&self, ids: &[usize]) -> Vec<[f32; OUTPUTS]> {
+        ids.iter().map(|&i| self.examples[i].label).collect()
+    }
 }
 
 /// Per-channel mean and standard deviation.

@@ -250,9 +250,8 @@ fn batch(
     )
 }
 
-/// Predictions [%] of `model` for cases `ids` (inference, batched). On the flex
-/// backend the records go through [`crate::infer`]'s kernels (the same function,
-/// ≈ 5× faster than burn's forward pass on this network); on a GPU through burn.
+/// Predictions [%] of `model` for cases `ids`, whose standardised records `inputs`
+/// holds (indexed like `data`; inference, batched).
 pub fn predict_cases(
     model: &Cnn,
     inputs: &[Vec<f32>],
@@ -261,13 +260,53 @@ pub fn predict_cases(
     batch_size: usize,
     device: &Device,
 ) -> Vec<[f32; OUTPUTS]> {
-    if let Some(cpu) = cpu_network(model, data.samples, device) {
-        let records: Vec<&[f32]> = ids.iter().map(|&i| inputs[i].as_slice()).collect();
-        return cpu.forward(&records);
+    let records: Vec<&[f32]> = ids.iter().map(|&i| inputs[i].as_slice()).collect();
+    predict_records(model, &records, data.samples, batch_size, device)
+}
+
+/// Scores `model` on cases `ids` of `data`, standardising just those records with
+/// `normalisation`: the metrics of eqs. 11a–c and the predictions [%], in `ids` order.
+pub fn score(
+    model: &Cnn,
+    normalisation: &Normalisation,
+    data: &Dataset,
+    ids: &[usize],
+    device: &Device,
+) -> (crate::metrics::Metrics, Vec<[f32; OUTPUTS]>) {
+    let standardised: Vec<Vec<f32>> = ids
+        .iter()
+        .map(|&i| normalisation.apply(&data.examples[i].input, data.samples))
+        .collect();
+    let records: Vec<&[f32]> = standardised.iter().map(Vec::as_slice).collect();
+    let predicted = predict_records(model, &records, data.samples, SCORING_BATCH, device);
+    (
+        crate::metrics::metrics(&data.labels(ids), &predicted),
+        predicted,
+    )
+}
+
+/// Records per batch where [`score`] uses burn's forward pass (a GPU); the CPU path
+/// streams one record at a time.
+const SCORING_BATCH: usize = 32;
+
+/// Predictions [%] of `model` for standardised `9 × samples` records (inference,
+/// batched). On the flex backend the records go through [`crate::infer`]'s kernels
+/// (the same function, ≈ 5× faster than burn's forward pass on this network); on a
+/// GPU through burn.
+fn predict_records(
+    model: &Cnn,
+    records: &[&[f32]],
+    samples: usize,
+    batch_size: usize,
+    device: &Device,
+) -> Vec<[f32; OUTPUTS]> {
+    if let Some(cpu) = cpu_network(model, samples, device) {
+        return cpu.forward(records);
     }
-    let mut out = Vec::with_capacity(ids.len());
-    for chunk in ids.chunks(batch_size.max(1)) {
-        let (x, _) = batch(inputs, data, chunk, device);
+    let mut out = Vec::with_capacity(records.len());
+    for chunk in records.chunks(batch_size.max(1)) {
+        let x: Vec<f32> = chunk.concat();
+        let x = Tensor::from_data(TensorData::new(x, [chunk.len(), CHANNELS, samples]), device);
         let y = model.forward(x).into_data();
         let values: Vec<f32> = y.try_to_vec::<f32>().unwrap_or_default();
         out.extend(values.chunks_exact(OUTPUTS).map(|r| [r[0], r[1], r[2]]));
@@ -433,7 +472,7 @@ fn fit_from(
     let mut optim = AdamConfig::new().with_epsilon(config.adam_epsilon).init();
     let mut history = Vec::with_capacity(config.epochs);
     let mut best: Option<(f64, usize, Cnn)> = None;
-    let actual: Vec<[f32; OUTPUTS]> = validation.iter().map(|&i| data.examples[i].label).collect();
+    let actual = data.labels(validation);
     let mut schedule = Schedule::new(config);
     let mut first_epoch = 1;
     let saved = checkpoint_dir.filter(|_| resume).and_then(|d| {

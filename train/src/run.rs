@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
 use crate::data::{Dataset, train_validation_split};
 use crate::dataset_dir::DatasetCase;
-use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, predict_cases, resume};
-use crate::metrics::{Metrics, metrics};
+use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, resume, score};
+use crate::metrics::Metrics;
 use crate::model::OUTPUTS;
 
 /// One LHS prediction (the paper's Fig. 7).
@@ -90,10 +90,6 @@ pub fn run(
     Ok((trained, summary, predictions))
 }
 
-/// Cases predicted per batch where burn's forward pass is used (a GPU); the CPU path
-/// streams one record at a time.
-const EVALUATION_BATCH: usize = 32;
-
 /// Scores `trained` on cases `ids` of `data` (described by `cases`, same order): the
 /// metrics of eqs. 11a–c and one prediction per case, in `ids` order.
 ///
@@ -112,16 +108,7 @@ pub fn evaluate(
         )));
     }
     let device = crate::device::inference()?;
-    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(data);
-    let predicted = predict_cases(
-        &trained.model,
-        &inputs,
-        data,
-        ids,
-        EVALUATION_BATCH,
-        &device,
-    );
-    let actual: Vec<[f32; OUTPUTS]> = ids.iter().map(|&i| data.examples[i].label).collect();
+    let (metrics, predicted) = score(&trained.model, &trained.normalisation, data, ids, &device);
     let predictions = ids
         .iter()
         .zip(&predicted)
@@ -131,5 +118,5 @@ pub fn evaluate(
             predicted_percent: *p,
         })
         .collect();
-    Ok((metrics(&actual, &predicted), predictions))
+    Ok((metrics, predictions))
 }
