@@ -837,12 +837,20 @@ impl Store {
         } else {
             Vec::new()
         };
+        let campaign_id: i64 = r.get(1);
+        let kind = kind_of(r.get::<&str, _>(2))?;
+        let index = u32::try_from(r.get::<i64, _>(3)).unwrap_or(0);
+        let meta = self
+            .campaign_meta(campaign_id)
+            .await?
+            .ok_or_else(|| StoreError::Corrupt(format!("case {id}: no campaign {campaign_id}")))?;
         Ok(CaseInfo {
             id,
-            campaign_id: r.get(1),
-            kind: kind_of(r.get::<&str, _>(2))?,
-            index: u32::try_from(r.get::<i64, _>(3)).unwrap_or(0),
+            campaign_id,
+            kind,
+            index,
             reductions: [r.get(4), r.get(5), r.get(6)],
+            wave_seed: meta.spec.sea_state.for_case(kind, index).seed,
             status: status_of(r.get::<&str, _>(7))?,
             attempts: u32::try_from(attempts).unwrap_or(0),
             worker: r.get(9),

@@ -257,6 +257,7 @@ async fn execute_inner(
                 kind: c.kind,
                 index: c.index,
                 reductions: c.reductions,
+                wave_seed: None,
                 trace: c.path.display().to_string(),
             });
         }

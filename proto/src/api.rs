@@ -285,6 +285,9 @@ pub struct CaseInfo {
     pub index: u32,
     /// Stiffness reductions of lines 1–3 (fractions).
     pub reductions: [f64; 3],
+    /// Seed of the wave train this case is simulated in: the campaign's sea-state seed,
+    /// or with `seeds: per_case` its own ([`crate::SeaState::for_case`]).
+    pub wave_seed: u64,
     /// Status.
     pub status: CaseStatus,
     /// Leases handed out so far.

@@ -66,6 +66,15 @@ async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim(
             .count(),
         5
     );
+    // Each case names its own wave train, the one its lease carried.
+    let seeds: std::collections::HashSet<u64> = cases.iter().map(|c| c.wave_seed).collect();
+    assert_eq!(seeds.len(), 32, "every case has its own wave train");
+    for case in &cases {
+        assert_eq!(
+            case.wave_seed,
+            spec.sea_state.for_case(case.kind, case.index).seed
+        );
+    }
     // Compare a spread of cases (every trace is checked for shape; a sample of grid
     // and LHS cases bit for bit, to keep the test short).
     for (k, case) in cases.iter().enumerate() {

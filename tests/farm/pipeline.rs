@@ -174,6 +174,13 @@ async fn coordinator_run_resumes_reports_and_exports() {
     let traces = array("traces.npy");
     let labels = array("labels.npy");
     let ids = array("case_id.npy").i64s();
+    let wave_seeds = array("wave_seed.npy").u64s();
+    let spec: proto::api::CampaignSpec = {
+        let mut json = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("campaign.json").unwrap(), &mut json)
+            .unwrap();
+        serde_json::from_str(&json).unwrap()
+    };
     assert_eq!(traces.descr, "<f4");
     assert_eq!(traces.shape, vec![31, 9, 401]);
     assert_eq!(labels.shape, vec![31, 3]);
@@ -181,6 +188,8 @@ async fn coordinator_run_resumes_reports_and_exports() {
     let labels = labels.f64s();
     for (k, case) in cases.iter().enumerate() {
         assert_eq!(ids[k], case.id);
+        assert_eq!(wave_seeds[k], case.wave_seed);
+        assert_eq!(case.wave_seed, spec.sea_state.seed, "one shared wave train");
         assert_eq!(&labels[3 * k..3 * k + 3], &case.reductions);
         let t = proto::Trace::from_bytes(&trace_bytes(&c.url, case.id).await).unwrap();
         let flat: Vec<f32> = t.channels.concat();
@@ -199,8 +208,8 @@ async fn coordinator_run_resumes_reports_and_exports() {
     assert_eq!(dir_cases.len(), 31);
     for (k, (case, example)) in dir_cases.iter().zip(&data.examples).enumerate() {
         assert_eq!(
-            (case.id, case.reductions),
-            (cases[k].id, cases[k].reductions)
+            (case.id, case.reductions, case.wave_seed),
+            (cases[k].id, cases[k].reductions, Some(cases[k].wave_seed))
         );
         assert_eq!(example.input, &values[k * 9 * 401..(k + 1) * 9 * 401]);
     }
@@ -275,6 +284,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
             let (k, s) = (i / 401, i % 401);
             assert_eq!(row.get_long(0).unwrap(), cases[k].id);
             assert_eq!(row.get_double(4).unwrap(), cases[k].reductions[1]);
+            assert_eq!(row.get_ulong(16).unwrap(), cases[k].wave_seed);
             for ch in 0..9 {
                 assert_eq!(
                     row.get_float(7 + ch).unwrap(),

@@ -2,7 +2,8 @@
 //! trace per case (the farm's upload format).
 //!
 //! ```text
-//! DIR/cases.json        [{"id", "kind": "grid"|"lhs", "index", "reductions": [r1, r2, r3], "trace": "traces/…"}]
+//! DIR/cases.json        [{"id", "kind": "grid"|"lhs", "index", "reductions": [r1, r2, r3],
+//!                         "wave_seed" (optional), "trace": "traces/…"}]
 //! DIR/traces/ID.mftr    proto::Trace binary
 //! ```
 
@@ -25,6 +26,9 @@ pub struct DatasetCase {
     pub index: u32,
     /// Reductions of lines 1–3 (fractions).
     pub reductions: [f64; 3],
+    /// Seed of the wave train the case was simulated in, where known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wave_seed: Option<u64>,
     /// Trace file, relative to the folder.
     pub trace: String,
 }

@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 use sim::platform::simulate::{SeaInput, simulate};
 use train::data::{Dataset, train_validation_split};
-use train::fit::{TrainConfig, fit, predict_cases};
+use train::fit::{TrainConfig, fit, score};
 
 /// Levels per line of the small grid.
 const LEVELS: u32 = 4;
@@ -45,17 +45,13 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
         ..TrainConfig::default()
     };
     let trained = fit(&data, &train, &held_out, &config, None, |_| true).unwrap();
-    let inputs: Vec<Vec<f32>> = trained.normalisation.apply_all(&data);
-    let predicted = predict_cases(
+    let (m, _) = score(
         &trained.model,
-        &inputs,
+        &trained.normalisation,
         &data,
         &held_out,
-        16,
         &burn::tensor::Device::flex(),
     );
-    let actual: Vec<[f32; 3]> = held_out.iter().map(|&i| data.examples[i].label).collect();
-    let m = train::metrics::metrics(&actual, &predicted);
     eprintln!(
         "simulated {} cases in {simulated:.1} s, trained {} epochs in {:.1} s; best epoch {}; held-out {m:?}",
         data.len(),
@@ -97,6 +93,7 @@ fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
                     kind: c.kind,
                     index: c.index,
                     reductions: c.reductions.as_fractions(),
+                    wave_seed: None,
                     trace: format!("traces/{id}.mftr"),
                 },
                 trace,

@@ -9,6 +9,7 @@
 //! | `case_id`    | `<i8` | `(n,)`            | the coordinator's case ids            |
 //! | `kind`       | `<U4` | `(n,)`            | `grid` or `lhs`                       |
 //! | `index`      | `<i8` | `(n,)`            | index within the design               |
+//! | `wave_seed`  | `<u8` | `(n,)`            | seed of the case's wave train         |
 //! | `sim_wall_s` | `<f8` | `(n,)`            | simulation wall time (NaN if unknown) |
 //! | `dt_s`       | `<f8` | `()`              | sampling step [s]                     |
 //! | `channels`   | `<U5` | `(9,)`            | channel names                         |
@@ -163,6 +164,12 @@ fn write_npz(
         &[n],
         &cases.iter().map(|c| i64::from(c.index)).collect::<Vec<_>>(),
     )?;
+    zip.start_file("wave_seed.npy", options)?;
+    npy::write_u64(
+        &mut zip,
+        &[n],
+        &cases.iter().map(|c| c.wave_seed).collect::<Vec<_>>(),
+    )?;
     zip.start_file("sim_wall_s.npy", options)?;
     npy::write_f64(
         &mut zip,
@@ -225,6 +232,7 @@ fn write_dir(
             kind: c.kind,
             index: c.index,
             reductions: c.reductions,
+            wave_seed: Some(c.wave_seed),
             trace: rel,
         });
     }

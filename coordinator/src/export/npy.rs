@@ -33,16 +33,26 @@ pub fn header(descr: &str, shape: &[usize]) -> Vec<u8> {
     out
 }
 
-/// Writes a whole array of little-endian scalars.
+/// Writes a whole array of dtype `descr` from its scalars' little-endian bytes.
+fn write_le<const N: usize>(
+    w: &mut impl Write,
+    descr: &str,
+    shape: &[usize],
+    values: impl Iterator<Item = [u8; N]>,
+) -> std::io::Result<()> {
+    w.write_all(&header(descr, shape))?;
+    for v in values {
+        w.write_all(&v)?;
+    }
+    Ok(())
+}
+
+/// Writes a whole `float64` array.
 ///
 /// # Errors
 /// The writer fails.
 pub fn write_f64(w: &mut impl Write, shape: &[usize], values: &[f64]) -> std::io::Result<()> {
-    w.write_all(&header("<f8", shape))?;
-    for v in values {
-        w.write_all(&v.to_le_bytes())?;
-    }
-    Ok(())
+    write_le(w, "<f8", shape, values.iter().map(|v| v.to_le_bytes()))
 }
 
 /// Writes a whole `int64` array.
@@ -50,11 +60,15 @@ pub fn write_f64(w: &mut impl Write, shape: &[usize], values: &[f64]) -> std::io
 /// # Errors
 /// The writer fails.
 pub fn write_i64(w: &mut impl Write, shape: &[usize], values: &[i64]) -> std::io::Result<()> {
-    w.write_all(&header("<i8", shape))?;
-    for v in values {
-        w.write_all(&v.to_le_bytes())?;
-    }
-    Ok(())
+    write_le(w, "<i8", shape, values.iter().map(|v| v.to_le_bytes()))
+}
+
+/// Writes a whole `uint64` array.
+///
+/// # Errors
+/// The writer fails.
+pub fn write_u64(w: &mut impl Write, shape: &[usize], values: &[u64]) -> std::io::Result<()> {
+    write_le(w, "<u8", shape, values.iter().map(|v| v.to_le_bytes()))
 }
 
 /// Writes a 1-D array of fixed-width Unicode strings (`<U{width}`, UTF-32LE, padded
@@ -95,28 +109,31 @@ pub struct Array {
 }
 
 impl Array {
+    /// The data as `N`-byte little-endian words.
+    fn words<const N: usize>(&self) -> impl Iterator<Item = [u8; N]> + '_ {
+        self.data
+            .chunks_exact(N)
+            .map(|b| b.try_into().unwrap_or([0; N]))
+    }
+
     /// The data as `f32` (for `<f4` arrays).
     pub fn f32s(&self) -> Vec<f32> {
-        self.data
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect()
+        self.words().map(f32::from_le_bytes).collect()
     }
 
     /// The data as `f64` (for `<f8` arrays).
     pub fn f64s(&self) -> Vec<f64> {
-        self.data
-            .chunks_exact(8)
-            .map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
-            .collect()
+        self.words().map(f64::from_le_bytes).collect()
     }
 
     /// The data as `i64` (for `<i8` arrays).
     pub fn i64s(&self) -> Vec<i64> {
-        self.data
-            .chunks_exact(8)
-            .map(|b| i64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
-            .collect()
+        self.words().map(i64::from_le_bytes).collect()
+    }
+
+    /// The data as `u64` (for `<u8` arrays).
+    pub fn u64s(&self) -> Vec<u64> {
+        self.words().map(u64::from_le_bytes).collect()
     }
 }
 

@@ -2,7 +2,9 @@
 //! read most directly), one row group per case, uncompressed plain encoding:
 //!
 //! `case_id INT64, kind UTF8, index INT64, r1 r2 r3 DOUBLE (reductions, fractions),
-//! t_s DOUBLE, surge sway heave roll pitch yaw T1 T2 T3 FLOAT`
+//! t_s DOUBLE, surge sway heave roll pitch yaw T1 T2 T3 FLOAT, wave_seed UINT64`
+//! (the seed of the case's wave train; last, so the earlier columns keep their
+//! positions)
 //!
 //! `pandas.read_parquet(f).pivot(...)` or `groupby("case_id")` gives the traces back.
 
@@ -35,6 +37,7 @@ pub const SCHEMA: &str = "message moorfarm_dataset {
     REQUIRED FLOAT T1;
     REQUIRED FLOAT T2;
     REQUIRED FLOAT T3;
+    REQUIRED INT64 wave_seed (INTEGER(64, false));
 }";
 
 /// Writes `cases` (with their traces, read one at a time from `load`) to `out`.
@@ -80,9 +83,16 @@ pub fn write(
                     let times: Vec<f64> = (0..n).map(|i| i as f64 * t.dt_s).collect();
                     col.typed::<DoubleType>().write_batch(&times, None, None)?
                 }
-                _ => col
-                    .typed::<FloatType>()
-                    .write_batch(&t.channels[column - 7], None, None)?,
+                7..=15 => {
+                    col.typed::<FloatType>()
+                        .write_batch(&t.channels[column - 7], None, None)?
+                }
+                // Parquet stores an unsigned 64-bit column as INT64 bits.
+                _ => col.typed::<Int64Type>().write_batch(
+                    &vec![i64::from_le_bytes(c.wave_seed.to_le_bytes()); n],
+                    None,
+                    None,
+                )?,
             };
             col.close()?;
             column += 1;
