@@ -25,6 +25,15 @@ pub const CV_DIR: &str = "cv";
 /// Default share of the grid cases held out for validation (paper: 200 of 1,000).
 pub const DEFAULT_VALIDATION_FRACTION: f64 = 0.2;
 
+/// Most cross-validation folds a request may ask for.
+pub const MAX_CV_FOLDS: usize = 20;
+
+/// Whether `k` is a valid number of cross-validation folds: 0 (none) or 2 to
+/// [`MAX_CV_FOLDS`].
+pub fn valid_folds(k: usize) -> bool {
+    k == 0 || (2..=MAX_CV_FOLDS).contains(&k)
+}
+
 /// `POST /v1/campaigns/{id}/training-runs` body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

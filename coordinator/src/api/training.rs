@@ -7,7 +7,7 @@ use axum::response::{IntoResponse, Response};
 
 use super::{AdminToken, AnyToken, ApiError, AppState};
 use crate::store::TrainingRunRow;
-use crate::training::{TrainingRequest, execute};
+use crate::training::{MAX_CV_FOLDS, TrainingRequest, execute, valid_folds};
 
 /// Checks a training request; `at` prefixes the field names (`train_when_complete.`).
 ///
@@ -18,10 +18,10 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
         .config
         .validate()
         .map_err(|e| ApiError::invalid_field(format!("{at}config"), e.to_string()))?;
-    if request.cross_validation_folds == 1 || request.cross_validation_folds > 20 {
+    if !valid_folds(request.cross_validation_folds) {
         return Err(ApiError::invalid_field(
             format!("{at}cross_validation_folds"),
-            "must be 0 (none) or in [2, 20]",
+            format!("must be 0 (none) or in [2, {MAX_CV_FOLDS}]"),
         ));
     }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {

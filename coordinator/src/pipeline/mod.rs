@@ -26,6 +26,7 @@ use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
 
 use crate::config::Config;
 use crate::store::TrainingRunRow;
+use crate::training::{MAX_CV_FOLDS, TrainingRequest, valid_folds};
 pub use preset::Preset;
 use progress::{Mode, Progress};
 
@@ -71,6 +72,11 @@ pub struct RunArgs {
     /// Another campaign (default folder moorfarm-PRESET-per-case-waves).
     #[arg(long)]
     pub per_case_waves: bool,
+    /// Cross-validation folds after the main fit (default: the preset's, 5 for the
+    /// paper presets; 0: none — at paper scale on a CPU the folds take about a day).
+    /// Another number than an existing training run's starts a new run.
+    #[arg(long, value_parser = parse_folds)]
+    pub cv_folds: Option<usize>,
 }
 
 impl RunArgs {
@@ -84,6 +90,15 @@ impl RunArgs {
         spec
     }
 
+    /// The training run this run starts or follows.
+    fn training(&self) -> TrainingRequest {
+        let mut request = self.preset.training();
+        if let Some(k) = self.cv_folds {
+            request.cross_validation_folds = k;
+        }
+        request
+    }
+
     /// The default output folder.
     fn default_out(&self) -> PathBuf {
         let suffix = if self.per_case_waves {
@@ -92,6 +107,16 @@ impl RunArgs {
             ""
         };
         PathBuf::from(format!("moorfarm-{}{suffix}", self.preset.name()))
+    }
+}
+
+/// `--cv-folds`: 0, or 2 to [`MAX_CV_FOLDS`].
+fn parse_folds(text: &str) -> Result<usize, String> {
+    let k: usize = text.parse().map_err(|e| format!("{e}"))?;
+    if valid_folds(k) {
+        Ok(k)
+    } else {
+        Err(format!("{k} folds: use 0 (none) or 2 to {MAX_CV_FOLDS}"))
     }
 }
 
@@ -402,7 +427,7 @@ async fn train(
     info: &CampaignInfo,
     progress: &mut Progress,
 ) -> anyhow::Result<TrainingRunRow> {
-    let mut request = args.preset.training();
+    let mut request = args.training();
     let runs: Vec<TrainingRunRow> = api
         .get(&format!("/v1/campaigns/{campaign}/training-runs"))
         .await?;
@@ -465,6 +490,43 @@ async fn train(
                 );
             }
             _ => tokio::time::sleep(POLL).await,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser as _;
+
+    use super::*;
+
+    #[derive(Debug, clap::Parser)]
+    struct Flags {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    fn parse(args: &[&str]) -> Result<RunArgs, clap::Error> {
+        Flags::try_parse_from(std::iter::once("run").chain(args.iter().copied())).map(|f| f.run)
+    }
+
+    #[test]
+    fn cv_folds_override_the_presets_and_reject_one_or_too_many() {
+        let default = parse(&["--preset", "paper-cpu"]).unwrap().training();
+        assert_eq!(default.cross_validation_folds, preset::PAPER_FOLDS);
+        let none = parse(&["--preset", "paper-cpu", "--cv-folds", "0"]).unwrap();
+        let request = none.training();
+        assert_eq!(request.cross_validation_folds, 0);
+        assert_eq!(request.config, default.config, "only the folds change");
+        assert_eq!(
+            parse(&["--cv-folds", "10"])
+                .unwrap()
+                .training()
+                .cross_validation_folds,
+            10
+        );
+        for bad in ["1", "21", "-2", "five"] {
+            assert!(parse(&["--cv-folds", bad]).is_err(), "{bad}");
         }
     }
 }
