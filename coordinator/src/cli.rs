@@ -96,6 +96,8 @@ pub fn main() -> anyhow::Result<()> {
     if let Command::Worker(args) = cli.command {
         return worker::cli::run(args);
     }
+    // Before any thread: trainings run on worker threads (see `train::alloc`).
+    train::alloc::one_arena();
     init_tracing(cli.log_json, default_filter);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

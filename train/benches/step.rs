@@ -3,7 +3,9 @@
 //! on burn's flex CPU backend and in `train::infer`'s own kernels; with `epoch`, one
 //! whole epoch of 800 cases (25 steps).
 //!
-//! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch]`
+//! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch] [thread]`
+//! (`thread`: everything on a spawned thread, as a training in the coordinator or in
+//! parallel cross-validation folds runs, instead of the main thread)
 //! (`--no-default-features` leaves out the AVX-512 kernels). On a GPU build
 //! (`--features wgpu` or `cuda`), `MOORFARM_DEVICE=wgpu` or `cuda` times burn on the GPU.
 
@@ -14,7 +16,23 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Distribution, Tensor};
 use train::model::Cnn;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type BenchResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
+
+fn main() -> BenchResult {
+    // As the `coordinator` and `train` binaries do; `MOORFARM_BENCH_ARENAS=1` leaves
+    // glibc's arena per thread (what a spawned thread's training then costs).
+    if std::env::var_os("MOORFARM_BENCH_ARENAS").is_none() {
+        train::alloc::one_arena();
+    }
+    if std::env::args().any(|a| a == "thread") {
+        return std::thread::spawn(bench)
+            .join()
+            .map_err(|_| "the bench thread panicked")?;
+    }
+    bench()
+}
+
+fn bench() -> BenchResult {
     let steps: usize = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())

@@ -14,6 +14,13 @@
 //! The setting is process-wide and stays: [`TrainingHeap::enter`] makes it when a
 //! training starts, and hands the heap's free pages back to the system when the
 //! training ends (the coordinator is a long-lived process).
+//!
+//! It covers glibc's main arena only. A thread other than the main one allocates from
+//! an arena of its own, made of 64 MiB heaps that glibc maps and unmaps as they fill
+//! and empty: a training on such a thread (the coordinator's, a cross-validation fold)
+//! faults its pages in again every step — measured, 3.1 s per step against 1.9 s on the
+//! main thread, 16× the page faults. [`one_arena`], called by a binary before it starts
+//! any thread, keeps every thread on the main arena.
 
 /// Largest heap top glibc keeps without trimming [bytes] (the C `int` maximum).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
@@ -29,6 +36,20 @@ pub fn keep_freed_memory() {
     unsafe {
         libc::mallopt(libc::M_MMAP_MAX, 0);
         libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES);
+    }
+}
+
+/// Every thread allocates from glibc's main arena, where [`keep_freed_memory`] holds
+/// (no-op off glibc). Call it at the start of `main`, before any thread exists: a
+/// thread keeps the arena it first allocated from. Small blocks still come from each
+/// thread's cache without a lock; a large one takes the arena's lock, a cost far below
+/// the page faults it saves.
+#[allow(unsafe_code)]
+pub fn one_arena() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only changes malloc parameters and takes the arena locks.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
     }
 }
 

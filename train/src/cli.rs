@@ -152,6 +152,7 @@ enum Cases {
 /// # Errors
 /// Bad input or a failed run.
 pub fn main() -> anyhow::Result<()> {
+    crate::alloc::one_arena();
     let cli = Cli::parse();
     crate::device::select(cli.device.parse()?)?;
     match cli.command {
