@@ -208,6 +208,50 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
     }
 }
 
+/// The folds training now and their last epochs, for the run's phase.
+struct ActiveFolds {
+    k: usize,
+    last: Mutex<std::collections::BTreeMap<usize, EpochRecord>>,
+}
+
+impl ActiveFolds {
+    fn new(k: usize) -> Self {
+        Self {
+            k,
+            last: Mutex::default(),
+        }
+    }
+
+    /// Records `r` of `fold` and returns the phase: `cross-validation fold 2/5, epoch
+    /// 3: train …, selection … %²`, one such part per fold training at once.
+    fn epoch(&self, fold: usize, r: &EpochRecord) -> String {
+        let Ok(mut last) = self.last.lock() else {
+            return format!("cross-validation ({} folds)", self.k);
+        };
+        last.insert(fold, *r);
+        last.iter()
+            .enumerate()
+            .map(|(i, (fold, r))| {
+                format!(
+                    "{}fold {fold}/{}, epoch {}: train {:.3}, selection {:.3} %²",
+                    if i == 0 { "cross-validation " } else { "" },
+                    self.k,
+                    r.epoch,
+                    r.train_loss,
+                    r.validation_loss
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+
+    fn done(&self, fold: usize) {
+        if let Ok(mut last) = self.last.lock() {
+            last.remove(&fold);
+        }
+    }
+}
+
 enum Failure {
     Cancelled(usize),
     /// The coordinator is stopping ([`Runner::shutdown`]).
@@ -296,7 +340,9 @@ async fn execute_inner(
             history.push(*r);
             if !is_stopping() {
                 let json = serde_json::to_value(&history).unwrap_or_default();
-                if let Err(e) = handle.block_on(progress_store.training_progress(id, r.epoch, &json)) {
+                if let Err(e) =
+                    handle.block_on(progress_store.training_progress(id, r.epoch, &json))
+                {
                     tracing::warn!(run = id, error = %e, "progress not recorded");
                 }
             }
@@ -329,20 +375,20 @@ async fn execute_inner(
             let grid_ids: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
                 .collect();
+            let active = ActiveFolds::new(k);
             let cv = train::cv::cross_validate(
                 &data,
                 &grid_ids,
                 k,
                 &request.config,
                 Some(&out.join(CV_DIR)),
+                train::cv::default_concurrency(k),
                 |fold, r| {
-                    phase(&format!(
-                        "cross-validation fold {fold}/{k}, epoch {}: train {:.3}, selection {:.3} %²",
-                        r.epoch, r.train_loss, r.validation_loss
-                    ));
+                    phase(&active.epoch(fold, r));
                     go_on()
                 },
                 |f| {
+                    active.done(f.fold);
                     tracing::info!(
                         run = id,
                         fold = f.fold,
@@ -372,4 +418,36 @@ async fn execute_inner(
     })
     .await
     .map_err(|e| Failure::Other(format!("training thread: {e}")))?
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_phase_names_every_fold_training_at_once() {
+        let active = ActiveFolds::new(5);
+        let r = |epoch, validation_loss| EpochRecord {
+            epoch,
+            train_loss: 0.5,
+            validation_loss,
+            seconds: 1.0,
+            learning_rate: 1e-3,
+        };
+        assert_eq!(
+            active.epoch(2, &r(3, 0.25)),
+            "cross-validation fold 2/5, epoch 3: train 0.500, selection 0.250 %²"
+        );
+        assert_eq!(
+            active.epoch(1, &r(80, 0.125)),
+            "cross-validation fold 1/5, epoch 80: train 0.500, selection 0.125 %²; \
+             fold 2/5, epoch 3: train 0.500, selection 0.250 %²"
+        );
+        active.done(1);
+        assert!(
+            active
+                .epoch(3, &r(1, 9.0))
+                .starts_with("cross-validation fold 2/5, epoch 3")
+        );
+    }
 }

@@ -97,6 +97,9 @@ enum Command {
         /// Folds.
         #[arg(long, default_value_t = 5)]
         folds: usize,
+        /// Folds trained at once (default: one per core on the CPU, one on a GPU).
+        #[arg(long)]
+        concurrent_folds: Option<usize>,
         /// Write the result as JSON here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -176,6 +179,7 @@ pub fn main() -> anyhow::Result<()> {
         Command::Cv {
             dataset,
             folds,
+            concurrent_folds,
             out,
             dir,
             hyper,
@@ -190,6 +194,7 @@ pub fn main() -> anyhow::Result<()> {
                 folds,
                 &hyper.config(),
                 dir.as_deref(),
+                concurrent_folds.unwrap_or_else(|| crate::cv::default_concurrency(folds)),
                 |fold, r| {
                     eprintln!(
                         "fold {fold} epoch {:>4}: train {:.4}  selection {:.4}  ({:.1} s)",

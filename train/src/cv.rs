@@ -5,6 +5,8 @@
 //! model it scores.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
 
 use serde::{Deserialize, Serialize};
 
@@ -83,26 +85,103 @@ pub fn fold_dir(dir: &Path, fold: usize) -> PathBuf {
     dir.join(format!("fold-{fold}"))
 }
 
-/// Cross-validates over `cases` (indices into `data`) with `k` seeded folds.
-/// `on_epoch(fold, record)` sees every epoch of every fold (1-based fold) and returns
-/// whether to go on; `on_fold` sees each fold's result.
+/// Trains fold `f` (0-based; `held` indexes `cases`) and scores it on its held-out
+/// cases; with a folder, from and into [`fold_dir`].
+fn train_fold(
+    data: &Dataset,
+    cases: &[usize],
+    held: &[usize],
+    f: usize,
+    config: &TrainConfig,
+    dir: Option<&Path>,
+    epoch: impl FnMut(&EpochRecord) -> bool,
+) -> Result<FoldResult, FitError> {
+    let fold_dir = dir.map(|d| fold_dir(d, f + 1));
+    let held: Vec<usize> = held.iter().map(|&i| cases[i]).collect();
+    let rest: Vec<usize> = cases
+        .iter()
+        .copied()
+        .filter(|c| !held.contains(c))
+        .collect();
+    let order = shuffled(rest.len(), config.seed.wrapping_add(1000 + f as u64));
+    let n_sel =
+        ((rest.len() as f64 * SELECTION_FRACTION).round() as usize).clamp(1, rest.len() - 1);
+    let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
+    let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
+    let trained = match &fold_dir {
+        Some(d) => {
+            save_config(
+                d,
+                &RunConfig {
+                    train: config.clone(),
+                    samples: data.samples,
+                    train_cases: train.len(),
+                    validation_cases: selection.len(),
+                },
+            )?;
+            resume(data, &train, &selection, config, d, epoch)?
+        }
+        None => fit(data, &train, &selection, config, None, epoch)?,
+    };
+    let (metrics, _) = score(
+        &trained.model,
+        &trained.normalisation,
+        data,
+        &held,
+        &crate::device::inference()?,
+    );
+    let r = FoldResult {
+        fold: f + 1,
+        metrics,
+        best_epoch: trained.best_epoch,
+    };
+    if let Some(d) = &fold_dir {
+        save_trained(d, &trained)?;
+        write_json(&d.join(FOLD_RESULT_FILE), &r)?;
+        // The result is what a restart needs; the resume state is 3× the model.
+        remove_checkpoint(d);
+    }
+    Ok(r)
+}
+
+/// Folds trained at once by default: one per core on the CPU backend (flex trains a
+/// network on one thread; on this 2-core machine two folds at once train 1.7× faster
+/// than one after the other), one on a GPU.
+pub fn default_concurrency(k: usize) -> usize {
+    match crate::device::backend() {
+        Ok(crate::device::Backend::Flex) => std::thread::available_parallelism()
+            .map_or(1, usize::from)
+            .min(k)
+            .max(1),
+        _ => 1,
+    }
+}
+
+/// Cross-validates over `cases` (indices into `data`) with `k` seeded folds, training
+/// up to `concurrency` folds at once, each on a thread of its own (a fold's result does
+/// not depend on what trains beside it). `on_epoch(fold, record)` sees every epoch of
+/// every fold (1-based fold; called from the folds' threads) and returns whether to go
+/// on; `on_fold` sees each fold's result as it finishes, on the calling thread.
 ///
 /// With a folder, every fold trains with per-epoch checkpoints in
 /// [`fold_dir`]`(dir, fold)` and leaves its model, history and result there: an
 /// interrupted cross-validation started again into the same folder keeps the folds
-/// already finished and resumes the one in progress from its last epoch, ending as an
+/// already finished and resumes those in progress from their last epoch, ending as an
 /// uninterrupted one.
 ///
 /// # Errors
-/// Too few cases for `k` folds, a failing fold, a stop asked by `on_epoch`, or a folder
-/// holding folds of other settings.
+/// Too few cases for `k` folds, a failing fold (the folds training beside it stop after
+/// their epoch in progress), a stop asked by `on_epoch`, or a folder holding folds of
+/// other settings.
+#[allow(clippy::too_many_arguments)]
 pub fn cross_validate(
     data: &Dataset,
     cases: &[usize],
     k: usize,
     config: &TrainConfig,
     dir: Option<&Path>,
-    mut on_epoch: impl FnMut(usize, &EpochRecord) -> bool,
+    concurrency: usize,
+    on_epoch: impl Fn(usize, &EpochRecord) -> bool + Sync,
     mut on_fold: impl FnMut(&FoldResult),
 ) -> Result<CrossValidation, FitError> {
     let parts = folds(cases.len(), k, config.seed).map_err(|e| FitError::Invalid(e.to_string()))?;
@@ -116,64 +195,68 @@ pub fn cross_validate(
             },
         )?;
     }
-    let mut results = Vec::with_capacity(k);
-    for (f, held) in parts.iter().enumerate() {
-        let fold_dir = dir.map(|d| fold_dir(d, f + 1));
-        let done = fold_dir.as_ref().map(|d| d.join(FOLD_RESULT_FILE));
-        if let Some(path) = done.as_ref().filter(|p| p.exists()) {
-            let r: FoldResult = read_json(path)?;
-            on_fold(&r);
-            results.push(r);
-            continue;
-        }
-        let held: Vec<usize> = held.iter().map(|&i| cases[i]).collect();
-        let rest: Vec<usize> = cases
-            .iter()
-            .copied()
-            .filter(|c| !held.contains(c))
-            .collect();
-        let order = shuffled(rest.len(), config.seed.wrapping_add(1000 + f as u64));
-        let n_sel =
-            ((rest.len() as f64 * SELECTION_FRACTION).round() as usize).clamp(1, rest.len() - 1);
-        let selection: Vec<usize> = order[..n_sel].iter().map(|&i| rest[i]).collect();
-        let train: Vec<usize> = order[n_sel..].iter().map(|&i| rest[i]).collect();
-        let epoch = |r: &EpochRecord| on_epoch(f + 1, r);
-        let trained = match &fold_dir {
-            Some(d) => {
-                save_config(
-                    d,
-                    &RunConfig {
-                        train: config.clone(),
-                        samples: data.samples,
-                        train_cases: train.len(),
-                        validation_cases: selection.len(),
-                    },
-                )?;
-                resume(data, &train, &selection, config, d, epoch)?
+    let mut results: Vec<Option<FoldResult>> = vec![None; k];
+    let mut pending = Vec::with_capacity(k);
+    for (f, result) in results.iter_mut().enumerate() {
+        match dir.map(|d| fold_dir(d, f + 1).join(FOLD_RESULT_FILE)) {
+            Some(path) if path.exists() => {
+                let r: FoldResult = read_json(&path)?;
+                on_fold(&r);
+                *result = Some(r);
             }
-            None => fit(data, &train, &selection, config, None, epoch)?,
-        };
-        let (metrics, _) = score(
-            &trained.model,
-            &trained.normalisation,
-            data,
-            &held,
-            &crate::device::inference()?,
-        );
-        let r = FoldResult {
-            fold: f + 1,
-            metrics,
-            best_epoch: trained.best_epoch,
-        };
-        if let (Some(d), Some(path)) = (&fold_dir, &done) {
-            save_trained(d, &trained)?;
-            write_json(path, &r)?;
-            // The result is what a restart needs; the resume state is 3× the model.
-            remove_checkpoint(d);
+            _ => pending.push(f),
         }
-        on_fold(&r);
-        results.push(r);
     }
+    let stop = AtomicBool::new(false);
+    let next = AtomicUsize::new(0);
+    let mut failure: Option<FitError> = None;
+    std::thread::scope(|scope| {
+        let (send, receive) = mpsc::channel();
+        for _ in 0..concurrency.clamp(1, pending.len().max(1)) {
+            let send = send.clone();
+            let (stop, next, pending, parts, on_epoch) =
+                (&stop, &next, &pending, &parts, &on_epoch);
+            scope.spawn(move || {
+                while let Some(&f) = pending.get(next.fetch_add(1, Ordering::SeqCst)) {
+                    if stop.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let epoch =
+                        |r: &EpochRecord| on_epoch(f + 1, r) && !stop.load(Ordering::SeqCst);
+                    let outcome = train_fold(data, cases, &parts[f], f, config, dir, epoch);
+                    if outcome.is_err() {
+                        stop.store(true, Ordering::SeqCst);
+                    }
+                    if send.send(outcome).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(send);
+        for outcome in receive {
+            match outcome {
+                Ok(r) => {
+                    on_fold(&r);
+                    let f = r.fold - 1;
+                    results[f] = Some(r);
+                }
+                // The cause, not the stops it caused in the folds beside it.
+                Err(e) => {
+                    let cause = !matches!(e, FitError::Cancelled(_));
+                    if failure.is_none()
+                        || (cause && matches!(failure, Some(FitError::Cancelled(_))))
+                    {
+                        failure = Some(e);
+                    }
+                }
+            }
+        }
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let results: Vec<FoldResult> = results.into_iter().flatten().collect();
     let mean = Metrics {
         lines: std::array::from_fn(|l| {
             mean_scores(
@@ -283,7 +366,7 @@ mod tests {
             ..TrainConfig::default()
         };
         let straight =
-            cross_validate(&data, &cases, 3, &config, None, |_, _| true, |_| {}).unwrap();
+            cross_validate(&data, &cases, 3, &config, None, 1, |_, _| true, |_| {}).unwrap();
         let dir = std::env::temp_dir().join(format!("moorfarm-cv-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         // Stopped in fold 2 after its epoch 2 (as a cancel or a crash would leave it).
@@ -293,6 +376,7 @@ mod tests {
             3,
             &config,
             Some(&dir),
+            1,
             |fold, r| !(fold == 2 && r.epoch == 2),
             |_| {},
         );
@@ -305,22 +389,23 @@ mod tests {
         // A finished fold's folder is a model folder (`train predict --model` takes it).
         let fold_1 = crate::artifacts::load_trained(&fold_dir(&dir, 1)).unwrap();
         assert_eq!(fold_1.samples, 40);
-        let (mut seen, mut reported) = (Vec::new(), Vec::new());
+        let (seen, mut reported) = (std::sync::Mutex::new(Vec::new()), Vec::new());
         let resumed = cross_validate(
             &data,
             &cases,
             3,
             &config,
             Some(&dir),
+            1,
             |fold, r| {
-                seen.push((fold, r.epoch));
+                seen.lock().unwrap().push((fold, r.epoch));
                 true
             },
             |f| reported.push(f.fold),
         )
         .unwrap();
         assert_eq!(
-            seen,
+            seen.into_inner().unwrap(),
             [(2, 3), (2, 4), (3, 1), (3, 2), (3, 3), (3, 4)],
             "fold 1 kept, fold 2 resumed at epoch 3"
         );
@@ -332,10 +417,79 @@ mod tests {
             ..config.clone()
         };
         let again = |k, c: &TrainConfig| {
-            cross_validate(&data, &cases, k, c, Some(&dir), |_, _| true, |_| {})
+            cross_validate(&data, &cases, k, c, Some(&dir), 1, |_, _| true, |_| {})
         };
         assert!(matches!(again(3, &other), Err(FitError::Invalid(_))));
         assert!(matches!(again(2, &config), Err(FitError::Invalid(_))));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn folds_trained_at_once_give_the_sequential_results_and_resume_the_same() {
+        let data = random_dataset(6, 40);
+        let cases: Vec<usize> = (0..6).collect();
+        let config = TrainConfig {
+            learning_rate: 3e-3,
+            batch_size: 2,
+            epochs: 4,
+            ..TrainConfig::default()
+        };
+        let straight =
+            cross_validate(&data, &cases, 3, &config, None, 1, |_, _| true, |_| {}).unwrap();
+        let threads = std::sync::Mutex::new(std::collections::HashSet::new());
+        let mut reported = Vec::new();
+        let parallel = cross_validate(
+            &data,
+            &cases,
+            3,
+            &config,
+            None,
+            3,
+            |_, _| {
+                threads.lock().unwrap().insert(std::thread::current().id());
+                true
+            },
+            |f| reported.push(f.fold),
+        )
+        .unwrap();
+        assert_eq!(
+            threads.into_inner().unwrap().len(),
+            3,
+            "one thread per fold"
+        );
+        reported.sort_unstable();
+        assert_eq!(reported, [1, 2, 3]);
+        assert!(same(&parallel, &straight), "{parallel:?}\n{straight:?}");
+        // A stop in one fold ends the cross-validation; resumed two folds at a time,
+        // the folds end as the sequential ones.
+        let dir = std::env::temp_dir().join(format!("moorfarm-cv-par-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let stopped = cross_validate(
+            &data,
+            &cases,
+            3,
+            &config,
+            Some(&dir),
+            2,
+            |fold, r| !(fold == 1 && r.epoch == 2),
+            |_| {},
+        );
+        assert!(
+            matches!(stopped, Err(FitError::Cancelled(_))),
+            "{stopped:?}"
+        );
+        let resumed = cross_validate(
+            &data,
+            &cases,
+            3,
+            &config,
+            Some(&dir),
+            2,
+            |_, _| true,
+            |_| {},
+        )
+        .unwrap();
+        assert!(same(&resumed, &straight), "{resumed:?}\n{straight:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
