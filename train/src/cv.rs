@@ -355,8 +355,8 @@ mod tests {
             && all(&a.mean, &b.mean)
     }
 
-    #[test]
-    fn an_interrupted_cross_validation_resumed_ends_as_an_uninterrupted_one() {
+    /// Six tiny random cases, four epochs, and their 3-fold CV one fold at a time.
+    fn tiny_cv() -> (Dataset, Vec<usize>, TrainConfig, CrossValidation) {
         let data = random_dataset(6, 40);
         let cases: Vec<usize> = (0..6).collect();
         let config = TrainConfig {
@@ -367,6 +367,12 @@ mod tests {
         };
         let straight =
             cross_validate(&data, &cases, 3, &config, None, 1, |_, _| true, |_| {}).unwrap();
+        (data, cases, config, straight)
+    }
+
+    #[test]
+    fn an_interrupted_cross_validation_resumed_ends_as_an_uninterrupted_one() {
+        let (data, cases, config, straight) = tiny_cv();
         let dir = std::env::temp_dir().join(format!("moorfarm-cv-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         // Stopped in fold 2 after its epoch 2 (as a cancel or a crash would leave it).
@@ -426,16 +432,7 @@ mod tests {
 
     #[test]
     fn folds_trained_at_once_give_the_sequential_results_and_resume_the_same() {
-        let data = random_dataset(6, 40);
-        let cases: Vec<usize> = (0..6).collect();
-        let config = TrainConfig {
-            learning_rate: 3e-3,
-            batch_size: 2,
-            epochs: 4,
-            ..TrainConfig::default()
-        };
-        let straight =
-            cross_validate(&data, &cases, 3, &config, None, 1, |_, _| true, |_| {}).unwrap();
+        let (data, cases, config, straight) = tiny_cv();
         let threads = std::sync::Mutex::new(std::collections::HashSet::new());
         let mut reported = Vec::new();
         let parallel = cross_validate(
