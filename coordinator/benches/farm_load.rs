@@ -58,6 +58,11 @@ fn full_trace() -> Vec<u8> {
 }
 
 fn main() -> anyhow::Result<()> {
+    // `coordinator serve` keeps glibc's arena per thread; `MOORFARM_BENCH_ONE_ARENA=1`
+    // measures the one arena of `coordinator run` (see `train::alloc`).
+    if std::env::var_os("MOORFARM_BENCH_ONE_ARENA").is_some() {
+        train::alloc::one_arena();
+    }
     let args: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with('-'))

@@ -96,8 +96,12 @@ pub fn main() -> anyhow::Result<()> {
     if let Command::Worker(args) = cli.command {
         return worker::cli::run(args);
     }
-    // Before any thread: trainings run on worker threads (see `train::alloc`).
-    train::alloc::one_arena();
+    // Before any thread: `run`'s training runs on a worker thread, 1.6× slower on a
+    // glibc arena of its own (see `train::alloc`). `serve` keeps an arena per thread:
+    // one arena costs its worker protocol ≈ 15 % of its request rate (BENCHMARKS.md).
+    if matches!(cli.command, Command::Run(_)) {
+        train::alloc::one_arena();
+    }
     init_tracing(cli.log_json, default_filter);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
