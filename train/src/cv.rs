@@ -145,8 +145,9 @@ fn train_fold(
 }
 
 /// Folds trained at once by default: one per core on the CPU backend (flex trains a
-/// network on one thread; on this 2-core machine two folds at once train 1.7× faster
-/// than one after the other), one on a GPU.
+/// network on one thread; on this 2-core machine two paper-scale folds side by side
+/// take 35 s per epoch each, one alone 36 s), one on a GPU. Each fold holds its own
+/// standardised copy of the data and its activations: ≈ 2 GB at paper scale.
 pub fn default_concurrency(k: usize) -> usize {
     match crate::device::backend() {
         Ok(crate::device::Backend::Flex) => std::thread::available_parallelism()
