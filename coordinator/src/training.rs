@@ -399,7 +399,10 @@ async fn execute_inner(
                         partial["cross_validation"]["folds"].as_array_mut(),
                         serde_json::to_value(f),
                     ) {
+                        // In fold order, as the finished cross-validation lists them
+                        // (folds training at once finish in any order).
                         folds.push(v);
+                        folds.sort_by_key(|f| f["fold"].as_u64());
                     }
                     record(&partial);
                 },

@@ -203,8 +203,9 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
 
-    // A cross-validation interrupted by a restart keeps its finished folds: fold 1's
-    // result is visible while fold 2 trains, and is not trained again afterwards.
+    // A cross-validation interrupted by a restart keeps its finished folds: the first
+    // fold to finish (the two may train at once, one per core) is visible while the
+    // other trains, and is not trained again afterwards.
     let r = start(
         &url,
         id,
@@ -231,24 +232,27 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     assert_eq!(partial["status"], "running", "{partial}");
     assert!(partial["metrics"]["test_lhs"]["overall"]["r2"].is_number());
     assert_eq!(partial["metrics"]["cross_validation"]["folds_planned"], 2);
-    let fold_1 = scratch
-        .0
-        .join(format!("moorfarm-data/runs/{cv_id}/cv/fold-1/result.json"));
-    let written = std::fs::metadata(&fold_1).unwrap().modified().unwrap();
+    let kept = &partial["metrics"]["cross_validation"]["folds"][0];
+    let fold = kept["fold"].as_u64().unwrap();
+    let result = scratch.0.join(format!(
+        "moorfarm-data/runs/{cv_id}/cv/fold-{fold}/result.json"
+    ));
+    let written = std::fs::metadata(&result).unwrap().modified().unwrap();
     let c = Coordinator::start(&scratch.0, port, 30);
     let done = until_finished(&url, cv_id).await;
     assert_eq!(done["status"], "done", "{done}");
     let cv = &done["metrics"]["cross_validation"];
     assert_eq!(cv["folds"].as_array().unwrap().len(), 2);
     assert_eq!(
-        cv["folds"][0], partial["metrics"]["cross_validation"]["folds"][0],
-        "fold 1 kept"
+        &cv["folds"][usize::try_from(fold - 1).unwrap()],
+        kept,
+        "fold {fold} kept"
     );
     assert!(cv["mean"]["overall"]["mse"].is_number());
     assert_eq!(
-        std::fs::metadata(&fold_1).unwrap().modified().unwrap(),
+        std::fs::metadata(&result).unwrap().modified().unwrap(),
         written,
-        "fold 1 not trained again"
+        "fold {fold} not trained again"
     );
     c.stop();
 }
