@@ -371,22 +371,36 @@ mod tests {
         (data, cases, config, straight)
     }
 
+    /// The 3-fold CV of [`tiny_cv`] into a fresh folder `name-PID`, `concurrency` folds
+    /// at once, stopped in fold `fold` after its epoch 2.
+    fn stopped_in(
+        name: &str,
+        data: &Dataset,
+        config: &TrainConfig,
+        concurrency: usize,
+        fold: usize,
+    ) -> (PathBuf, Result<CrossValidation, FitError>) {
+        let dir = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let cases: Vec<usize> = (0..data.len()).collect();
+        let stopped = cross_validate(
+            data,
+            &cases,
+            3,
+            config,
+            Some(&dir),
+            concurrency,
+            |f, r| !(f == fold && r.epoch == 2),
+            |_| {},
+        );
+        (dir, stopped)
+    }
+
     #[test]
     fn an_interrupted_cross_validation_resumed_ends_as_an_uninterrupted_one() {
         let (data, cases, config, straight) = tiny_cv();
-        let dir = std::env::temp_dir().join(format!("moorfarm-cv-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
         // Stopped in fold 2 after its epoch 2 (as a cancel or a crash would leave it).
-        let stopped = cross_validate(
-            &data,
-            &cases,
-            3,
-            &config,
-            Some(&dir),
-            1,
-            |fold, r| !(fold == 2 && r.epoch == 2),
-            |_| {},
-        );
+        let (dir, stopped) = stopped_in("moorfarm-cv", &data, &config, 1, 2);
         assert!(matches!(stopped, Err(FitError::Cancelled(2))));
         assert!(fold_dir(&dir, 1).join(FOLD_RESULT_FILE).exists());
         assert!(
@@ -460,18 +474,7 @@ mod tests {
         assert!(same(&parallel, &straight), "{parallel:?}\n{straight:?}");
         // A stop in one fold ends the cross-validation; resumed two folds at a time,
         // the folds end as the sequential ones.
-        let dir = std::env::temp_dir().join(format!("moorfarm-cv-par-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let stopped = cross_validate(
-            &data,
-            &cases,
-            3,
-            &config,
-            Some(&dir),
-            2,
-            |fold, r| !(fold == 1 && r.epoch == 2),
-            |_| {},
-        );
+        let (dir, stopped) = stopped_in("moorfarm-cv-par", &data, &config, 2, 1);
         assert!(
             matches!(stopped, Err(FitError::Cancelled(_))),
             "{stopped:?}"
