@@ -47,6 +47,10 @@ pub struct TrainingRequest {
     /// After the main run, k-fold cross-validation over the grid cases (the paper's
     /// Table 3: 5); 0 skips it.
     pub cross_validation_folds: usize,
+    /// Folds trained at once (default: one per core on the CPU backend, one on a GPU;
+    /// ≈ 2 GB of memory each at paper scale). The results do not depend on it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub concurrent_folds: Option<usize>,
 }
 
 impl Default for TrainingRequest {
@@ -56,6 +60,7 @@ impl Default for TrainingRequest {
             validation_fraction: DEFAULT_VALIDATION_FRACTION,
             allow_incomplete: false,
             cross_validation_folds: 0,
+            concurrent_folds: None,
         }
     }
 }
@@ -382,7 +387,9 @@ async fn execute_inner(
                 k,
                 &request.config,
                 Some(&out.join(CV_DIR)),
-                train::cv::default_concurrency(k),
+                request
+                    .concurrent_folds
+                    .unwrap_or_else(|| train::cv::default_concurrency(k)),
                 |fold, r| {
                     phase(&active.epoch(fold, r));
                     go_on()

@@ -51,6 +51,11 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     // Incomplete: 409 with a reason.
     let r = start(&url, id, serde_json::json!({})).await;
     assert_eq!(r.status(), 409);
+    // A bad request is refused before that, naming the field.
+    let r = start(&url, id, serde_json::json!({"concurrent_folds": 0})).await;
+    assert_eq!(r.status(), 422);
+    let body: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(body["field"], "concurrent_folds", "{body}");
     let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
     wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
     assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
@@ -204,13 +209,14 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     }
 
     // A cross-validation interrupted by a restart keeps its finished folds: the first
-    // fold to finish (the two may train at once, one per core) is visible while the
-    // other trains, and is not trained again afterwards.
+    // fold to finish is visible while the other trains, and is not trained again
+    // afterwards. One fold at a time: two side by side (the default on 2 cores) finish
+    // within milliseconds of each other, too close to stop the coordinator between.
     let r = start(
         &url,
         id,
         serde_json::json!({"config": {"epochs": 40, "batch_size": 8, "learning_rate": 0.001},
-            "cross_validation_folds": 2}),
+            "cross_validation_folds": 2, "concurrent_folds": 1}),
     )
     .await;
     let cv_id = r.json::<serde_json::Value>().await.unwrap()["id"]
@@ -225,6 +231,10 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         {
             break s;
         }
+        assert_ne!(
+            s["status"], "done",
+            "ended before one fold was seen alone: {s}"
+        );
         assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
         tokio::time::sleep(Duration::from_millis(50)).await;
     };

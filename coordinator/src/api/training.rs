@@ -24,6 +24,12 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             format!("must be 0 (none) or in [2, {MAX_CV_FOLDS}]"),
         ));
     }
+    if request.concurrent_folds == Some(0) {
+        return Err(ApiError::invalid_field(
+            format!("{at}concurrent_folds"),
+            "must be ≥ 1 (or absent: one per core)",
+        ));
+    }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
         return Err(ApiError::invalid_field(
             format!("{at}validation_fraction"),

@@ -77,6 +77,10 @@ pub struct RunArgs {
     /// Another number than an existing training run's starts a new run.
     #[arg(long, value_parser = parse_folds)]
     pub cv_folds: Option<usize>,
+    /// Cross-validation folds trained at once (default: one per core on the CPU, one
+    /// on a GPU; ≈ 2 GB of memory each at paper scale). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub concurrent_folds: Option<u16>,
 }
 
 impl RunArgs {
@@ -96,6 +100,7 @@ impl RunArgs {
         if let Some(k) = self.cv_folds {
             request.cross_validation_folds = k;
         }
+        request.concurrent_folds = self.concurrent_folds.map(usize::from);
         request
     }
 
@@ -511,7 +516,7 @@ mod tests {
     }
 
     #[test]
-    fn cv_folds_override_the_presets_and_reject_one_or_too_many() {
+    fn cv_flags_override_the_presets_and_reject_bad_values() {
         let default = parse(&["--preset", "paper-cpu"]).unwrap().training();
         assert_eq!(default.cross_validation_folds, preset::PAPER_FOLDS);
         let none = parse(&["--preset", "paper-cpu", "--cv-folds", "0"]).unwrap();
@@ -528,5 +533,9 @@ mod tests {
         for bad in ["1", "21", "-2", "five"] {
             assert!(parse(&["--cv-folds", bad]).is_err(), "{bad}");
         }
+        assert_eq!(default.concurrent_folds, None, "one per core");
+        let one = parse(&["--concurrent-folds", "1"]).unwrap().training();
+        assert_eq!(one.concurrent_folds, Some(1));
+        assert!(parse(&["--concurrent-folds", "0"]).is_err());
     }
 }

@@ -125,6 +125,7 @@ impl Preset {
             validation_fraction: DEFAULT_VALIDATION_FRACTION,
             allow_incomplete: false,
             cross_validation_folds: folds,
+            concurrent_folds: None,
         }
     }
 }
