@@ -47,8 +47,9 @@ pub struct TrainingRequest {
     /// After the main run, k-fold cross-validation over the grid cases (the paper's
     /// Table 3: 5); 0 skips it.
     pub cross_validation_folds: usize,
-    /// Folds trained at once (default: one per core on the CPU backend, one on a GPU;
-    /// ≈ 2 GB of memory each at paper scale). The results do not depend on it.
+    /// Folds trained at once (default: [`train::cv::concurrency`]'s, one per core on the
+    /// CPU backend, one on a GPU; ≈ 2 GB of memory each at paper scale). The results do
+    /// not depend on it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub concurrent_folds: Option<usize>,
 }
@@ -387,9 +388,7 @@ async fn execute_inner(
                 k,
                 &request.config,
                 Some(&out.join(CV_DIR)),
-                request
-                    .concurrent_folds
-                    .unwrap_or_else(|| train::cv::default_concurrency(k)),
+                train::cv::concurrency(request.concurrent_folds, k),
                 |fold, r| {
                     phase(&active.epoch(fold, r));
                     go_on()

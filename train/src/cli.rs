@@ -194,7 +194,7 @@ pub fn main() -> anyhow::Result<()> {
                 folds,
                 &hyper.config(),
                 dir.as_deref(),
-                concurrent_folds.unwrap_or_else(|| crate::cv::default_concurrency(folds)),
+                crate::cv::concurrency(concurrent_folds, folds),
                 |fold, r| {
                     eprintln!(
                         "fold {fold} epoch {:>4}: train {:.4}  selection {:.4}  ({:.1} s)",

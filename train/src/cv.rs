@@ -144,18 +144,19 @@ fn train_fold(
     Ok(r)
 }
 
-/// Folds trained at once by default: one per core on the CPU backend (flex trains a
-/// network on one thread; on this 2-core machine two paper-scale folds side by side
-/// take 35 s per epoch each, one alone 36 s), one on a GPU. Each fold holds its own
+/// Folds of a `k`-fold cross-validation to train at once: `requested`, else one per
+/// core on the CPU backend (flex trains a network on one thread; on this 2-core
+/// machine two paper-scale folds side by side take 35 s per epoch each, one alone
+/// 36 s, three no more per hour than two), one on a GPU. Each fold holds its own
 /// standardised copy of the data and its activations: ≈ 2 GB at paper scale.
-pub fn default_concurrency(k: usize) -> usize {
-    match crate::device::backend() {
+pub fn concurrency(requested: Option<usize>, k: usize) -> usize {
+    requested.unwrap_or_else(|| match crate::device::backend() {
         Ok(crate::device::Backend::Flex) => std::thread::available_parallelism()
             .map_or(1, usize::from)
             .min(k)
             .max(1),
         _ => 1,
-    }
+    })
 }
 
 /// Cross-validates over `cases` (indices into `data`) with `k` seeded folds, training
