@@ -52,6 +52,11 @@ pub struct TrainingRequest {
     /// not depend on it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub concurrent_folds: Option<usize>,
+    /// Epochs each cross-validation fold trains at most (default: the main fit's
+    /// `config.epochs`; early stopping may end a fold sooner). A budget for the folds
+    /// on a CPU, where each fold costs as much as the main fit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_validation_epochs: Option<usize>,
 }
 
 impl Default for TrainingRequest {
@@ -62,7 +67,20 @@ impl Default for TrainingRequest {
             allow_incomplete: false,
             cross_validation_folds: 0,
             concurrent_folds: None,
+            cross_validation_epochs: None,
         }
+    }
+}
+
+impl TrainingRequest {
+    /// The hyper-parameters each cross-validation fold trains with: the main fit's,
+    /// with [`Self::cross_validation_epochs`] epochs where it is set.
+    pub fn fold_config(&self) -> TrainConfig {
+        let mut config = self.config.clone();
+        if let Some(epochs) = self.cross_validation_epochs {
+            config.epochs = epochs;
+        }
+        config
     }
 }
 
@@ -386,7 +404,7 @@ async fn execute_inner(
                 &data,
                 &grid_ids,
                 k,
-                &request.config,
+                &request.fold_config(),
                 Some(&out.join(CV_DIR)),
                 train::cv::concurrency(request.concurrent_folds, k),
                 |fold, r| {

@@ -56,6 +56,10 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     assert_eq!(r.status(), 422);
     let body: serde_json::Value = r.json().await.unwrap();
     assert_eq!(body["field"], "concurrent_folds", "{body}");
+    let r = start(&url, id, serde_json::json!({"cross_validation_epochs": 0})).await;
+    assert_eq!(r.status(), 422);
+    let body: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(body["field"], "cross_validation_epochs", "{body}");
     let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
     wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
     assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
@@ -212,11 +216,13 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     // fold to finish is visible while the other trains, and is not trained again
     // afterwards. One fold at a time: two side by side (the default on 2 cores) finish
     // within milliseconds of each other, too close to stop the coordinator between.
+    // The folds train on their own epoch budget (`cross_validation_epochs`).
     let r = start(
         &url,
         id,
         serde_json::json!({"config": {"epochs": 40, "batch_size": 8, "learning_rate": 0.001},
-            "cross_validation_folds": 2, "concurrent_folds": 1}),
+            "cross_validation_folds": 2, "concurrent_folds": 1,
+            "cross_validation_epochs": 30}),
     )
     .await;
     let cv_id = r.json::<serde_json::Value>().await.unwrap()["id"]
@@ -248,6 +254,17 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         "moorfarm-data/runs/{cv_id}/cv/fold-{fold}/result.json"
     ));
     let written = std::fs::metadata(&result).unwrap().modified().unwrap();
+    let fold_config: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(result.with_file_name("config.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        fold_config["train"]["epochs"], 30,
+        "the folds' budget: {fold_config}"
+    );
+    assert_eq!(
+        fold_config["train"]["learning_rate"], 0.001,
+        "{fold_config}"
+    );
     let c = Coordinator::start(&scratch.0, port, 30);
     let done = until_finished(&url, cv_id).await;
     assert_eq!(done["status"], "done", "{done}");

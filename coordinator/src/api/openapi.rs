@@ -185,7 +185,7 @@ pub fn document() -> Value {
         Op {
             method: "post",
             path: "/v1/campaigns/{id}/training-runs",
-            summary: "Start a training run (body: config, validation_fraction, allow_incomplete, cross_validation_folds, concurrent_folds; 409 while the dataset is incomplete)",
+            summary: "Start a training run (body: config, validation_fraction, allow_incomplete, cross_validation_folds, concurrent_folds, cross_validation_epochs; 409 while the dataset is incomplete)",
             auth: Some("admin"),
             request: None,
             status: "201",

@@ -30,6 +30,12 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             "must be ≥ 1 (or absent: one per core)",
         ));
     }
+    if request.cross_validation_epochs == Some(0) {
+        return Err(ApiError::invalid_field(
+            format!("{at}cross_validation_epochs"),
+            "must be ≥ 1 (or absent: the main fit's epochs)",
+        ));
+    }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
         return Err(ApiError::invalid_field(
             format!("{at}validation_fraction"),

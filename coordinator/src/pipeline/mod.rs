@@ -81,6 +81,12 @@ pub struct RunArgs {
     /// on a GPU; ≈ 2 GB of memory each at paper scale). Results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub concurrent_folds: Option<u16>,
+    /// Epochs each cross-validation fold trains at most (default: the main fit's, 600
+    /// with early stopping for `paper-cpu`). A CPU budget for the folds: on this 2-core
+    /// machine a `paper-cpu` fold takes ≈ 1 min per epoch, two folds at once.
+    /// Another number than an existing training run's starts a new run.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub cv_epochs: Option<u32>,
 }
 
 impl RunArgs {
@@ -101,6 +107,7 @@ impl RunArgs {
             request.cross_validation_folds = k;
         }
         request.concurrent_folds = self.concurrent_folds.map(usize::from);
+        request.cross_validation_epochs = self.cv_epochs.map(|e| e as usize);
         request
     }
 
@@ -440,6 +447,7 @@ async fn train(
     let same = |r: &TrainingRunRow| {
         r.request.get("config") == wanted.get("config")
             && r.request.get("cross_validation_folds") == wanted.get("cross_validation_folds")
+            && r.request.get("cross_validation_epochs") == wanted.get("cross_validation_epochs")
     };
     let id = match runs
         .iter()
@@ -537,5 +545,23 @@ mod tests {
         let one = parse(&["--concurrent-folds", "1"]).unwrap().training();
         assert_eq!(one.concurrent_folds, Some(1));
         assert!(parse(&["--concurrent-folds", "0"]).is_err());
+        assert_eq!(default.cross_validation_epochs, None, "the main fit's");
+        assert_eq!(default.fold_config(), default.config);
+        let capped = parse(&["--preset", "paper-cpu", "--cv-epochs", "40"])
+            .unwrap()
+            .training();
+        assert_eq!(capped.cross_validation_epochs, Some(40));
+        assert_eq!(capped.fold_config().epochs, 40);
+        assert_eq!(
+            capped.config, default.config,
+            "the main fit keeps its epochs"
+        );
+        assert_eq!(
+            capped.fold_config().learning_rate,
+            default.config.learning_rate
+        );
+        for bad in ["0", "-1", "forty"] {
+            assert!(parse(&["--cv-epochs", bad]).is_err(), "{bad}");
+        }
     }
 }

@@ -126,6 +126,7 @@ impl Preset {
             allow_incomplete: false,
             cross_validation_folds: folds,
             concurrent_folds: None,
+            cross_validation_epochs: None,
         }
     }
 }

@@ -360,6 +360,9 @@ fn schedule_summary(request: &serde_json::Value) -> String {
     ));
     if r.cross_validation_folds >= 2 {
         s.push_str(&format!("; {}-fold CV", r.cross_validation_folds));
+        if let Some(epochs) = r.cross_validation_epochs {
+            s.push_str(&format!(", {epochs} epochs at most per fold"));
+        }
     }
     s
 }
@@ -551,4 +554,24 @@ pub async fn write(store: &Store, campaign: i64, run: i64, out: &Path) -> anyhow
         model,
         predict_command,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schedule_names_the_folds_and_their_epoch_budget() {
+        let mut request = crate::pipeline::preset::Preset::PaperCpu.training();
+        let json = |r: &crate::training::TrainingRequest| serde_json::to_value(r).unwrap();
+        let s = schedule_summary(&json(&request));
+        assert!(s.contains("600 epochs at most"), "{s}");
+        assert!(s.ends_with("; 5-fold CV"), "{s}");
+        request.cross_validation_epochs = Some(40);
+        let s = schedule_summary(&json(&request));
+        assert!(
+            s.ends_with("; 5-fold CV, 40 epochs at most per fold"),
+            "{s}"
+        );
+    }
 }
