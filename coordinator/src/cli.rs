@@ -37,6 +37,10 @@ enum Command {
     /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
     #[command(hide = true)]
     Worker(worker::cli::Args),
+    /// Train one run: the job on stdin, progress on stdout (what the coordinator starts
+    /// for each training run; see `training::process`).
+    #[command(name = "train-run", hide = true)]
+    TrainRun,
 }
 
 /// Flags of `coordinator serve`.
@@ -78,6 +82,7 @@ impl ServeArgs {
         c.admin_token.clone_from(&self.admin_token);
         c.lease_ttl = Duration::from_secs(self.lease_ttl_s);
         c.max_attempts = self.max_attempts;
+        c.training_process = Some(std::env::current_exe()?);
         Ok(c)
     }
 }
@@ -96,18 +101,18 @@ pub fn main() -> anyhow::Result<()> {
     if let Command::Worker(args) = cli.command {
         return worker::cli::run(args);
     }
-    // Before any thread: `run`'s training runs on a worker thread, 1.6× slower on a
-    // glibc arena of its own (see `train::alloc`). `serve` keeps an arena per thread:
-    // one arena costs its worker protocol ≈ 15 % of its request rate (BENCHMARKS.md).
-    if matches!(cli.command, Command::Run(_)) {
+    if let Command::TrainRun = cli.command {
+        // Before any thread: the training keeps every thread on glibc's main arena.
         train::alloc::one_arena();
+        init_tracing(cli.log_json, "info");
+        return crate::training::process::child_main();
     }
     init_tracing(cli.log_json, default_filter);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
     let outcome = match cli.command {
-        Command::Worker(_) => unreachable!("handled above"),
+        Command::Worker(_) | Command::TrainRun => unreachable!("handled above"),
         Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json)),
         Command::Export(args) => runtime.block_on(crate::export::run(args)),
         Command::Serve(args) => {

@@ -32,6 +32,10 @@ pub struct Config {
     pub lease_ttl: Duration,
     /// Leases per case before it is failed.
     pub max_attempts: u32,
+    /// The `coordinator` binary, to train each run in a process of its own
+    /// (`coordinator train-run`; see `training::process`); `None` trains on a thread of
+    /// this process (for a server embedded in another program).
+    pub training_process: Option<PathBuf>,
 }
 
 impl Config {
@@ -49,6 +53,7 @@ impl Config {
             admin_token: None,
             lease_ttl: DEFAULT_LEASE_TTL,
             max_attempts: DEFAULT_MAX_ATTEMPTS,
+            training_process: None,
         }
     }
 }

@@ -1,7 +1,9 @@
 //! Training through the coordinator: 409 while the dataset is incomplete, a run on a
 //! finished campaign with its history, metrics, LHS predictions and a served model,
 //! bad prediction inputs refused, a long run resumed after a restart and cancelled, a
-//! cross-validation resumed after a restart with its finished folds kept.
+//! cross-validation resumed after a restart with its finished folds kept; each run in
+//! a training process of its own, whose death fails the run with the reason and which
+//! does not outlive a killed coordinator.
 
 use std::time::Duration;
 
@@ -339,5 +341,128 @@ async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_fin
     };
     assert_eq!(run["epoch"], 2);
     assert_eq!(runs(url.clone()).await.len(), 1, "started once");
+    c.stop();
+}
+
+/// Live `coordinator train-run` processes whose parent is `parent` (Linux `/proc`).
+fn training_processes_of(parent: u32) -> Vec<u32> {
+    let Ok(dir) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    dir.flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|&pid| {
+            let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+            let training = cmdline.split(|&b| b == 0).any(|a| a == b"train-run");
+            training
+                && process_state(pid).is_some_and(|(state, ppid)| state != 'Z' && ppid == parent)
+        })
+        .collect()
+}
+
+/// State letter and parent of process `pid`; `None` once it is gone.
+fn process_state(pid: u32) -> Option<(char, u32)> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // `pid (comm) state ppid …`: comm may hold spaces and parentheses.
+    let mut fields = stat.rsplit_once(") ")?.1.split_whitespace();
+    let state = fields.next()?.chars().next()?;
+    Some((state, fields.next()?.parse().ok()?))
+}
+
+/// Waits until run `id` has finished an epoch and returns its training process.
+async fn training_process(url: &str, id: i64, coordinator: u32) -> u32 {
+    let start_t = std::time::Instant::now();
+    loop {
+        let s = run_status(url, id).await;
+        let pids = training_processes_of(coordinator);
+        if s["epoch"].as_u64().is_some_and(|e| e >= 1) && !pids.is_empty() {
+            assert_eq!(pids.len(), 1, "one training process per run: {pids:?}");
+            return pids[0];
+        }
+        assert!(s["status"] == "running" || s["status"] == "queued", "{s}");
+        assert!(start_t.elapsed() < Duration::from_secs(120), "{s}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn runs_train_in_a_process_whose_death_fails_the_run_and_which_dies_with_the_coordinator() {
+    let scratch = Scratch::new("training-process");
+    let c = Coordinator::start(&scratch.0, 0, 30);
+    let url = c.url.clone();
+    let id = create_campaign(&url, &small_spec(3, 4, 20.0)).await;
+    let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
+    wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
+    assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
+    let long =
+        serde_json::json!({"config": {"epochs": 2000, "batch_size": 8, "learning_rate": 0.001}});
+
+    // A training process killed mid-run (as the kernel's out-of-memory killer would):
+    // the run fails with the reason, the coordinator goes on serving.
+    let r = start(&url, id, long.clone()).await;
+    assert_eq!(r.status(), 201);
+    let first = r.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    let pid = training_process(&url, first, c.child.id()).await;
+    let _ = std::process::Command::new("kill")
+        .args(["-KILL", &pid.to_string()])
+        .status();
+    let failed = until_finished(&url, first).await;
+    assert_eq!(failed["status"], "failed", "{failed}");
+    let reason = failed["error"].as_str().unwrap_or_default();
+    assert!(
+        reason.contains("training process ended without a result") && reason.contains('9'),
+        "{failed}"
+    );
+
+    // The coordinator killed outright: its training process stops too (no orphan
+    // keeps writing the run folder), and the restarted coordinator resumes the run.
+    let r = start(&url, id, long).await;
+    assert_eq!(r.status(), 201, "a failed run does not block the next");
+    let second = r.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    let pid = training_process(&url, second, c.child.id()).await;
+    let port = c.port;
+    drop(c); // SIGKILL
+    let start_t = std::time::Instant::now();
+    while process_state(pid).is_some_and(|(state, _)| state != 'Z') {
+        assert!(
+            start_t.elapsed() < Duration::from_secs(10),
+            "training process {pid} outlived its coordinator"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let c = Coordinator::start(&scratch.0, port, 30);
+    let resumed = training_process(&url, second, c.child.id()).await;
+    assert_ne!(resumed, pid);
+    let s = run_status(&url, second).await;
+    assert_eq!(s["restarts"], 1, "{s}");
+    let r = http()
+        .post(format!("{url}/v1/training-runs/{second}/cancel"))
+        .bearer_auth(ADMIN_TOKEN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let start_t = std::time::Instant::now();
+    loop {
+        let s = run_status(&url, second).await;
+        if s["status"] == "cancelled" {
+            break;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let start_t = std::time::Instant::now();
+    while process_state(resumed).is_some_and(|(state, _)| state != 'Z') {
+        assert!(
+            start_t.elapsed() < Duration::from_secs(10),
+            "a cancelled run's process exits"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
     c.stop();
 }

@@ -211,6 +211,8 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     config.listen = args.listen;
     config.worker_token = Some(tokens.worker.clone());
     config.admin_token = Some(tokens.admin.clone());
+    // Trainings in a process of their own, as `coordinator serve`'s.
+    config.training_process = Some(std::env::current_exe()?);
     let (addr_tx, addr_rx) = tokio::sync::oneshot::channel();
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let server = tokio::spawn(crate::server::serve(

@@ -1,11 +1,16 @@
-//! Training runs of the CNN, off the request path: one blocking thread per run, one
-//! run at a time on the machine and per campaign, progress written to the database
+//! Training runs of the CNN, off the request path: each in a training process of its
+//! own (`process`; `coordinator serve` and `run`) or on a blocking thread (a server
+//! embedded without the binary), one run at a time on the machine and per campaign, progress written to the database
 //! after every epoch, cancellable, and resumed from the last epoch checkpoint (weights,
 //! Adam state, schedule: visibly, `restarts` counts it) when the coordinator restarts
 //! mid-run; an interrupted cross-validation keeps its finished folds and resumes the
 //! one in progress the same way (its folds live in the run folder's `cv/`).
 
+pub mod job;
+pub mod process;
+
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -14,6 +19,7 @@ use tokio::sync::Semaphore;
 use train::dataset_dir::DatasetCase;
 use train::fit::{EpochRecord, TrainConfig, Trained};
 
+use self::job::{Control, Event, Job, Outcome};
 use crate::store::Store;
 
 /// The cross-validation result in a run folder.
@@ -94,6 +100,9 @@ pub struct Runner {
     stopping: Arc<AtomicBool>,
     models: Mutex<HashMap<i64, Arc<Trained>>>,
     permits: Arc<Semaphore>,
+    /// The `coordinator` binary that trains each run in a process of its own
+    /// ([`process`]); on a blocking thread when `None`.
+    process: Option<PathBuf>,
 }
 
 impl Default for Runner {
@@ -103,13 +112,23 @@ impl Default for Runner {
 }
 
 impl Runner {
-    /// A runner that trains one run at a time.
+    /// A runner that trains one run at a time, on a blocking thread.
     pub fn new() -> Self {
         Self {
             cancel: Mutex::default(),
             stopping: Arc::default(),
             models: Mutex::default(),
             permits: Arc::new(Semaphore::new(1)),
+            process: None,
+        }
+    }
+
+    /// A runner that trains one run at a time, each in a `coordinator train-run`
+    /// process of `exe` (the `coordinator` binary).
+    pub fn in_processes(exe: PathBuf) -> Self {
+        Self {
+            process: Some(exe),
+            ..Self::new()
         }
     }
 
@@ -192,7 +211,11 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
         // The coordinator stopped while this run waited for its turn.
         Err(Failure::Stopped)
     } else {
-        execute_inner(&store, id, flag, stopping).await
+        let control = Control {
+            cancel: flag,
+            stopping,
+        };
+        execute_inner(&store, &runner, id, control).await
     };
     if let Ok(mut m) = runner.cancel.lock() {
         m.remove(&id);
@@ -285,9 +308,9 @@ enum Failure {
 
 async fn execute_inner(
     store: &Store,
+    runner: &Runner,
     id: i64,
-    cancel: Arc<AtomicBool>,
-    stopping: Arc<AtomicBool>,
+    control: Control,
 ) -> Result<serde_json::Value, Failure> {
     let other = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
     let run = store
@@ -301,150 +324,71 @@ async fn execute_inner(
         .set_training_status(id, "running", None, None)
         .await
         .map_err(|e| other(&e))?;
-    let done = store
+    let cases = store
         .done_cases(run.campaign_id)
         .await
-        .map_err(|e| other(&e))?;
-    let out = store.data_dir().join(&run.dir);
-    let handle = tokio::runtime::Handle::current();
-    let progress_store = store.clone();
-    tracing::info!(run = id, cases = done.len(), "training run started");
-    tokio::task::spawn_blocking(move || -> Result<serde_json::Value, Failure> {
-        // The epoch loop ends on a cancel (recorded as such) or when the coordinator
-        // stops (nothing recorded: the database is closing; the run resumes at the next
-        // start from the checkpoint of the epoch that ended).
-        let is_stopping = || stopping.load(Ordering::SeqCst);
-        let go_on = || !cancel.load(Ordering::SeqCst) && !is_stopping();
-        let ended = |epoch: usize| {
-            if is_stopping() {
-                Failure::Stopped
-            } else {
-                Failure::Cancelled(epoch)
-            }
-        };
-        let mut traces = Vec::with_capacity(done.len());
-        let mut cases = Vec::with_capacity(done.len());
-        for c in &done {
-            let bytes = crate::trace_file::read(&c.path)
-                .map_err(|e| Failure::Other(format!("{}: {e}", c.path.display())))?;
-            traces
-                .push(proto::Trace::from_bytes(&bytes).map_err(|e| Failure::Other(e.to_string()))?);
-            cases.push(DatasetCase {
-                id: c.id,
-                kind: c.kind,
-                index: c.index,
-                reductions: c.reductions,
-                wave_seed: None,
-                trace: c.path.display().to_string(),
-            });
+        .map_err(|e| other(&e))?
+        .into_iter()
+        .map(|c| DatasetCase {
+            id: c.id,
+            kind: c.kind,
+            index: c.index,
+            reductions: c.reductions,
+            wave_seed: None,
+            trace: c.path.display().to_string(),
+        })
+        .collect::<Vec<_>>();
+    let job = Job {
+        id,
+        request,
+        cases,
+        out: store.data_dir().join(&run.dir),
+    };
+    tracing::info!(
+        run = id,
+        cases = job.cases.len(),
+        process = runner.process.is_some(),
+        "training run started"
+    );
+    let outcome = match &runner.process {
+        Some(exe) => process::run(exe, &job, &control, store).await,
+        None => {
+            let handle = tokio::runtime::Handle::current();
+            let store = store.clone();
+            tokio::task::spawn_blocking(move || {
+                job::run(&job, &control, &|event| {
+                    handle.block_on(record(&store, id, &control, event));
+                })
+            })
+            .await
+            .unwrap_or_else(|e| Outcome::Failed(format!("training thread: {e}")))
         }
-        let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
-        let data = train::data::Dataset::from_traces(&traces, &labels)
-            .map_err(|e| Failure::Other(e.to_string()))?;
-        drop(traces);
-        let grid = cases
-            .iter()
-            .filter(|c| c.kind == proto::CaseKind::Grid)
-            .count();
-        let validation = ((grid as f64 * request.validation_fraction).round() as usize)
-            .clamp(1, grid.saturating_sub(1).max(1));
-        let phase = |p: &str| {
-            if is_stopping() {
-                return;
-            }
-            if let Err(e) = handle.block_on(progress_store.training_phase(id, p)) {
-                tracing::warn!(run = id, error = %e, "phase not recorded");
-            }
-        };
-        phase("training");
-        // A resumed run starts from the epochs its checkpoint holds (the database may
-        // lag behind: epochs can finish while a stopping coordinator no longer records).
-        let mut history: Vec<EpochRecord> = train::fit::checkpoint_history(&out);
-        let result = train::run::run(&data, &cases, &request.config, validation, &out, |r| {
-            history.push(*r);
-            if !is_stopping() {
-                let json = serde_json::to_value(&history).unwrap_or_default();
-                if let Err(e) =
-                    handle.block_on(progress_store.training_progress(id, r.epoch, &json))
-                {
-                    tracing::warn!(run = id, error = %e, "progress not recorded");
-                }
-            }
-            go_on()
-        });
-        let metrics = match result {
-            Ok((_, metrics, _)) => metrics,
-            Err(train::fit::FitError::Cancelled(epoch)) => return Err(ended(epoch)),
-            Err(e) => return Err(Failure::Other(e.to_string())),
-        };
-        let mut json = serde_json::to_value(&metrics).map_err(|e| Failure::Other(e.to_string()))?;
-        let k = request.cross_validation_folds;
-        if k >= 2 {
-            // The main fit's scores are visible (API, dashboard) while the folds train,
-            // and each fold's as it finishes: a paper-scale CV takes hours.
-            let record = |metrics: &serde_json::Value| {
-                if is_stopping() {
-                    return;
-                }
-                if let Err(e) = handle.block_on(progress_store.training_metrics(id, metrics)) {
-                    tracing::warn!(run = id, error = %e, "metrics not recorded");
-                }
-            };
-            let mut partial = json.clone();
-            partial["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
-            record(&partial);
-            // Until its first epoch ends (a minute at paper scale), a resumed CV would
-            // still read "training".
-            phase(&format!("cross-validation ({k} folds)"));
-            let grid_ids: Vec<usize> = (0..cases.len())
-                .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
-                .collect();
-            let active = ActiveFolds::new(k);
-            let cv = train::cv::cross_validate(
-                &data,
-                &grid_ids,
-                k,
-                &request.fold_config(),
-                Some(&out.join(CV_DIR)),
-                train::cv::concurrency(request.concurrent_folds, k),
-                |fold, r| {
-                    phase(&active.epoch(fold, r));
-                    go_on()
-                },
-                |f| {
-                    active.done(f.fold);
-                    tracing::info!(
-                        run = id,
-                        fold = f.fold,
-                        r2 = f.metrics.overall.r2,
-                        "fold done"
-                    );
-                    if let (Some(folds), Ok(v)) = (
-                        partial["cross_validation"]["folds"].as_array_mut(),
-                        serde_json::to_value(f),
-                    ) {
-                        // In fold order, as the finished cross-validation lists them
-                        // (folds training at once finish in any order).
-                        folds.push(v);
-                        folds.sort_by_key(|f| f["fold"].as_u64());
-                    }
-                    record(&partial);
-                },
-            )
-            .map_err(|e| match e {
-                train::fit::FitError::Cancelled(epoch) => ended(epoch),
-                e => Failure::Other(format!("cross-validation: {e}")),
-            })?;
-            train::artifacts::write_json(&out.join(CV_FILE), &cv)
-                .map_err(|e| Failure::Other(e.to_string()))?;
-            json["cross_validation"] =
-                serde_json::to_value(&cv).map_err(|e| Failure::Other(e.to_string()))?;
+    };
+    match outcome {
+        Outcome::Done(metrics) => Ok(metrics),
+        Outcome::Cancelled(epoch) => Err(Failure::Cancelled(epoch)),
+        Outcome::Stopped => Err(Failure::Stopped),
+        Outcome::Failed(e) => Err(Failure::Other(e)),
+    }
+}
+
+/// Writes a run's `event` to the database — nothing once the coordinator is stopping
+/// (the database is closing; the run resumes from its checkpoint at the next start).
+async fn record(store: &Store, id: i64, control: &Control, event: Event) {
+    if control.is_stopping() {
+        return;
+    }
+    let (what, result) = match event {
+        Event::Phase(phase) => ("phase", store.training_phase(id, &phase).await),
+        Event::Epoch { epoch, history } => {
+            let json = serde_json::to_value(&history).unwrap_or_default();
+            ("progress", store.training_progress(id, epoch, &json).await)
         }
-        phase("done");
-        Ok(json)
-    })
-    .await
-    .map_err(|e| Failure::Other(format!("training thread: {e}")))?
+        Event::Metrics(metrics) => ("metrics", store.training_metrics(id, &metrics).await),
+    };
+    if let Err(e) = result {
+        tracing::warn!(run = id, error = %e, "{what} not recorded");
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,199 @@
+//! What a training run does once its inputs are gathered: read the traces, fit the
+//! main model, then cross-validate — reporting each step as an [`Event`] and asking a
+//! [`Control`] after every epoch whether to go on.
+//!
+//! It touches neither the database nor the HTTP side, so the same code runs on a
+//! thread of the coordinator or in a training process of its own (`process`): the
+//! caller turns events into database writes.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::{Deserialize, Serialize};
+use train::dataset_dir::DatasetCase;
+use train::fit::EpochRecord;
+
+use super::{ActiveFolds, CV_DIR, CV_FILE, TrainingRequest};
+
+/// Everything a training run needs: the request, the done cases (labels and trace
+/// files) and the run folder.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Job {
+    /// The training run's id (for log lines).
+    pub id: i64,
+    /// The request the run was created with.
+    pub request: TrainingRequest,
+    /// The campaign's done cases, each with its trace file.
+    pub cases: Vec<DatasetCase>,
+    /// The run folder (config, checkpoints, model, `cv/`).
+    pub out: std::path::PathBuf,
+}
+
+/// Progress of a run, in the order it happens.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Event {
+    /// What the run is doing now (`training`, `cross-validation fold 2/5, epoch 3: …`).
+    Phase(String),
+    /// A main-fit epoch ended; the history so far (a resumed run's included).
+    Epoch {
+        /// The epoch that ended (1-based).
+        epoch: usize,
+        /// Every epoch so far.
+        history: Vec<EpochRecord>,
+    },
+    /// The metrics so far: the main fit's, with the cross-validation's finished folds.
+    Metrics(serde_json::Value),
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Finished: the metrics to record.
+    Done(serde_json::Value),
+    /// Cancelled after this epoch.
+    Cancelled(usize),
+    /// The coordinator is stopping: nothing to record, the run resumes at its next
+    /// start from the last epoch checkpoint.
+    Stopped,
+    /// Failed, with the reason.
+    Failed(String),
+}
+
+/// Asked after every epoch: cancel the run, or stop it because the coordinator stops.
+#[derive(Debug, Default, Clone)]
+pub struct Control {
+    /// Set by `POST …/cancel`.
+    pub cancel: Arc<AtomicBool>,
+    /// Set when the coordinator stops (shared by all its runs).
+    pub stopping: Arc<AtomicBool>,
+}
+
+impl Control {
+    /// Whether the coordinator is stopping.
+    pub fn is_stopping(&self) -> bool {
+        self.stopping.load(Ordering::SeqCst)
+    }
+
+    fn go_on(&self) -> bool {
+        !self.cancel.load(Ordering::SeqCst) && !self.is_stopping()
+    }
+
+    fn ended(&self, epoch: usize) -> Outcome {
+        if self.is_stopping() {
+            Outcome::Stopped
+        } else {
+            Outcome::Cancelled(epoch)
+        }
+    }
+}
+
+/// Runs `job` to its end, calling `emit` for every event (from the fold threads too).
+pub fn run(job: &Job, control: &Control, emit: &(dyn Fn(Event) + Sync)) -> Outcome {
+    match run_inner(job, control, emit) {
+        Ok(metrics) => Outcome::Done(metrics),
+        Err(outcome) => outcome,
+    }
+}
+
+fn run_inner(
+    job: &Job,
+    control: &Control,
+    emit: &(dyn Fn(Event) + Sync),
+) -> Result<serde_json::Value, Outcome> {
+    let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
+    let (request, cases, out) = (&job.request, &job.cases, &job.out);
+    let mut traces = Vec::with_capacity(cases.len());
+    for c in cases {
+        let bytes = crate::trace_file::read(std::path::Path::new(&c.trace))
+            .map_err(|e| Outcome::Failed(format!("{}: {e}", c.trace)))?;
+        traces.push(proto::Trace::from_bytes(&bytes).map_err(|e| failed(&e))?);
+    }
+    let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
+    let data = train::data::Dataset::from_traces(&traces, &labels).map_err(|e| failed(&e))?;
+    drop(traces);
+    let grid = cases
+        .iter()
+        .filter(|c| c.kind == proto::CaseKind::Grid)
+        .count();
+    let validation = ((grid as f64 * request.validation_fraction).round() as usize)
+        .clamp(1, grid.saturating_sub(1).max(1));
+    emit(Event::Phase("training".into()));
+    // A resumed run starts from the epochs its checkpoint holds (the database may lag
+    // behind: epochs can finish while a stopping coordinator no longer records).
+    let mut history: Vec<EpochRecord> = train::fit::checkpoint_history(out);
+    let result = train::run::run(&data, cases, &request.config, validation, out, |r| {
+        history.push(*r);
+        emit(Event::Epoch {
+            epoch: r.epoch,
+            history: history.clone(),
+        });
+        control.go_on()
+    });
+    let metrics = match result {
+        Ok((_, metrics, _)) => metrics,
+        Err(train::fit::FitError::Cancelled(epoch)) => return Err(control.ended(epoch)),
+        Err(e) => return Err(failed(&e)),
+    };
+    let mut json = serde_json::to_value(&metrics).map_err(|e| failed(&e))?;
+    let k = request.cross_validation_folds;
+    if k >= 2 {
+        // The main fit's scores are visible (API, dashboard) while the folds train,
+        // and each fold's as it finishes: a paper-scale CV takes hours.
+        let partial = std::sync::Mutex::new(json.clone());
+        if let Ok(mut p) = partial.lock() {
+            p["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
+            emit(Event::Metrics(p.clone()));
+        }
+        // Until its first epoch ends (a minute at paper scale), a resumed CV would
+        // still read "training".
+        emit(Event::Phase(format!("cross-validation ({k} folds)")));
+        let grid_ids: Vec<usize> = (0..cases.len())
+            .filter(|&i| cases[i].kind == proto::CaseKind::Grid)
+            .collect();
+        let active = ActiveFolds::new(k);
+        let cv = train::cv::cross_validate(
+            &data,
+            &grid_ids,
+            k,
+            &request.fold_config(),
+            Some(&out.join(CV_DIR)),
+            train::cv::concurrency(request.concurrent_folds, k),
+            |fold, r| {
+                emit(Event::Phase(active.epoch(fold, r)));
+                control.go_on()
+            },
+            |f| {
+                active.done(f.fold);
+                tracing::info!(
+                    run = job.id,
+                    fold = f.fold,
+                    r2 = f.metrics.overall.r2,
+                    "fold done"
+                );
+                let Ok(mut p) = partial.lock() else {
+                    return;
+                };
+                if let (Some(folds), Ok(v)) = (
+                    p["cross_validation"]["folds"].as_array_mut(),
+                    serde_json::to_value(f),
+                ) {
+                    // In fold order, as the finished cross-validation lists them
+                    // (folds training at once finish in any order).
+                    folds.push(v);
+                    folds.sort_by_key(|f| f["fold"].as_u64());
+                }
+                emit(Event::Metrics(p.clone()));
+            },
+        )
+        .map_err(|e| match e {
+            train::fit::FitError::Cancelled(epoch) => control.ended(epoch),
+            e => Outcome::Failed(format!("cross-validation: {e}")),
+        })?;
+        train::artifacts::write_json(&out.join(CV_FILE), &cv).map_err(|e| failed(&e))?;
+        json["cross_validation"] = serde_json::to_value(&cv).map_err(|e| failed(&e))?;
+    }
+    emit(Event::Phase("done".into()));
+    Ok(json)
+}
