@@ -20,9 +20,10 @@
 //! and empty: a training on such a thread (the coordinator's, a cross-validation fold)
 //! faults its pages in again every step — measured, 3.1 s per step against 1.9 s on the
 //! main thread, 16× the page faults. [`one_arena`], called by a binary before it starts
-//! any thread, keeps every thread on the main arena (the `train` binary and
-//! `coordinator run` do; `coordinator serve` does not: there one arena took ≈ 15 % off
-//! the worker protocol's request rate under load, and its trainings pay the faults).
+//! any thread, keeps every thread on the main arena (the `train` binary and the
+//! coordinator's training processes, `coordinator train-run`, do; the coordinator's
+//! server does not: there one arena took ≈ 15 % off the worker protocol's request
+//! rate under load, which is why its trainings run in a process of their own).
 
 /// Largest heap top glibc keeps without trimming [bytes] (the C `int` maximum).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
