@@ -70,10 +70,9 @@ pub async fn serve(
             std::thread::available_parallelism().map_or(1, usize::from),
         )),
         writer_priority: Arc::default(),
-        training: Arc::new(match &config.training_process {
-            Some(exe) => crate::training::Runner::in_processes(exe.clone()),
-            None => crate::training::Runner::new(),
-        }),
+        training: Arc::new(crate::training::Runner::new(
+            config.training_process.clone(),
+        )),
         worker_token_sha256: worker,
         admin_token_sha256: admin,
     };

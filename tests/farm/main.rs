@@ -111,9 +111,14 @@ impl Drop for Coordinator {
 
 /// Sends a signal by name to a child.
 pub fn signal(child: &Child, name: &str) {
+    signal_pid(child.id(), name);
+}
+
+/// Sends a signal by name to process `pid`.
+pub fn signal_pid(pid: u32, name: &str) {
     let _ = Command::new("kill")
         .arg(format!("-{name}"))
-        .arg(child.id().to_string())
+        .arg(pid.to_string())
         .status();
 }
 

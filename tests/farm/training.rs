@@ -34,6 +34,26 @@ async fn until_finished(url: &str, id: i64) -> serde_json::Value {
     }
 }
 
+/// Cancels run `id` (202) and waits until it reads `cancelled` (at most 60 s).
+async fn cancel(url: &str, id: i64) {
+    let r = http()
+        .post(format!("{url}/v1/training-runs/{id}/cancel"))
+        .bearer_auth(ADMIN_TOKEN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let start_t = std::time::Instant::now();
+    loop {
+        let s = run_status(url, id).await;
+        if s["status"] == "cancelled" {
+            return;
+        }
+        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
 async fn start(url: &str, campaign: i64, body: serde_json::Value) -> reqwest::Response {
     http()
         .post(format!("{url}/v1/campaigns/{campaign}/training-runs"))
@@ -197,22 +217,7 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
         (1..=e1).collect::<Vec<_>>(),
         "history kept across the restart"
     );
-    let r = http()
-        .post(format!("{url}/v1/training-runs/{long_id}/cancel"))
-        .bearer_auth(ADMIN_TOKEN)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let start_t = std::time::Instant::now();
-    loop {
-        let s = run_status(&url, long_id).await;
-        if s["status"] == "cancelled" {
-            break;
-        }
-        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    }
+    cancel(&url, long_id).await;
 
     // A cross-validation interrupted by a restart keeps its finished folds: the first
     // fold to finish is visible while the other trains, and is not trained again
@@ -369,6 +374,15 @@ fn process_state(pid: u32) -> Option<(char, u32)> {
     Some((state, fields.next()?.parse().ok()?))
 }
 
+/// Waits until process `pid` is gone or a zombie (at most 10 s), failing with `why`.
+async fn until_gone(pid: u32, why: &str) {
+    let start_t = std::time::Instant::now();
+    while process_state(pid).is_some_and(|(state, _)| state != 'Z') {
+        assert!(start_t.elapsed() < Duration::from_secs(10), "{why}: {pid}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
 /// Waits until run `id` has finished an epoch and returns its training process.
 async fn training_process(url: &str, id: i64, coordinator: u32) -> u32 {
     let start_t = std::time::Instant::now();
@@ -406,9 +420,7 @@ async fn runs_train_in_a_process_whose_death_fails_the_run_and_which_dies_with_t
         .as_i64()
         .unwrap();
     let pid = training_process(&url, first, c.child.id()).await;
-    let _ = std::process::Command::new("kill")
-        .args(["-KILL", &pid.to_string()])
-        .status();
+    signal_pid(pid, "KILL");
     let failed = until_finished(&url, first).await;
     assert_eq!(failed["status"], "failed", "{failed}");
     let reason = failed["error"].as_str().unwrap_or_default();
@@ -427,42 +439,13 @@ async fn runs_train_in_a_process_whose_death_fails_the_run_and_which_dies_with_t
     let pid = training_process(&url, second, c.child.id()).await;
     let port = c.port;
     drop(c); // SIGKILL
-    let start_t = std::time::Instant::now();
-    while process_state(pid).is_some_and(|(state, _)| state != 'Z') {
-        assert!(
-            start_t.elapsed() < Duration::from_secs(10),
-            "training process {pid} outlived its coordinator"
-        );
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+    until_gone(pid, "a training process outlived its coordinator").await;
     let c = Coordinator::start(&scratch.0, port, 30);
     let resumed = training_process(&url, second, c.child.id()).await;
     assert_ne!(resumed, pid);
     let s = run_status(&url, second).await;
     assert_eq!(s["restarts"], 1, "{s}");
-    let r = http()
-        .post(format!("{url}/v1/training-runs/{second}/cancel"))
-        .bearer_auth(ADMIN_TOKEN)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let start_t = std::time::Instant::now();
-    loop {
-        let s = run_status(&url, second).await;
-        if s["status"] == "cancelled" {
-            break;
-        }
-        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
-    let start_t = std::time::Instant::now();
-    while process_state(resumed).is_some_and(|(state, _)| state != 'Z') {
-        assert!(
-            start_t.elapsed() < Duration::from_secs(10),
-            "a cancelled run's process exits"
-        );
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+    cancel(&url, second).await;
+    until_gone(resumed, "a cancelled run's process exits").await;
     c.stop();
 }

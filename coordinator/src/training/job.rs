@@ -141,11 +141,9 @@ fn run_inner(
     if k >= 2 {
         // The main fit's scores are visible (API, dashboard) while the folds train,
         // and each fold's as it finishes: a paper-scale CV takes hours.
-        let partial = std::sync::Mutex::new(json.clone());
-        if let Ok(mut p) = partial.lock() {
-            p["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
-            emit(Event::Metrics(p.clone()));
-        }
+        let mut partial = json.clone();
+        partial["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
+        emit(Event::Metrics(partial.clone()));
         // Until its first epoch ends (a minute at paper scale), a resumed CV would
         // still read "training".
         emit(Event::Phase(format!("cross-validation ({k} folds)")));
@@ -172,11 +170,8 @@ fn run_inner(
                     r2 = f.metrics.overall.r2,
                     "fold done"
                 );
-                let Ok(mut p) = partial.lock() else {
-                    return;
-                };
                 if let (Some(folds), Ok(v)) = (
-                    p["cross_validation"]["folds"].as_array_mut(),
+                    partial["cross_validation"]["folds"].as_array_mut(),
                     serde_json::to_value(f),
                 ) {
                     // In fold order, as the finished cross-validation lists them
@@ -184,7 +179,7 @@ fn run_inner(
                     folds.push(v);
                     folds.sort_by_key(|f| f["fold"].as_u64());
                 }
-                emit(Event::Metrics(p.clone()));
+                emit(Event::Metrics(partial.clone()));
             },
         )
         .map_err(|e| match e {

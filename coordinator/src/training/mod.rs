@@ -105,30 +105,17 @@ pub struct Runner {
     process: Option<PathBuf>,
 }
 
-impl Default for Runner {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
 impl Runner {
-    /// A runner that trains one run at a time, on a blocking thread.
-    pub fn new() -> Self {
+    /// A runner that trains one run at a time: each in a `coordinator train-run`
+    /// process of `process` (the `coordinator` binary), or on a blocking thread when
+    /// `None`.
+    pub fn new(process: Option<PathBuf>) -> Self {
         Self {
             cancel: Mutex::default(),
             stopping: Arc::default(),
             models: Mutex::default(),
             permits: Arc::new(Semaphore::new(1)),
-            process: None,
-        }
-    }
-
-    /// A runner that trains one run at a time, each in a `coordinator train-run`
-    /// process of `exe` (the `coordinator` binary).
-    pub fn in_processes(exe: PathBuf) -> Self {
-        Self {
-            process: Some(exe),
-            ..Self::new()
+            process,
         }
     }
 
