@@ -8,7 +8,10 @@ use std::time::Duration;
 
 use clap::{Parser, Subcommand};
 
-use crate::config::{Config, DEFAULT_MAX_ATTEMPTS};
+use crate::config::{
+    Config, DEFAULT_BODY_TIMEOUT, DEFAULT_HEADER_TIMEOUT, DEFAULT_MAX_ATTEMPTS,
+    DEFAULT_MAX_CONNECTIONS,
+};
 
 /// The coordinator's command line.
 #[derive(Debug, Parser)]
@@ -67,6 +70,25 @@ pub struct ServeArgs {
     /// Leases per case before it is failed.
     #[arg(long, env = "MOORFARM_MAX_ATTEMPTS", default_value_t = DEFAULT_MAX_ATTEMPTS)]
     max_attempts: u32,
+    /// Seconds a client may take to send a request's headers, and an idle
+    /// keep-alive connection is kept.
+    #[arg(long, env = "MOORFARM_HEADER_TIMEOUT_S", default_value_t = DEFAULT_HEADER_TIMEOUT.as_secs(), value_parser = clap::value_parser!(u64).range(1..=3600))]
+    header_timeout_s: u64,
+    /// Seconds reading one request body may take.
+    #[arg(long, env = "MOORFARM_BODY_TIMEOUT_S", default_value_t = DEFAULT_BODY_TIMEOUT.as_secs(), value_parser = clap::value_parser!(u64).range(1..=3600))]
+    body_timeout_s: u64,
+    /// Most connections served at once (also capped below the process's
+    /// file-descriptor limit).
+    #[arg(long, env = "MOORFARM_MAX_CONNECTIONS", default_value_t = DEFAULT_MAX_CONNECTIONS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
+    max_connections: usize,
+    /// Folder of hull meshes and WAMIT files that campaigns may name (by paths
+    /// relative to it); without it, campaigns use the built-in hull only.
+    #[arg(long, env = "MOORFARM_MODEL_DIR")]
+    model_dir: Option<PathBuf>,
+    /// Make the given tokens this database's tokens, replacing those it was first
+    /// opened with.
+    #[arg(long)]
+    replace_tokens: bool,
 }
 
 impl ServeArgs {
@@ -82,6 +104,21 @@ impl ServeArgs {
         c.admin_token.clone_from(&self.admin_token);
         c.lease_ttl = Duration::from_secs(self.lease_ttl_s);
         c.max_attempts = self.max_attempts;
+        c.header_timeout = Duration::from_secs(self.header_timeout_s);
+        c.body_timeout = Duration::from_secs(self.body_timeout_s);
+        c.max_connections = self.max_connections;
+        c.replace_tokens = self.replace_tokens;
+        if let Some(dir) = &self.model_dir {
+            let canonical = dir
+                .canonicalize()
+                .map_err(|e| anyhow::anyhow!("--model-dir {}: {e}", dir.display()))?;
+            anyhow::ensure!(
+                canonical.is_dir(),
+                "--model-dir {} is not a folder",
+                dir.display()
+            );
+            c.model_dir = Some(canonical);
+        }
         c.training_process = Some(std::env::current_exe()?);
         Ok(c)
     }

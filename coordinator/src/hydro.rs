@@ -5,10 +5,11 @@
 //! campaigns with the same model share one stored database, and the solver's own disk
 //! cache under the data directory makes a restart mid-solve cheap.
 
+use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 use proto::api::{CampaignSpec, FieldError, HydroPayload};
-use sim::model::ModelSpec;
+use sim::model::{HullSpec, ModelSpec};
 use tokio::sync::{Notify, Semaphore};
 
 use crate::store::{Store, StoreError};
@@ -38,6 +39,152 @@ pub fn model_of(spec: &CampaignSpec) -> Result<ModelSpec, FieldError> {
     Ok(model)
 }
 
+/// Largest file (hull mesh, WAMIT output) a campaign may name [bytes]: a 100,000-panel
+/// `.gdf` is about 20 MB.
+pub const MAX_MODEL_FILE_BYTES: u64 = 64 << 20;
+/// Extensions of the WAMIT files a `Wamit` hull reads (added, radiation, excitation,
+/// hydrostatics, mean drift).
+const WAMIT_EXTENSIONS: [&str; 4] = ["1", "3", "hst", "8"];
+
+fn file_error(field: &str, reason: impl Into<String>) -> FieldError {
+    FieldError {
+        field: format!("model.hull.{field}"),
+        reason: reason.into(),
+    }
+}
+
+/// `relative` inside the canonical folder `root`: a relative path without `..`, that
+/// exists, and whose canonical form (symbolic links followed) is still inside `root`.
+/// Errors name the path as the client gave it, never the server's folder.
+fn confined(root: &Path, relative: &Path, field: &str) -> Result<PathBuf, FieldError> {
+    let plain = relative
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+    if !plain || relative.as_os_str().is_empty() {
+        return Err(file_error(
+            field,
+            format!(
+                "{} must be a path relative to the coordinator's model folder, without '..'",
+                relative.display()
+            ),
+        ));
+    }
+    let canonical = root.join(relative).canonicalize().map_err(|_| {
+        file_error(
+            field,
+            format!("{} is not in the model folder", relative.display()),
+        )
+    })?;
+    if !canonical.starts_with(root) {
+        return Err(file_error(
+            field,
+            format!("{} leads outside the model folder", relative.display()),
+        ));
+    }
+    Ok(canonical)
+}
+
+/// Checks that `path` is a regular file of at most [`MAX_MODEL_FILE_BYTES`], without
+/// reading it (`shown` is how the error names it).
+fn bounded_file(path: &Path, shown: &Path, field: &str) -> Result<(), FieldError> {
+    let meta = std::fs::metadata(path)
+        .map_err(|_| file_error(field, format!("{} cannot be read", shown.display())))?;
+    if !meta.is_file() {
+        return Err(file_error(
+            field,
+            format!("{} is not a regular file", shown.display()),
+        ));
+    }
+    if meta.len() > MAX_MODEL_FILE_BYTES {
+        return Err(file_error(
+            field,
+            format!(
+                "{} is {} bytes, over the {MAX_MODEL_FILE_BYTES}-byte limit",
+                shown.display(),
+                meta.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The model with the files its hull names resolved inside the operator's model
+/// folder `root` (canonical), checked to be regular files within the size limit. A
+/// spec that arrives over HTTP may name no other server file: without a model folder
+/// only the built-in hull is accepted.
+///
+/// # Errors
+/// A [`FieldError`] naming the hull field at fault.
+pub fn confine_files(mut model: ModelSpec, root: Option<&Path>) -> Result<ModelSpec, FieldError> {
+    if matches!(model.hull, HullSpec::Oc4 { .. }) {
+        return Ok(model);
+    }
+    let Some(root) = root else {
+        return Err(FieldError {
+            field: "model.hull".into(),
+            reason: "this coordinator serves no model folder: a campaign can use the built-in \
+                     hull only (start it with --model-dir DIR to allow meshes and WAMIT files \
+                     from DIR, named by paths relative to it)"
+                .into(),
+        });
+    };
+    match &mut model.hull {
+        HullSpec::Oc4 { .. } => {}
+        HullSpec::Gdf { mesh, lid } => {
+            let resolved = confined(root, mesh, "mesh")?;
+            bounded_file(&resolved, mesh, "mesh")?;
+            *mesh = resolved;
+            if let Some(l) = lid {
+                let resolved = confined(root, l, "lid")?;
+                bounded_file(&resolved, l, "lid")?;
+                *l = resolved;
+            }
+        }
+        HullSpec::Wamit { dir, stem, .. } => {
+            let plain_stem = {
+                let mut parts = Path::new(stem.as_str()).components();
+                matches!(parts.next(), Some(Component::Normal(_))) && parts.next().is_none()
+            };
+            if !plain_stem {
+                return Err(file_error(
+                    "stem",
+                    "must be a file name, without '/' or '..'",
+                ));
+            }
+            let resolved = confined(root, dir, "dir")?;
+            for ext in WAMIT_EXTENSIONS {
+                let name = format!("{stem}.{ext}");
+                let file = resolved.join(&name);
+                if file.exists() || ext != "8" {
+                    bounded_file(&file, &dir.join(&name), "dir")?;
+                    let canonical = file
+                        .canonicalize()
+                        .map_err(|_| file_error("dir", format!("{name} cannot be read")))?;
+                    if !canonical.starts_with(root) {
+                        return Err(file_error(
+                            "dir",
+                            format!("{name} leads outside the model folder"),
+                        ));
+                    }
+                }
+            }
+            *dir = resolved;
+        }
+    }
+    Ok(model)
+}
+
+/// `reason` with the model folder's path taken out, so that a solve's error shown to
+/// clients names files as the campaign did, not where the server keeps them.
+pub fn scrub_paths(reason: &str, root: Option<&Path>) -> String {
+    match root.and_then(Path::to_str) {
+        Some(r) if !r.is_empty() => reason
+            .replace(&format!("{r}/"), "")
+            .replace(r, "<model folder>"),
+        _ => reason.to_owned(),
+    }
+}
+
 /// The database key of a model in a sea heading.
 pub fn hydro_hash(model: &ModelSpec, heading_deg: f64) -> String {
     let json = serde_json::to_vec(model).unwrap_or_default();
@@ -50,10 +197,18 @@ pub fn hydro_hash(model: &ModelSpec, heading_deg: f64) -> String {
 /// Solves (or finds) the database of campaign `id` and marks it ready or failed.
 /// One solve at a time (`permits`), each on the blocking pool, which the BEM
 /// parallelises over frequencies itself.
-pub async fn ensure(store: Store, id: i64, permits: Arc<Semaphore>, notify: Arc<Notify>) {
+/// A failure's reason is stored (and shown to clients) with `model_dir` scrubbed out.
+pub async fn ensure(
+    store: Store,
+    id: i64,
+    permits: Arc<Semaphore>,
+    notify: Arc<Notify>,
+    model_dir: Option<PathBuf>,
+) {
     if let Err(e) = ensure_inner(&store, id, &permits).await {
         tracing::error!(campaign = id, error = %e, "hydrodynamic database failed");
-        if let Err(e2) = store.hydro_failed(id, &e.to_string()).await {
+        let reason = scrub_paths(&e.to_string(), model_dir.as_deref());
+        if let Err(e2) = store.hydro_failed(id, &reason).await {
             tracing::error!(campaign = id, error = %e2, "could not record the failure");
         }
     }

@@ -22,9 +22,12 @@
 //! directory, one per accepted case, with shape and checksum in the database: 1,100
 //! full-size traces are 0.7 GB, which would make every SQLite checkpoint and backup
 //! carry them; as files they are written in parallel outside the single writer, and the
-//! database stays small. A file is named by its case and lease token (unique to the
-//! lease) and committed only after it is written: a refused or crashed upload leaves
-//! at most an orphan file, never a wrong trace.
+//! database stays small. Every upload attempt writes a file of its own (named by its
+//! case and a random attempt id), synced with its folder before the commit that makes
+//! it the case's trace; an attempt that loses (a concurrent or retried upload of the
+//! same lease, a stale lease) deletes only its own file, never the accepted one. A
+//! crash leaves at most an unreferenced file, which the next start deletes after
+//! checking every stored trace against its row (`store::TraceAudit`).
 //!
 //! # Layout
 //! - [`cli`]: `coordinator serve` flags and environment variables.
@@ -36,6 +39,8 @@
 //! - [`trace_file`]: reading a stored trace, packed or plain.
 //! - [`training`]: CNN training runs off the request path, and served models.
 //! - [`server`]: start-up, background tasks and graceful shutdown.
+//! - [`listener`]: the accept loop: header/idle timeouts, connection cap, shutdown
+//!   deadline.
 
 pub mod api;
 pub mod cli;
@@ -43,6 +48,7 @@ pub mod config;
 pub mod dashboard;
 pub mod export;
 pub mod hydro;
+pub mod listener;
 pub mod metrics;
 pub mod pipeline;
 pub mod report;

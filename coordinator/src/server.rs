@@ -20,30 +20,52 @@ const CHECKPOINT_EVERY_TICKS: u64 = 2;
 /// (2 s).
 const AUTO_TRAIN_EVERY_TICKS: u64 = 4;
 
-/// The token hash for `role`: the configured token, else the one stored at the first
-/// start, else a new one — printed once, stored only as its hash.
+/// The 32-byte hash in a stored hex setting.
+fn hash_of_hex(key: &str, hex: &str) -> anyhow::Result<[u8; 32]> {
+    let bytes: Vec<u8> = (0..hex.len() / 2)
+        .filter_map(|i| u8::from_str_radix(hex.get(2 * i..2 * i + 2)?, 16).ok())
+        .collect();
+    bytes
+        .try_into()
+        .map_err(|_| anyhow::anyhow!("stored {key} is corrupt"))
+}
+
+/// The token hash for `role`. A database has one set of tokens, those of whichever
+/// command opened it first: a configured token becomes the database's when it has
+/// none yet, must match the stored one otherwise (unless `replace`), and without a
+/// configured token the stored one holds — or a new one is made, printed once and
+/// stored only as its hash.
+///
+/// # Errors
+/// The configured token is not the database's, or the store fails.
 async fn token_for(
     store: &Store,
     role: &str,
     configured: Option<&str>,
+    replace: bool,
 ) -> anyhow::Result<[u8; 32]> {
-    if let Some(t) = configured {
-        return Ok(token_hash(t));
-    }
     let key = format!("{role}_token_sha256");
-    if let Some(hex) = store.setting(&key).await? {
-        let bytes: Vec<u8> = (0..hex.len() / 2)
-            .filter_map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).ok())
-            .collect();
-        return bytes
-            .try_into()
-            .map_err(|_| anyhow::anyhow!("stored {key} is corrupt"));
-    }
-    let token = random_hex(24);
-    let hash = token_hash(&token);
+    let stored = match store.setting(&key).await? {
+        Some(hex) => Some(hash_of_hex(&key, &hex)?),
+        None => None,
+    };
+    let hash = match (configured, stored) {
+        (Some(t), Some(s)) if token_hash(t) == s => return Ok(s),
+        (None, Some(s)) => return Ok(s),
+        (Some(_), Some(_)) if !replace => anyhow::bail!(
+            "the {role} token given is not this database's: a database keeps the tokens it was \
+             first opened with (for a `coordinator run` database they are in DB.tokens.json); \
+             give that token, or add --replace-tokens to make the given one the database's"
+        ),
+        (Some(t), _) => token_hash(t),
+        (None, None) => {
+            let token = random_hex(24);
+            println!("{role} token (shown once, store it): {token}");
+            token_hash(&token)
+        }
+    };
     let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
     store.set_setting(&key, &hex).await?;
-    println!("{role} token (shown once, store it): {token}");
     Ok(hash)
 }
 
@@ -58,8 +80,35 @@ pub async fn serve(
     shutdown: Option<std::pin::Pin<Box<dyn Future<Output = ()> + Send>>>,
 ) -> anyhow::Result<()> {
     let store = Store::open(&config.db, &config.data_dir).await?;
-    let worker = token_for(&store, "worker", config.worker_token.as_deref()).await?;
-    let admin = token_for(&store, "admin", config.admin_token.as_deref()).await?;
+    let worker = token_for(
+        &store,
+        "worker",
+        config.worker_token.as_deref(),
+        config.replace_tokens,
+    )
+    .await?;
+    let admin = token_for(
+        &store,
+        "admin",
+        config.admin_token.as_deref(),
+        config.replace_tokens,
+    )
+    .await?;
+    anyhow::ensure!(
+        worker != admin,
+        "the worker and admin tokens must differ (the admin token opens everything)"
+    );
+    let audit = store.audit_traces().await?;
+    for (case, why) in &audit.requeued {
+        tracing::warn!(case, reason = %why, "case queued again");
+    }
+    if !audit.orphans_deleted.is_empty() {
+        tracing::warn!(
+            files = audit.orphans_deleted.len(),
+            "trace files no case refers to were deleted"
+        );
+    }
+    tracing::info!(traces = audit.checked, "stored traces checked");
     let state = AppState {
         store: store.clone(),
         config: Arc::new(config.clone()),
@@ -69,6 +118,7 @@ pub async fn serve(
         upload_permits: Arc::new(Semaphore::new(
             std::thread::available_parallelism().map_or(1, usize::from),
         )),
+        body_reads: Arc::new(Semaphore::new(crate::api::body::BODY_READ_SLOTS)),
         writer_priority: Arc::default(),
         training: Arc::new(crate::training::Runner::new(
             config.training_process.clone(),
@@ -82,6 +132,7 @@ pub async fn serve(
             id,
             state.hydro_permits.clone(),
             state.work_available.clone(),
+            config.model_dir.clone(),
         ));
     }
     for id in store.requeue_interrupted_runs().await? {
@@ -135,9 +186,15 @@ pub async fn serve(
     on_listen(addr);
     let shutdown = shutdown.unwrap_or_else(|| Box::pin(wait_for_signal()));
     let training = state.training.clone();
-    axum::serve(listener, router(state))
-        .with_graceful_shutdown(shutdown)
-        .await?;
+    crate::listener::serve(
+        listener,
+        router(state),
+        config.header_timeout,
+        config.body_timeout,
+        config.max_connections,
+        shutdown,
+    )
+    .await;
     reaper.abort();
     // A training run ends after its epoch in progress and stays `running` (resumed
     // from that epoch's checkpoint at the next start) without writing to the closed

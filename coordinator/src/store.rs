@@ -24,6 +24,9 @@ use thiserror::Error;
 
 use crate::now_ms;
 
+mod audit;
+pub use audit::TraceAudit;
+
 /// How long a statement waits for a lock held by another process [s].
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
 /// Reader connections.
@@ -149,7 +152,10 @@ impl Store {
         let options = SqliteConnectOptions::from_str(&url)?
             .create_if_missing(true)
             .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
+            // FULL: a commit is on disk when it returns. With NORMAL (the WAL default)
+            // a power loss can drop the last commits, and an accepted upload — which a
+            // worker has then deleted — would be lost.
+            .synchronous(SqliteSynchronous::Full)
             .busy_timeout(BUSY_TIMEOUT)
             .foreign_keys(true);
         // The writer never checkpoints inside a commit (a checkpoint fsyncs, stalling

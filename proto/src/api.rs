@@ -160,6 +160,7 @@ impl FieldError {
             ProtoError::ReductionOutOfRange { .. } => "reductions",
             ProtoError::NotFinite { field, .. }
             | ProtoError::OutOfRange { field, .. }
+            | ProtoError::TooLarge { field, .. }
             | ProtoError::WrongCount { field, .. } => field,
         };
         let field = if section.is_empty() {

@@ -33,6 +33,14 @@ pub enum ProtoError {
         /// What the allowed range is.
         reason: &'static str,
     },
+    /// A value that makes something too large to handle.
+    #[error("{field}: {what}")]
+    TooLarge {
+        /// Name of the field.
+        field: &'static str,
+        /// What would be too large, and the limit.
+        what: String,
+    },
     /// A list with the wrong number of entries.
     #[error("expected {expected} values for {field}, got {got}")]
     WrongCount {

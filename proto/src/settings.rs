@@ -16,6 +16,13 @@ pub const DEFAULT_SEGMENTS: u32 = 20;
 pub const MAX_SEGMENTS: u32 = 2_000;
 /// Longest simulated duration accepted [s] (3 h, the usual design storm length).
 pub const MAX_DURATION_S: f64 = 10_800.0;
+/// Shortest output step accepted [s]. The coupled case integrates at its own internal
+/// step and samples it; an output step below 1 ms resolves nothing a 3–25 s wave or a
+/// line's snap load (tens of ms) has, and only inflates the trace.
+pub const MIN_OUTPUT_DT_S: f64 = 1e-3;
+/// Largest binary trace [bytes] a case may produce: the coordinator's upload limit.
+/// A 3 h record at the paper's 0.05 s step is 7.8 MB; at 0.02 s it would be 19 MB.
+pub const MAX_TRACE_BYTES: usize = 16 << 20;
 
 /// Duration, output step and discretisation of a simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -47,8 +54,8 @@ impl SimSettings {
     pub fn validate(&self) -> Result<(), ProtoError> {
         finite("duration_s", self.duration_s)?;
         finite("dt_s", self.dt_s)?;
-        if self.dt_s <= 0.0 {
-            return Err(out_of_range("dt_s", self.dt_s, "must be > 0"));
+        if self.dt_s < MIN_OUTPUT_DT_S {
+            return Err(out_of_range("dt_s", self.dt_s, "must be at least 0.001 s"));
         }
         if self.duration_s < self.dt_s || self.duration_s > MAX_DURATION_S {
             return Err(out_of_range(
@@ -64,14 +71,35 @@ impl SimSettings {
                 "must be in [1, 2000]",
             ));
         }
+        let bytes = self.trace_bytes();
+        if bytes > MAX_TRACE_BYTES {
+            return Err(ProtoError::TooLarge {
+                field: "duration_s",
+                what: format!(
+                    "{} samples (duration_s / dt_s + 1) make a {bytes}-byte trace, over the \
+                     {MAX_TRACE_BYTES}-byte upload limit: shorten the record or coarsen dt_s",
+                    self.sample_count()
+                ),
+            });
+        }
         Ok(())
     }
 
     /// Number of output samples including t = 0: `round(duration / dt) + 1`.
+    /// Saturates instead of wrapping for settings that [`Self::validate`] refuses.
     pub fn sample_count(&self) -> usize {
-        // duration/dt is validated finite and positive, so the cast is exact for
-        // every accepted duration (at most 10800 / dt samples).
-        (self.duration_s / self.dt_s).round() as usize + 1
+        // For validated settings duration/dt is finite, positive and at most
+        // 10800 / 0.001, so the cast is exact; `as` saturates (and maps NaN to 0)
+        // for anything else.
+        ((self.duration_s / self.dt_s).round() as usize).saturating_add(1)
+    }
+
+    /// Size of the binary trace of one case [bytes] (header, 9 `f32` per sample,
+    /// CRC trailer); saturating.
+    pub fn trace_bytes(&self) -> usize {
+        self.sample_count()
+            .saturating_mul(4 * crate::trace::CHANNELS)
+            .saturating_add(crate::trace::BINARY_HEADER_BYTES + crate::trace::BINARY_TRAILER_BYTES)
     }
 }
 
@@ -105,8 +133,53 @@ mod tests {
                 duration_s: 1e6,
                 ..Default::default()
             },
+            // The subnormal step that made `sample_count` wrap to 0.
+            SimSettings {
+                dt_s: 5e-324,
+                ..Default::default()
+            },
+            SimSettings {
+                dt_s: 1e-6,
+                duration_s: MAX_DURATION_S,
+                ..Default::default()
+            },
         ] {
             assert!(s.validate().is_err(), "{s:?} accepted");
         }
+    }
+
+    #[test]
+    fn a_trace_over_the_upload_limit_is_refused_naming_the_duration() {
+        // 3 h at 0.02 s: 540,001 samples × 36 bytes ≈ 19.4 MB > 16 MiB.
+        let long = SimSettings {
+            duration_s: MAX_DURATION_S,
+            dt_s: 0.02,
+            ..Default::default()
+        };
+        assert_eq!(long.sample_count(), 540_001);
+        match long.validate() {
+            Err(ProtoError::TooLarge { field, what }) => {
+                assert_eq!(field, "duration_s");
+                assert!(what.contains("540001 samples"), "{what}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // 3 h at the paper's 0.05 s fits (216,001 samples, 7.8 MB).
+        let paper = SimSettings {
+            duration_s: MAX_DURATION_S,
+            ..Default::default()
+        };
+        assert!(paper.validate().is_ok());
+        assert!(paper.trace_bytes() < MAX_TRACE_BYTES);
+    }
+
+    #[test]
+    fn sample_count_saturates_instead_of_wrapping() {
+        let s = SimSettings {
+            dt_s: 5e-324,
+            ..Default::default()
+        };
+        assert_eq!(s.sample_count(), usize::MAX);
+        assert_eq!(s.trace_bytes(), usize::MAX);
     }
 }

@@ -5,8 +5,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod campaign;
+mod chaos;
 mod dashboard;
+mod durability;
 mod faults;
+mod hostile;
 mod pipeline;
 mod protocol;
 mod training;
@@ -55,6 +58,29 @@ pub struct Coordinator {
     pub url: String,
     /// Its port.
     pub port: u16,
+    /// What it printed on stdout up to its listening line.
+    pub printed: String,
+}
+
+/// How a test coordinator is started.
+#[derive(Debug, Clone)]
+pub struct Launch {
+    /// Extra `serve` flags.
+    pub args: Vec<String>,
+    /// Worker and admin tokens in the environment (`None`: none given).
+    pub tokens: Option<(&'static str, &'static str)>,
+    /// Limit on open files (run under `prlimit`).
+    pub open_files: Option<u32>,
+}
+
+impl Default for Launch {
+    fn default() -> Self {
+        Self {
+            args: Vec::new(),
+            tokens: Some((WORKER_TOKEN, ADMIN_TOKEN)),
+            open_files: None,
+        }
+    }
 }
 
 impl Coordinator {
@@ -65,8 +91,22 @@ impl Coordinator {
 
     /// Starts `coordinator serve` on `port` with database `db`.
     pub fn start_db(db: &Path, port: u16, lease_ttl_s: u64) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_coordinator"))
-            .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
+        Self::launch(db, port, lease_ttl_s, &Launch::default()).expect("coordinator started")
+    }
+
+    /// Starts `coordinator serve` as `how` says; `Err` with what it printed when it
+    /// exits before listening.
+    pub fn launch(db: &Path, port: u16, lease_ttl_s: u64, how: &Launch) -> Result<Self, String> {
+        let mut cmd = match how.open_files {
+            Some(n) => {
+                let mut c = Command::new("prlimit");
+                c.arg(format!("--nofile={n}:{n}"))
+                    .arg(env!("CARGO_BIN_EXE_coordinator"));
+                c
+            }
+            None => Command::new(env!("CARGO_BIN_EXE_coordinator")),
+        };
+        cmd.args(["serve", "--listen", &format!("127.0.0.1:{port}")])
             .arg("--db")
             .arg(db)
             .args([
@@ -75,24 +115,55 @@ impl Coordinator {
                 "--max-attempts",
                 "3",
             ])
-            .env("MOORFARM_WORKER_TOKEN", WORKER_TOKEN)
-            .env("MOORFARM_ADMIN_TOKEN", ADMIN_TOKEN)
+            .args(&how.args)
+            .env_remove("MOORFARM_WORKER_TOKEN")
+            .env_remove("MOORFARM_ADMIN_TOKEN")
             .env("RUST_LOG", "warn")
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .unwrap();
-        let stdout = child.stdout.take().unwrap();
-        let mut line = String::new();
-        BufReader::new(stdout).read_line(&mut line).unwrap();
-        let url = line
-            .trim()
-            .rsplit(' ')
-            .next()
-            .expect("listening line")
-            .to_owned();
-        let port = url.rsplit(':').next().unwrap().parse().unwrap();
-        Self { child, url, port }
+            .stderr(Stdio::piped());
+        if let Some((worker, admin)) = how.tokens {
+            cmd.env("MOORFARM_WORKER_TOKEN", worker)
+                .env("MOORFARM_ADMIN_TOKEN", admin);
+        }
+        let mut child = cmd.spawn().unwrap();
+        // Stderr is passed on as it comes, and kept for the error of a failed start.
+        let stderr = child.stderr.take().unwrap();
+        let said = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        let said_in = said.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                eprintln!("{line}");
+                said_in.lock().unwrap().push_str(&(line + "\n"));
+            }
+        });
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut printed = String::new();
+        loop {
+            let mut line = String::new();
+            if stdout.read_line(&mut line).unwrap() == 0 {
+                let _ = child.wait();
+                std::thread::sleep(Duration::from_millis(200));
+                return Err(format!("{printed}{}", said.lock().unwrap()));
+            }
+            printed.push_str(&line);
+            if let Some(url) = line
+                .trim()
+                .strip_prefix("moorfarm coordinator listening on ")
+            {
+                let url = url.to_owned();
+                let port = url.rsplit(':').next().unwrap().parse().unwrap();
+                // Later stdout lines are not read; keep the pipe drained.
+                std::thread::spawn(move || {
+                    let _ = std::io::copy(&mut stdout, &mut std::io::sink());
+                });
+                return Ok(Self {
+                    child,
+                    url,
+                    port,
+                    printed,
+                });
+            }
+        }
     }
 
     /// SIGTERM, then wait for the exit.

@@ -16,6 +16,10 @@ const BACKOFF_START: Duration = Duration::from_millis(200);
 const BACKOFF_MAX: Duration = Duration::from_secs(10);
 /// Per-request timeout (long-polls add their wait).
 const REQUEST_TIMEOUT: Duration = Duration::from_secs(60);
+/// How long an idle connection is kept for reuse: well under the coordinator's idle
+/// timeout (20 s by default), so that a request is never sent on a connection the
+/// server is closing at that moment.
+pub const IDLE_CONNECTION_KEPT: Duration = Duration::from_secs(5);
 /// Long-poll wait of a lease request [s].
 pub const LEASE_WAIT_S: u64 = 10;
 
@@ -72,6 +76,7 @@ impl Client {
         Ok(Self {
             http: reqwest::Client::builder()
                 .timeout(REQUEST_TIMEOUT)
+                .pool_idle_timeout(IDLE_CONNECTION_KEPT)
                 .build()?,
             base: base.trim_end_matches('/').to_owned(),
             token: token.to_owned(),

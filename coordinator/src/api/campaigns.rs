@@ -22,7 +22,9 @@ pub async fn create(
             .map_err(|e| ApiError::invalid_field("train_when_complete", e.to_string()))?;
         super::training::validate_request(&request, "train_when_complete.")?;
     }
-    let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
+    let model = hydro::model_of(&spec)
+        .and_then(|m| hydro::confine_files(m, state.config.model_dir.as_deref()))
+        .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
     let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg);
     spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);
     let (id, cases) = state.store.create_campaign(&spec, &hash).await?;
@@ -32,6 +34,7 @@ pub async fn create(
         id,
         state.hydro_permits.clone(),
         state.work_available.clone(),
+        state.config.model_dir.clone(),
     ));
     Ok((
         StatusCode::CREATED,

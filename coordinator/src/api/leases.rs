@@ -12,12 +12,14 @@ use proto::api::{
     UploadAccepted, WorkerRegistered,
 };
 
-use super::{AnyToken, ApiError, ApiJson, AppState};
+use super::{ApiError, ApiJson, AppState, WorkerToken, body};
 use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
 use crate::now_ms;
-use crate::store::LeaseError;
+use crate::store::{LeaseError, random_hex};
 
+/// Random bytes naming one upload attempt's file.
+const ATTEMPT_ID_BYTES: usize = 8;
 /// Longest failure reason stored [bytes].
 const MAX_REASON_BYTES: usize = 4096;
 /// A long-polling lease re-checks the queue at least this often (a wake-up can be
@@ -35,7 +37,7 @@ fn stale() -> ApiError {
 /// `POST /v1/workers`.
 pub async fn register(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     ApiJson(req): ApiJson<RegisterWorker>,
 ) -> Result<(StatusCode, axum::Json<WorkerRegistered>), ApiError> {
     if req.name.is_empty() || req.name.len() > 200 {
@@ -59,7 +61,7 @@ pub async fn register(
 /// or 204 after waiting up to `wait_s` for one.
 pub async fn lease(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     ApiJson(req): ApiJson<LeaseRequest>,
 ) -> Result<Response, ApiError> {
     if !state.store.worker_exists(&req.worker_id).await? {
@@ -101,7 +103,7 @@ pub async fn lease(
 /// `POST /v1/leases/{token}/heartbeat`: extends a live lease; 409 when it is not.
 pub async fn heartbeat(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     Path(token): Path<String>,
 ) -> Result<axum::Json<LeaseExtended>, ApiError> {
     let extended = {
@@ -122,35 +124,12 @@ pub async fn heartbeat(
 /// stale lease or different bytes after acceptance; 422 for an invalid trace.
 pub async fn upload(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     Path(token): Path<String>,
     headers: HeaderMap,
     body: axum::body::Body,
 ) -> Result<Response, ApiError> {
-    // Bounded concurrency: bodies are read and validated a few at a time, so that a
-    // burst of uploads queues in TCP back-pressure instead of crowding out leases
-    // and heartbeats. The permit is given back once the trace is validated.
-    let permit = state
-        .upload_permits
-        .acquire()
-        .await
-        .map_err(|e| ApiError::internal(&e))?;
-    let body = axum::body::to_bytes(body, TRACE_BODY_LIMIT_BYTES)
-        .await
-        .map_err(|e| {
-            if std::error::Error::source(&e)
-                .is_some_and(|s| s.is::<http_body_util::LengthLimitError>())
-            {
-                ApiError::new(
-                    StatusCode::PAYLOAD_TOO_LARGE,
-                    "body_too_large",
-                    format!("trace uploads are limited to {TRACE_BODY_LIMIT_BYTES} bytes"),
-                )
-            } else {
-                ApiError::new(StatusCode::BAD_REQUEST, "bad_body", e.to_string())
-            }
-        });
-    let result = upload_inner(&state, &token, &headers, body, permit).await;
+    let result = upload_inner(&state, &token, &headers, body).await;
     match &result {
         Ok(_) => {}
         Err(e) if e.status.is_client_error() => Metrics::inc(&state.metrics.uploads_rejected),
@@ -163,10 +142,17 @@ async fn upload_inner(
     state: &AppState,
     token: &str,
     headers: &HeaderMap,
-    body: Result<Bytes, ApiError>,
-    permit: tokio::sync::SemaphorePermit<'_>,
+    body: axum::body::Body,
 ) -> Result<Response, ApiError> {
-    let received = body?;
+    // Reading takes no core: it holds only a read slot, within the body deadline.
+    let received = body::read_limited(state, body, TRACE_BODY_LIMIT_BYTES).await?;
+    // Bounded concurrency for the core-bound part: bodies are validated a few at a
+    // time, so that a burst of uploads cannot crowd out leases and heartbeats.
+    let permit = state
+        .upload_permits
+        .acquire()
+        .await
+        .map_err(|e| ApiError::internal(&e))?;
     // A packed upload (what workers send) is validated without being unpacked whole
     // and stored as it came; a plain one is validated in place.
     let packed = proto::packed::is_packed(&received);
@@ -215,8 +201,9 @@ async fn upload_inner(
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<f64>().ok())
         .filter(|v| v.is_finite() && *v >= 0.0);
-    // File first (named by case and token, so no other lease can clobber it), then the
-    // commit that makes it the case's trace.
+    // A file of this attempt's own (concurrent or retried uploads on one lease each
+    // write theirs), on disk before the commit that makes it the case's trace; an
+    // attempt that does not commit deletes its own file and no other.
     let extension = if packed {
         proto::packed::PACKED_EXTENSION
     } else {
@@ -224,10 +211,12 @@ async fn upload_inner(
     };
     let relative = format!(
         "traces/{}/{}-{}.{extension}",
-        holder.campaign_id, holder.case_id, token
+        holder.campaign_id,
+        holder.case_id,
+        random_hex(ATTEMPT_ID_BYTES)
     );
     let path = state.store.data_dir().join(&relative);
-    write_file(path.clone(), received)
+    write_durably(path.clone(), received)
         .await
         .map_err(|e| ApiError::internal(&format!("{}: {e}", path.display())))?;
     let turn = state.writer_priority.yield_to_urgent().await;
@@ -242,8 +231,15 @@ async fn upload_inner(
             size,
             sim_wall_s,
         )
-        .await?;
+        .await;
     drop(turn);
+    let accepted = match accepted {
+        Ok(a) => a,
+        Err(e) => {
+            let _ = tokio::fs::remove_file(&path).await;
+            return Err(e.into());
+        }
+    };
     match accepted {
         Ok(()) => {
             Metrics::inc(&state.metrics.uploads_accepted);
@@ -297,15 +293,29 @@ async fn duplicate_or_conflict(
     }
 }
 
-/// Writes `bytes` to `path` on the blocking pool (no copy of the body). The name is
-/// unique to the lease and the database refers to it only after the write returned,
-/// so a partial file can never be taken for a trace.
-async fn write_file(path: std::path::PathBuf, bytes: Bytes) -> std::io::Result<()> {
+/// Writes `bytes` to a new file `path` on the blocking pool (no copy of the body) and
+/// syncs it and its folder, so that the row committed next never points at a file a
+/// power loss could empty or unlink. `create_new`: an attempt never overwrites.
+async fn write_durably(path: std::path::PathBuf, bytes: Bytes) -> std::io::Result<()> {
     tokio::task::spawn_blocking(move || {
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)?;
+        use std::io::Write as _;
+        let dir = path
+            .parent()
+            .ok_or_else(|| std::io::Error::other("trace path without a folder"))?;
+        std::fs::create_dir_all(dir)?;
+        let written = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .and_then(|mut f| {
+                f.write_all(&bytes)?;
+                f.sync_all()
+            })
+            .and_then(|()| std::fs::File::open(dir)?.sync_all());
+        if written.is_err() {
+            let _ = std::fs::remove_file(&path);
         }
-        std::fs::write(&path, &bytes)
+        written
     })
     .await
     .map_err(std::io::Error::other)?
@@ -315,7 +325,7 @@ async fn write_file(path: std::path::PathBuf, bytes: Bytes) -> std::io::Result<(
 /// failed after its attempts.
 pub async fn failure(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     Path(token): Path<String>,
     ApiJson(report): ApiJson<FailureReport>,
 ) -> Result<axum::Json<serde_json::Value>, ApiError> {
@@ -349,7 +359,7 @@ pub async fn failure(
 /// `POST /v1/leases/{token}/release`: gives the case back without counting the attempt.
 pub async fn release(
     State(state): State<AppState>,
-    _auth: AnyToken,
+    _auth: WorkerToken,
     Path(token): Path<String>,
 ) -> Result<StatusCode, ApiError> {
     match state.store.release(&token).await? {

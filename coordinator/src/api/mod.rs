@@ -6,6 +6,7 @@
 //! admin token opens everything. Request bodies are limited (1 MiB JSON, 16 MiB
 //! traces).
 
+pub mod body;
 pub mod campaigns;
 pub mod cases;
 pub mod leases;
@@ -45,8 +46,10 @@ pub struct AppState {
     pub work_available: Arc<Notify>,
     /// One hydrodynamic solve at a time.
     pub hydro_permits: Arc<Semaphore>,
-    /// Uploads read and validated at once.
+    /// Uploads validated at once (one per core).
     pub upload_permits: Arc<Semaphore>,
+    /// Large bodies being read at once (see [`body`]).
+    pub body_reads: Arc<Semaphore>,
     /// Leases and heartbeats before uploads on the writer connection.
     pub writer_priority: Arc<priority::WriterPriority>,
     /// Training runs.
@@ -168,6 +171,9 @@ pub fn query_rejection(r: &QueryRejection) -> ApiError {
 /// Who a request authenticated as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
+    /// The dashboard's session cookie, without a bearer header: the read endpoints
+    /// and predictions, nothing of the worker protocol and nothing admin.
+    Viewer,
     /// The worker token.
     Worker,
     /// The admin token.
@@ -205,9 +211,49 @@ pub fn session_token(parts: &Parts) -> Option<&str> {
         .map(|(_, v)| v)
 }
 
-/// The bearer token's role; without an `Authorization` header, the session cookie's
-/// — capped at [`Role::Worker`], so a cookie (which a browser sends on its own) never
-/// opens an admin endpoint.
+/// The credentials of an `Authorization` header: `Some(Ok(token))` for the `Bearer`
+/// scheme (matched case-insensitively, RFC 7235 §2.1), `Some(Err(()))` for another
+/// scheme or an unreadable header, `None` without the header.
+pub fn bearer_token(parts: &Parts) -> Option<Result<&str, ()>> {
+    let header = parts.headers.get(axum::http::header::AUTHORIZATION)?;
+    let parsed = header.to_str().ok().and_then(|h| {
+        let (scheme, token) = h.trim_start().split_once(' ')?;
+        scheme
+            .eq_ignore_ascii_case("bearer")
+            .then_some(token.trim())
+    });
+    Some(parsed.ok_or(()))
+}
+
+/// Whether a cookie-authenticated request that changes something comes from the
+/// dashboard's own pages: its `Origin` (or, without one, its `Referer`) names this
+/// host. Browsers send `Origin` on every POST, same-origin included; a form posted
+/// from another site — or from another port of this host, which `SameSite` counts
+/// as the same site — names that other origin and is refused.
+fn same_origin(parts: &Parts) -> bool {
+    use axum::http::header::{HOST, ORIGIN, REFERER};
+    let Some(host) = parts.headers.get(HOST).and_then(|v| v.to_str().ok()) else {
+        return false;
+    };
+    let source = parts
+        .headers
+        .get(ORIGIN)
+        .or_else(|| parts.headers.get(REFERER))
+        .and_then(|v| v.to_str().ok());
+    let Some(source) = source else {
+        return false;
+    };
+    let authority = source
+        .strip_prefix("http://")
+        .or_else(|| source.strip_prefix("https://"))
+        .map(|rest| rest.split('/').next().unwrap_or(""));
+    authority.is_some_and(|a| a.eq_ignore_ascii_case(host))
+}
+
+/// The bearer token's role; without an `Authorization` header, [`Role::Viewer`] for a
+/// valid session cookie (which a browser sends on its own, so it never opens the
+/// worker protocol or an admin endpoint), and only from this host's own pages for
+/// anything but a read.
 fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
     let unauthorized = || {
         ApiError::new(
@@ -216,23 +262,32 @@ fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
             "missing or wrong bearer token",
         )
     };
-    match parts.headers.get(axum::http::header::AUTHORIZATION) {
-        Some(header) => {
-            let token = header
-                .to_str()
-                .ok()
-                .and_then(|h| h.strip_prefix("Bearer "))
+    match bearer_token(parts) {
+        Some(Ok(token)) => role_of_token(token, state).ok_or_else(unauthorized),
+        Some(Err(())) => Err(unauthorized()),
+        None => {
+            session_token(parts)
+                .and_then(|t| role_of_token(t, state))
                 .ok_or_else(unauthorized)?;
-            role_of_token(token, state).ok_or_else(unauthorized)
+            let read = matches!(
+                parts.method,
+                axum::http::Method::GET | axum::http::Method::HEAD
+            );
+            if read || same_origin(parts) {
+                Ok(Role::Viewer)
+            } else {
+                Err(ApiError::new(
+                    StatusCode::FORBIDDEN,
+                    "cross_origin",
+                    "a request authenticated by the dashboard cookie must come from the dashboard's own pages (Origin)",
+                ))
+            }
         }
-        None => session_token(parts)
-            .and_then(|t| role_of_token(t, state))
-            .map(|_| Role::Worker)
-            .ok_or_else(unauthorized),
     }
 }
 
-/// Any valid token (worker or admin).
+/// Any valid credential: a token, or the dashboard cookie (read endpoints,
+/// predictions).
 #[derive(Debug, Clone, Copy)]
 pub struct AnyToken(pub Role);
 
@@ -241,6 +296,25 @@ impl FromRequestParts<AppState> for AnyToken {
 
     async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
         role_of(parts, state).map(Self)
+    }
+}
+
+/// The worker or admin token as a bearer header (the worker protocol).
+#[derive(Debug, Clone, Copy)]
+pub struct WorkerToken;
+
+impl FromRequestParts<AppState> for WorkerToken {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
+        match role_of(parts, state)? {
+            Role::Worker | Role::Admin => Ok(Self),
+            Role::Viewer => Err(ApiError::new(
+                StatusCode::FORBIDDEN,
+                "forbidden",
+                "the worker protocol needs the worker token as a bearer header",
+            )),
+        }
     }
 }
 
@@ -254,7 +328,7 @@ impl FromRequestParts<AppState> for AdminToken {
     async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
         match role_of(parts, state)? {
             Role::Admin => Ok(Self),
-            Role::Worker => Err(ApiError::new(
+            Role::Worker | Role::Viewer => Err(ApiError::new(
                 StatusCode::FORBIDDEN,
                 "forbidden",
                 "this endpoint needs the admin token",
@@ -263,9 +337,28 @@ impl FromRequestParts<AppState> for AdminToken {
     }
 }
 
+/// The method as a metrics label: the standard ones by name, anything else as
+/// `other`, so that made-up methods cannot add label sets without bound.
+fn method_label(method: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    match *method {
+        Method::GET => "GET",
+        Method::POST => "POST",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::HEAD => "HEAD",
+        Method::OPTIONS => "OPTIONS",
+        Method::PATCH => "PATCH",
+        Method::TRACE => "TRACE",
+        Method::CONNECT => "CONNECT",
+        _ => "other",
+    }
+}
+
 /// Records the latency of every request by its route pattern.
 async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
-    let method = req.method().to_string();
+    let method = method_label(req.method());
+    // The route pattern (a fixed set); requests that match none share one label.
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -273,7 +366,7 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
     let start = Instant::now();
     let response = next.run(req).await;
     state.metrics.observe(
-        &method,
+        method,
         &route,
         response.status().as_u16(),
         start.elapsed().as_secs_f64(),

@@ -188,13 +188,15 @@ pub async fn cancel(
 
 /// `POST /v1/models/{id}/predict`: a 9 × N trace (binary upload format, or JSON
 /// `{"dt_s", "channels"}`) → the three reductions; 422 for a wrong shape or a
-/// non-finite value.
+/// non-finite value. The model is looked up before the body is read (404/409 cost the
+/// client its upload, not the server its memory), and the body has the trace upload's
+/// size limit and deadline.
 pub async fn predict(
     State(state): State<AppState>,
     _auth: AnyToken,
     Path(id): Path<i64>,
     headers: HeaderMap,
-    body: Bytes,
+    body: axum::body::Body,
 ) -> Result<axum::Json<serde_json::Value>, ApiError> {
     let run = run_of(&state, id).await?;
     if run.status != "done" {
@@ -204,6 +206,8 @@ pub async fn predict(
             format!("model {id} is {}", run.status),
         ));
     }
+    let body =
+        super::body::read_limited(&state, body, crate::config::TRACE_BODY_LIMIT_BYTES).await?;
     let json = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())

@@ -3,8 +3,10 @@
 //! trace viewer, training curves, predict form) — no CDN, it works offline.
 //!
 //! Sign-in: the worker (or admin) token, given once in a form or as `/?token=…`, is
-//! kept in an HttpOnly, SameSite=Strict cookie. The cookie grants read access and
-//! predictions only: admin endpoints still need the bearer header.
+//! kept in an HttpOnly, SameSite=Strict cookie. The cookie grants what the pages use
+//! — the read endpoints and predictions — and nothing of the worker protocol or the
+//! admin endpoints, which need the bearer header; a cookie-authenticated POST must
+//! carry this host's `Origin` (see `api::role_of`).
 
 mod pages;
 
@@ -17,7 +19,7 @@ use axum::routing::get;
 use proto::CaseKind;
 use proto::api::CaseStatus;
 
-use crate::api::{AppState, SESSION_COOKIE, role_of_token, session_token};
+use crate::api::{AppState, SESSION_COOKIE, bearer_token, role_of_token, session_token};
 use crate::store::CaseFilter;
 
 /// The vendored chart script.
@@ -44,11 +46,7 @@ impl FromRequestParts<AppState> for Viewer {
     type Rejection = Response;
 
     async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, Response> {
-        let bearer = parts
-            .headers
-            .get(header::AUTHORIZATION)
-            .and_then(|v| v.to_str().ok())
-            .and_then(|v| v.strip_prefix("Bearer "));
+        let bearer = bearer_token(parts).and_then(Result::ok);
         match bearer.or_else(|| session_token(parts)) {
             Some(t) if role_of_token(t, state).is_some() => Ok(Self),
             _ => Err(Redirect::to("/").into_response()),

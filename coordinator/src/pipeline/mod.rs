@@ -247,14 +247,15 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     ));
     if !addr.ip().is_loopback() {
         progress.say(&format!(
-            "remote workers: worker --join http://<this-host>:{} --token {}",
-            addr.port(),
-            tokens.worker
+            "remote workers: MOORFARM_WORKER_TOKEN={} worker --join http://<this-host>:{}",
+            tokens.worker,
+            addr.port()
         ));
     }
     let api = Api {
         http: reqwest::Client::builder()
             .timeout(Duration::from_secs(60))
+            .pool_idle_timeout(worker::client::IDLE_CONNECTION_KEPT)
             .build()?,
         url: url.clone(),
         token: tokens.admin.clone(),
