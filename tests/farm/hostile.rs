@@ -107,25 +107,40 @@ async fn racing_uploads_on_one_lease_never_delete_the_accepted_trace() {
     for round in 0..8 {
         let grant = lease(&url, &worker).await;
         let body = proto::packed::pack(&trace_of(401, f64::from(round)).to_bytes()).unwrap();
-        let puts = (0..4).map(|_| {
-            let (url, token, body) = (url.clone(), grant.token.clone(), body.clone());
-            tokio::spawn(async move {
-                http()
-                    .put(format!("{url}/v1/leases/{token}/trace"))
-                    .bearer_auth(WORKER_TOKEN)
-                    .header("content-type", proto::trace::BINARY_MIME)
-                    .body(body)
-                    .send()
-                    .await
-                    .unwrap()
-                    .status()
-                    .as_u16()
+        // Raw connections, each sent all but the last byte, then the last bytes
+        // together: the four arrive at the same instant (client set-up staggers
+        // requests sent from a library).
+        let mut conns: Vec<TcpStream> = (0..4)
+            .map(|_| {
+                let mut s = connect(&url);
+                write!(
+                    s,
+                    "PUT /v1/leases/{}/trace HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {WORKER_TOKEN}\r\n\
+                     Content-Type: {}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+                    grant.token,
+                    proto::trace::BINARY_MIME,
+                    body.len()
+                )
+                .unwrap();
+                s.write_all(&body[..body.len() - 1]).unwrap();
+                s
             })
-        });
-        let mut statuses = Vec::new();
-        for p in puts {
-            statuses.push(p.await.unwrap());
+            .collect();
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        for s in &mut conns {
+            s.write_all(&body[body.len() - 1..]).unwrap();
         }
+        let mut statuses: Vec<u16> = conns
+            .iter_mut()
+            .map(|s| {
+                let (answer, _) = read_until_close(s, Duration::from_secs(20));
+                answer
+                    .split(' ')
+                    .nth(1)
+                    .and_then(|c| c.parse().ok())
+                    .unwrap_or_else(|| panic!("no status in {answer:?}"))
+            })
+            .collect();
         statuses.sort_unstable();
         assert_eq!(statuses, [200, 200, 200, 201], "round {round}");
         // The accepted trace is there and is the uploaded one.
