@@ -888,7 +888,7 @@ pub fn random_hex(n: usize) -> String {
 }
 
 /// A training run as stored.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
 pub struct TrainingRunRow {
     /// Run id (also the model id of `POST /v1/models/{id}/predict`).
     pub id: i64,

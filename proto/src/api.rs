@@ -17,12 +17,15 @@ pub const MAX_GRID_LEVELS: u32 = 20;
 pub const MAX_LHS_CASES: u32 = 10_000;
 
 /// The design of experiments of a campaign.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
-    /// Levels per line of the full-factorial grid (paper: 10 → 1,000 cases); 0 = none.
+    /// Levels per line of the full-factorial grid (paper: 10 → 1,000 cases); 0 = none,
+    /// else 2–20.
+    #[schema(maximum = 20)]
     pub grid_levels: u32,
     /// Latin-hypercube test cases (paper: 100); 0 = none.
+    #[schema(maximum = 10_000)]
     pub lhs_cases: u32,
     /// Seed of the Latin-hypercube sampling.
     pub lhs_seed: u64,
@@ -78,15 +81,17 @@ impl DesignSpec {
 }
 
 /// What `POST /v1/campaigns` accepts. Every field has the paper's default.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignSpec {
-    /// Name for people.
+    /// Name for people (1–200 characters, not blank).
     #[serde(default = "default_name")]
+    #[schema(min_length = 1, max_length = 200)]
     pub name: String,
     /// The floating system (a `sim::model::ModelSpec` as JSON); absent: the built-in
     /// OC4 DeepCwind model.
     #[serde(default)]
+    #[schema(value_type = Option<Object>)]
     pub model: Option<serde_json::Value>,
     /// The sea state shared by every case.
     #[serde(default)]
@@ -101,6 +106,7 @@ pub struct CampaignSpec {
     /// coordinator starts by itself once every case has finished (done or failed);
     /// absent: training starts only on request.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
     pub train_when_complete: Option<serde_json::Value>,
 }
 
@@ -144,7 +150,7 @@ impl CampaignSpec {
 
 /// A validation failure naming the field at fault.
 #[derive(
-    Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, thiserror::Error,
+    Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema, thiserror::Error,
 )]
 #[error("{field}: {reason}")]
 pub struct FieldError {
@@ -176,7 +182,7 @@ impl FieldError {
 }
 
 /// The body of every error response.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ErrorBody {
     /// Machine-readable code (`invalid_spec`, `stale_lease`, `unauthorized` …).
     pub error: String,
@@ -188,7 +194,7 @@ pub struct ErrorBody {
 }
 
 /// Status of a case.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseStatus {
     /// Waiting for a worker.
@@ -222,7 +228,7 @@ impl CaseStatus {
 }
 
 /// `POST /v1/campaigns` answer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CampaignCreated {
     /// Campaign id.
     pub id: i64,
@@ -231,9 +237,7 @@ pub struct CampaignCreated {
 }
 
 /// Case counts by status.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct StatusCounts {
     /// Queued.
     pub queued: u64,
@@ -253,7 +257,7 @@ impl StatusCounts {
 }
 
 /// A campaign with its progress.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CampaignInfo {
     /// Id.
     pub id: i64,
@@ -274,7 +278,7 @@ pub struct CampaignInfo {
 }
 
 /// One case as the API shows it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CaseInfo {
     /// Case id (global).
     pub id: i64,
@@ -306,7 +310,7 @@ pub struct CaseInfo {
 }
 
 /// A page of cases.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CasePage {
     /// The cases, by increasing id.
     pub cases: Vec<CaseInfo>,
@@ -315,17 +319,19 @@ pub struct CasePage {
 }
 
 /// `POST /v1/workers` body.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RegisterWorker {
     /// Host name or other label.
+    #[schema(min_length = 1, max_length = 200)]
     pub name: String,
     /// Concurrent cases it runs.
+    #[schema(minimum = 1, maximum = 1024)]
     pub jobs: u32,
 }
 
 /// `POST /v1/workers` answer.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct WorkerRegistered {
     /// The id to lease with.
     pub worker_id: String,
@@ -334,18 +340,20 @@ pub struct WorkerRegistered {
 }
 
 /// `POST /v1/leases` body.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LeaseRequest {
     /// Registered worker id.
     pub worker_id: String,
-    /// Long-poll: wait up to this many seconds for a case when the queue is empty.
+    /// Long-poll: wait up to this many seconds (at most 30) for a case when the queue
+    /// is empty.
     #[serde(default)]
+    #[schema(maximum = 30)]
     pub wait_s: u64,
 }
 
 /// A granted lease: the case and everything needed to simulate it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LeaseGrant {
     /// Lease token: heartbeat, upload and failure reports carry it.
     pub token: String,
@@ -358,6 +366,7 @@ pub struct LeaseGrant {
     /// The case.
     pub case: Case,
     /// The model (a `sim::model::ModelSpec` as JSON).
+    #[schema(value_type = Object)]
     pub model: serde_json::Value,
     /// Sea state.
     pub sea_state: SeaState,
@@ -368,22 +377,31 @@ pub struct LeaseGrant {
 }
 
 /// Heartbeat answer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LeaseExtended {
     /// New expiry [Unix ms].
     pub expires_ms: i64,
 }
 
 /// `POST /v1/leases/{token}/failure` body.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FailureReport {
-    /// Why the simulation failed (e.g. "simulation diverged at t = 12.3 s in DOF 4").
+    /// Why the simulation failed (e.g. "simulation diverged at t = 12.3 s in DOF 4");
+    /// not blank; kept to its first 4,096 bytes.
+    #[schema(min_length = 1)]
     pub reason: String,
 }
 
+/// `POST /v1/leases/{token}/failure` answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct FailureRecorded {
+    /// The case's status now: `queued` (another attempt) or `failed` (out of attempts).
+    pub status: CaseStatus,
+}
+
 /// Upload answer.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct UploadAccepted {
     /// Case id.
     pub case_id: i64,
@@ -401,13 +419,14 @@ pub const UNFINISHED_HEADER: &str = "x-moorfarm-unfinished";
 pub const SIM_WALL_HEADER: &str = "x-moorfarm-sim-wall-s";
 
 /// The hydrodynamic database of a campaign as served to workers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct HydroPayload {
     /// Hash of the inputs it was solved from.
     pub hash: String,
     /// Displaced volume of the hull [m³].
     pub hull_volume_m3: f64,
     /// The database (`sim::bem::database::HydroDatabase` as JSON).
+    #[schema(value_type = Object)]
     pub database: serde_json::Value,
 }
 

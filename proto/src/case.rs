@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::Reductions;
 
 /// Which part of the design of experiments a case belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
     /// Full-factorial grid case: training and validation data (paper: 1,000 cases).
@@ -25,7 +25,7 @@ impl CaseKind {
 }
 
 /// One case: its place in the design and the stiffness reductions it simulates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Case {
     /// Grid or Latin-hypercube case.
     pub kind: CaseKind,

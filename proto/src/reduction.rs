@@ -16,12 +16,23 @@ pub const LINE_COUNT: usize = 3;
 ///
 /// Construct with [`StiffnessReduction::new`], which validates; serde goes through the
 /// same validation, so a deserialised value is always in range.
-#[derive(
-    Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default, Serialize, Deserialize)]
 #[serde(try_from = "f64", into = "f64")]
-#[schemars(with = "f64")]
 pub struct StiffnessReduction(f64);
+
+/// On the wire a plain number in `[0, 0.9]`, as serde (through `new`) accepts it.
+impl utoipa::PartialSchema for StiffnessReduction {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        utoipa::openapi::schema::ObjectBuilder::new()
+            .schema_type(utoipa::openapi::schema::Type::Number)
+            .minimum(Some(Self::MIN))
+            .maximum(Some(Self::MAX))
+            .description(Some("Axial-stiffness reduction of one line (a fraction)"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for StiffnessReduction {}
 
 impl StiffnessReduction {
     /// Smallest reduction: an intact line.
@@ -83,7 +94,7 @@ impl From<StiffnessReduction> for f64 {
 }
 
 /// The reductions of lines 1, 2 and 3 (array index 0, 1, 2).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(transparent)]
 pub struct Reductions(pub [StiffnessReduction; LINE_COUNT]);
 

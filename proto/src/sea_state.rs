@@ -21,9 +21,7 @@ pub const DEFAULT_GAMMA: f64 = 2.87;
 pub const DEFAULT_WAVE_SEED: u64 = 20_140_601;
 
 /// Which wave realisation each case of a campaign sees.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WaveSeeds {
     /// Every case sees the same wave train (`seed`): the paper's set-up.
@@ -35,19 +33,23 @@ pub enum WaveSeeds {
 }
 
 /// Long-crested JONSWAP sea state (DNV-RP-C205 form), plus an optional uniform current.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SeaState {
     /// Significant wave height [m], ≥ 0 (0 = calm water).
+    #[schema(minimum = 0.0)]
     pub hs_m: f64,
     /// Spectral peak period [s], > 0.
+    #[schema(exclusive_minimum = 0.0)]
     pub tp_s: f64,
     /// JONSWAP peak-enhancement factor γ [-], in [1, 10].
+    #[schema(minimum = 1.0, maximum = 10.0)]
     pub gamma: f64,
     /// Direction the waves travel towards [deg], 0 = +x (surge).
     pub heading_deg: f64,
     /// Uniform current speed [m/s], ≥ 0, travelling towards `current_heading_deg`.
     #[serde(default)]
+    #[schema(minimum = 0.0)]
     pub current_m_s: f64,
     /// Direction the current flows towards [deg], 0 = +x.
     #[serde(default)]

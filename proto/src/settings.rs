@@ -25,14 +25,18 @@ pub const MIN_OUTPUT_DT_S: f64 = 1e-3;
 pub const MAX_TRACE_BYTES: usize = 16 << 20;
 
 /// Duration, output step and discretisation of a simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
-    /// Simulated time after the static equilibrium [s].
+    /// Simulated time after the static equilibrium [s]: at least one output step, at
+    /// most 10,800 s, and short enough that the trace fits the upload limit.
+    #[schema(maximum = 10_800.0)]
     pub duration_s: f64,
     /// Output sampling step [s].
+    #[schema(minimum = 0.001)]
     pub dt_s: f64,
     /// Lumped-mass segments per mooring line.
+    #[schema(minimum = 1, maximum = 2000)]
     pub segments: u32,
 }
 

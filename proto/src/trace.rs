@@ -20,7 +20,7 @@ pub const CHANNEL_NAMES: [&str; CHANNELS] = [
 
 /// Platform motions (surge, sway, heave [m]; roll, pitch, yaw [deg]) and fairlead
 /// tensions of lines 1–3 [N], sampled every `dt_s` from t = 0.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Trace {
     /// Sampling step [s].
     pub dt_s: f64,

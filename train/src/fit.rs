@@ -24,17 +24,27 @@ pub const PAPER_EPOCHS: usize = 600;
 /// PyTorch's Adam ε (burn's default is 1e-5).
 pub const PYTORCH_ADAM_EPSILON: f32 = 1e-8;
 
+/// Most epochs a run may ask for (the paper trains 600).
+pub const MAX_EPOCHS: usize = 100_000;
+/// Largest batch a run may ask for (the paper's is 32; a batch of the paper's traces
+/// takes about 2.3 MB per case in the forward pass alone).
+pub const MAX_BATCH_SIZE: usize = 4_096;
+
 /// Hyper-parameters of a training run (saved beside the weights).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainConfig {
     /// Adam learning rate.
+    #[schema(exclusive_minimum = 0.0)]
     pub learning_rate: f64,
     /// Cases per batch.
+    #[schema(minimum = 1, maximum = 4096)]
     pub batch_size: usize,
     /// Passes over the training cases.
+    #[schema(minimum = 1, maximum = 100_000)]
     pub epochs: usize,
     /// Adam ε.
+    #[schema(exclusive_minimum = 0.0)]
     pub adam_epsilon: f32,
     /// Seed of initialisation and shuffling.
     pub seed: u64,
@@ -46,6 +56,7 @@ pub struct TrainConfig {
     /// paper).
     pub plateau_patience: usize,
     /// Learning-rate factor on a plateau, in (0, 1).
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1.0)]
     pub plateau_factor: f64,
 }
 
@@ -84,10 +95,15 @@ impl TrainConfig {
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
             return Err(FitError::Invalid("learning_rate must be > 0".into()));
         }
-        if self.batch_size == 0 || self.epochs == 0 {
-            return Err(FitError::Invalid(
-                "batch_size and epochs must be ≥ 1".into(),
-            ));
+        if !(1..=MAX_BATCH_SIZE).contains(&self.batch_size) {
+            return Err(FitError::Invalid(format!(
+                "batch_size must be in [1, {MAX_BATCH_SIZE}]"
+            )));
+        }
+        if !(1..=MAX_EPOCHS).contains(&self.epochs) {
+            return Err(FitError::Invalid(format!(
+                "epochs must be in [1, {MAX_EPOCHS}]"
+            )));
         }
         if !(self.plateau_factor > 0.0 && self.plateau_factor < 1.0) {
             return Err(FitError::Invalid("plateau_factor must be in (0, 1)".into()));
@@ -116,7 +132,7 @@ impl Default for TrainConfig {
 }
 
 /// One epoch of the history (the paper's Fig. 6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EpochRecord {
     /// 1-based epoch.
     pub epoch: usize,

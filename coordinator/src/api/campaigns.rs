@@ -1,15 +1,30 @@
 //! Campaigns: create (admin), list, show, and the hydrodynamic database workers fetch.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
+use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec, HydroPayload};
 
-use super::{AdminToken, AnyToken, ApiError, ApiJson, AppState};
+use super::openapi::{
+    BadRequest, Forbidden, NotFound, PayloadTooLarge, Unauthorized, Unprocessable,
+    UnsupportedMediaType,
+};
+use super::{AdminToken, AnyToken, ApiError, ApiJson, ApiPath, AppState};
 use crate::hydro;
 
-/// `POST /v1/campaigns`: validates the spec (422 naming the field at fault), stores the
+/// Create a campaign: validates the spec (422 naming the field at fault), stores the
 /// campaign and all its cases in one transaction and starts its hydrodynamic solve.
+#[utoipa::path(post, path = "/v1/campaigns", tag = "campaigns", security(("bearer" = [])),
+    request_body = CampaignSpec,
+    responses(
+        (status = 201, description = "Created, with its number of cases", body = CampaignCreated),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn create(
     State(state): State<AppState>,
     _admin: AdminToken,
@@ -42,7 +57,12 @@ pub async fn create(
     ))
 }
 
-/// `GET /v1/campaigns`: every campaign with its progress, newest first.
+/// Every campaign with its progress, newest first.
+#[utoipa::path(get, path = "/v1/campaigns", tag = "campaigns", security(("bearer" = [])),
+    responses(
+        (status = 200, description = "The campaigns", body = Vec<CampaignInfo>),
+        (status = 401, response = Unauthorized),
+    ))]
 pub async fn list(
     State(state): State<AppState>,
     _auth: AnyToken,
@@ -50,11 +70,19 @@ pub async fn list(
     Ok(axum::Json(state.store.campaigns().await?))
 }
 
-/// `GET /v1/campaigns/{id}`: counts by status, throughput and ETA.
+/// One campaign: counts by status, throughput and ETA.
+#[utoipa::path(get, path = "/v1/campaigns/{id}", tag = "campaigns", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Campaign id")),
+    responses(
+        (status = 200, description = "The campaign", body = CampaignInfo),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<axum::Json<CampaignInfo>, ApiError> {
     state
         .store
@@ -64,12 +92,21 @@ pub async fn show(
         .ok_or_else(|| ApiError::not_found("campaign"))
 }
 
-/// `GET /v1/campaigns/{id}/hydro`: the solved database (`proto::api::HydroPayload`),
-/// 409 while it is being solved.
+/// The campaign's solved hydrodynamic database (what workers simulate with); 409
+/// while it is being solved or when the solve failed.
+#[utoipa::path(get, path = "/v1/campaigns/{id}/hydro", tag = "campaigns", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Campaign id")),
+    responses(
+        (status = 200, description = "The database; its hash is the ETag", body = HydroPayload),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 409, description = "Not solved (yet)", body = proto::api::ErrorBody),
+    ))]
 pub async fn hydro(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<Response, ApiError> {
     let (hash, status) = state
         .store

@@ -1,31 +1,49 @@
 //! Cases: paginated listing, one case, its stored trace.
 
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{Path, Query, State};
+use axum::extract::{Query, State};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use proto::api::{CaseInfo, CasePage, CaseStatus};
 use proto::{CaseKind, Trace};
 use serde::Deserialize;
 
-use super::{AnyToken, ApiError, AppState, query_rejection};
+use super::openapi::{BadRequest, NotFound, Unauthorized, Unprocessable};
+use super::{AnyToken, ApiError, ApiPath, AppState, query_rejection};
 use crate::store::CaseFilter;
 
 /// Default page size.
 const DEFAULT_LIMIT: u32 = 100;
 
 /// Query of `GET /v1/cases`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
 pub struct ListQuery {
+    /// Only this campaign's cases.
     campaign: Option<i64>,
+    /// Only cases of this status.
+    #[param(value_type = Option<CaseStatus>)]
     status: Option<String>,
+    /// Only grid or only LHS cases.
+    #[param(value_type = Option<CaseKind>)]
     kind: Option<String>,
+    /// Page size (default 100).
+    #[param(minimum = 1, maximum = 1000)]
     limit: Option<u32>,
+    /// Cases with a larger id than this (the previous page's `next_after`).
     after: Option<i64>,
 }
 
-/// `GET /v1/cases?campaign=&status=&kind=grid|lhs&limit=&after=`.
+/// Cases, a page at a time, by increasing id.
+#[utoipa::path(get, path = "/v1/cases", tag = "cases", security(("bearer" = [])),
+    params(ListQuery),
+    responses(
+        (status = 200, description = "A page of cases", body = CasePage),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn list(
     State(state): State<AppState>,
     _auth: AnyToken,
@@ -61,11 +79,19 @@ pub async fn list(
     Ok(axum::Json(state.store.cases(&filter).await?))
 }
 
-/// `GET /v1/cases/{id}`.
+/// One case: status, attempts, worker, timings and the reason of every failed attempt.
+#[utoipa::path(get, path = "/v1/cases/{id}", tag = "cases", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Case id")),
+    responses(
+        (status = 200, description = "The case", body = CaseInfo),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<axum::Json<CaseInfo>, ApiError> {
     state
         .store
@@ -75,36 +101,60 @@ pub async fn show(
         .ok_or_else(|| ApiError::not_found("case"))
 }
 
-/// Query of the trace endpoint.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TraceQuery {
-    format: Option<String>,
+/// How a stored trace is sent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum TraceFormat {
+    /// The binary layout of `proto::trace` (`application/x-moorfarm-trace`).
+    #[default]
+    Bin,
+    /// Its lossless packed form (`proto::packed`, ≈ 1.8× smaller).
+    Packed,
+    /// CSV with a header row.
+    Csv,
+    /// JSON `{"dt_s", "channels"}`.
+    Json,
 }
 
-/// `GET /v1/cases/{id}/trace[?format=bin|packed|csv|json]`: the accepted trace, binary
-/// by default; `packed` is the lossless packed form of `proto::packed`.
+/// Query of the trace endpoint.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct TraceQuery {
+    /// The encoding (default `bin`).
+    format: Option<TraceFormat>,
+}
+
+/// The accepted trace of a case: binary by default, or packed, CSV or JSON.
+#[utoipa::path(get, path = "/v1/cases/{id}/trace", tag = "cases", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Case id"), TraceQuery),
+    responses(
+        (status = 200, description = "The trace",
+            content(
+                (super::openapi::Binary = "application/x-moorfarm-trace"),
+                (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
+                (String = "text/csv"),
+                (Trace = "application/json"),
+            )),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, description = "No such case, or it has no trace yet", body = proto::api::ErrorBody),
+    ))]
 pub async fn trace(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
     query: Result<Query<TraceQuery>, QueryRejection>,
 ) -> Result<Response, ApiError> {
     let Query(q) = query.map_err(|e| query_rejection(&e))?;
-    let format = q.format.as_deref().unwrap_or("bin");
-    if !matches!(format, "bin" | "packed" | "csv" | "json") {
-        return Err(ApiError::invalid_field(
-            "format",
-            "must be bin, packed, csv or json",
-        ));
-    }
+    let format = q.format.unwrap_or_default();
     let stored = state
         .store
         .trace_of(id)
         .await?
         .ok_or_else(|| ApiError::not_found("trace"))?;
     let io = |e: std::io::Error| ApiError::internal(&format!("{}: {e}", stored.path.display()));
-    if format == "packed" {
+    if format == TraceFormat::Packed {
         let raw = tokio::fs::read(&stored.path).await.map_err(io)?;
         let packed = if proto::packed::is_packed(&raw) {
             raw
@@ -116,12 +166,12 @@ pub async fn trace(
     let bytes = crate::trace_file::read_async(&stored.path)
         .await
         .map_err(io)?;
-    if format == "bin" {
+    if format == TraceFormat::Bin {
         return Ok(([(header::CONTENT_TYPE, proto::trace::BINARY_MIME)], bytes).into_response());
     }
     let trace = Trace::from_bytes(&bytes).map_err(|e| ApiError::internal(&e))?;
     Ok(match format {
-        "csv" => ([(header::CONTENT_TYPE, "text/csv")], trace.to_csv()).into_response(),
+        TraceFormat::Csv => ([(header::CONTENT_TYPE, "text/csv")], trace.to_csv()).into_response(),
         _ => (StatusCode::OK, axum::Json(trace)).into_response(),
     })
 }

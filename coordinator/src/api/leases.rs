@@ -4,15 +4,19 @@
 use std::time::{Duration, Instant};
 
 use axum::body::Bytes;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use proto::api::{
-    CaseStatus, FailureReport, LeaseExtended, LeaseRequest, RegisterWorker, SIM_WALL_HEADER,
-    UploadAccepted, WorkerRegistered,
+    CaseStatus, FailureRecorded, FailureReport, LeaseExtended, LeaseGrant, LeaseRequest,
+    RegisterWorker, SIM_WALL_HEADER, UploadAccepted, WorkerRegistered,
 };
 
-use super::{ApiError, ApiJson, AppState, WorkerToken, body};
+use super::openapi::{
+    BadRequest, Forbidden, PayloadTooLarge, RequestTimeout, Unauthorized, Unprocessable,
+    UnsupportedMediaType,
+};
+use super::{ApiError, ApiJson, ApiPath, AppState, WorkerToken, body};
 use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
 use crate::now_ms;
@@ -34,13 +38,24 @@ fn stale() -> ApiError {
     )
 }
 
-/// `POST /v1/workers`.
+/// Register a worker: the id it leases with and the lease time-to-live.
+#[utoipa::path(post, path = "/v1/workers", tag = "workers", security(("bearer" = [])),
+    request_body = RegisterWorker,
+    responses(
+        (status = 201, description = "Registered", body = WorkerRegistered),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn register(
     State(state): State<AppState>,
     _auth: WorkerToken,
     ApiJson(req): ApiJson<RegisterWorker>,
 ) -> Result<(StatusCode, axum::Json<WorkerRegistered>), ApiError> {
-    if req.name.is_empty() || req.name.len() > 200 {
+    if req.name.is_empty() || req.name.chars().count() > 200 {
         return Err(ApiError::invalid_field("name", "must be 1–200 characters"));
     }
     if !(1..=1024).contains(&req.jobs) {
@@ -57,8 +72,21 @@ pub async fn register(
     ))
 }
 
-/// `POST /v1/leases`: the next queued case (200 with a [`proto::api::LeaseGrant`]),
-/// or 204 after waiting up to `wait_s` for one.
+/// Lease the next queued case, waiting up to `wait_s` for one (long poll); 204 when
+/// none came, with the cases still unfinished in a header.
+#[utoipa::path(post, path = "/v1/leases", tag = "workers", security(("bearer" = [])),
+    request_body = LeaseRequest,
+    responses(
+        (status = 200, description = "A case to simulate, under a lease", body = LeaseGrant),
+        (status = 204, description = "No case within the wait",
+            headers(("x-moorfarm-unfinished" = u64, description = "Queued and leased cases left on the coordinator"))),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn lease(
     State(state): State<AppState>,
     _auth: WorkerToken,
@@ -70,7 +98,13 @@ pub async fn lease(
             "unknown worker: register first",
         ));
     }
-    let deadline = Instant::now() + Duration::from_secs(req.wait_s).min(MAX_LEASE_WAIT);
+    if req.wait_s > MAX_LEASE_WAIT.as_secs() {
+        return Err(ApiError::invalid_field(
+            "wait_s",
+            format!("must be at most {} s", MAX_LEASE_WAIT.as_secs()),
+        ));
+    }
+    let deadline = Instant::now() + Duration::from_secs(req.wait_s);
     loop {
         // Register interest before claiming, so a wake-up between the claim and the
         // wait is not lost.
@@ -100,11 +134,20 @@ pub async fn lease(
     }
 }
 
-/// `POST /v1/leases/{token}/heartbeat`: extends a live lease; 409 when it is not.
+/// Extend a live lease; 409 when it is no longer held.
+#[utoipa::path(post, path = "/v1/leases/{token}/heartbeat", tag = "workers", security(("bearer" = [])),
+    params(("token" = String, Path, description = "Lease token")),
+    responses(
+        (status = 200, description = "Extended", body = LeaseExtended),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 409, description = "The lease is not held (expired, released or superseded)", body = proto::api::ErrorBody),
+    ))]
 pub async fn heartbeat(
     State(state): State<AppState>,
     _auth: WorkerToken,
-    Path(token): Path<String>,
+    ApiPath(token): ApiPath<String>,
 ) -> Result<axum::Json<LeaseExtended>, ApiError> {
     let extended = {
         let _urgent = state.writer_priority.urgent();
@@ -119,13 +162,32 @@ pub async fn heartbeat(
     }
 }
 
-/// `PUT /v1/leases/{token}/trace`: validates and stores the trace of a live lease.
-/// 201 when accepted; 200 with `duplicate: true` for the same bytes again; 409 for a
-/// stale lease or different bytes after acceptance; 422 for an invalid trace.
+/// Upload the trace of a held lease (binary layout or its packed form, at most
+/// 16 MiB). 201 when accepted; 200 with `duplicate: true` for the same trace again;
+/// 409 for a stale lease or a different trace after acceptance; 422 for an invalid
+/// trace or one of another shape than the campaign's.
+#[utoipa::path(put, path = "/v1/leases/{token}/trace", tag = "workers", security(("bearer" = [])),
+    params(("token" = String, Path, description = "Lease token")),
+    request_body(description = "The trace", content(
+        (super::openapi::Binary = "application/x-moorfarm-trace"),
+        (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
+        (super::openapi::Binary = "application/octet-stream"),
+    )),
+    responses(
+        (status = 201, description = "Accepted: the case is done", body = UploadAccepted),
+        (status = 200, description = "The same trace was accepted before", body = UploadAccepted),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 408, response = RequestTimeout),
+        (status = 409, description = "Stale lease, or another trace already accepted", body = proto::api::ErrorBody),
+        (status = 413, response = PayloadTooLarge),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn upload(
     State(state): State<AppState>,
     _auth: WorkerToken,
-    Path(token): Path<String>,
+    ApiPath(token): ApiPath<String>,
     headers: HeaderMap,
     body: axum::body::Body,
 ) -> Result<Response, ApiError> {
@@ -321,14 +383,27 @@ async fn write_durably(path: std::path::PathBuf, bytes: Bytes) -> std::io::Resul
     .map_err(std::io::Error::other)?
 }
 
-/// `POST /v1/leases/{token}/failure`: records the reason; the case is queued again or
-/// failed after its attempts.
+/// Report a failed simulation with its reason: the case is queued again, or failed
+/// after its attempts.
+#[utoipa::path(post, path = "/v1/leases/{token}/failure", tag = "workers", security(("bearer" = [])),
+    params(("token" = String, Path, description = "Lease token")),
+    request_body = FailureReport,
+    responses(
+        (status = 200, description = "Recorded; what became of the case", body = FailureRecorded),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 409, description = "The lease is not held", body = proto::api::ErrorBody),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn failure(
     State(state): State<AppState>,
     _auth: WorkerToken,
-    Path(token): Path<String>,
+    ApiPath(token): ApiPath<String>,
     ApiJson(report): ApiJson<FailureReport>,
-) -> Result<axum::Json<serde_json::Value>, ApiError> {
+) -> Result<axum::Json<FailureRecorded>, ApiError> {
     if report.reason.trim().is_empty() {
         return Err(ApiError::invalid_field("reason", "must not be empty"));
     }
@@ -350,17 +425,26 @@ pub async fn failure(
             if status == CaseStatus::Queued {
                 state.work_available.notify_waiters();
             }
-            Ok(axum::Json(serde_json::json!({ "status": status.as_str() })))
+            Ok(axum::Json(FailureRecorded { status }))
         }
         Err(_) => Err(stale()),
     }
 }
 
-/// `POST /v1/leases/{token}/release`: gives the case back without counting the attempt.
+/// Give a held case back without counting the attempt (a worker shutting down).
+#[utoipa::path(post, path = "/v1/leases/{token}/release", tag = "workers", security(("bearer" = [])),
+    params(("token" = String, Path, description = "Lease token")),
+    responses(
+        (status = 204, description = "Released: the case is queued again"),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 409, description = "The lease is not held", body = proto::api::ErrorBody),
+    ))]
 pub async fn release(
     State(state): State<AppState>,
     _auth: WorkerToken,
-    Path(token): Path<String>,
+    ApiPath(token): ApiPath<String>,
 ) -> Result<StatusCode, ApiError> {
     match state.store.release(&token).await? {
         Ok(()) => {

@@ -24,10 +24,12 @@ use axum::extract::{DefaultBodyLimit, FromRequest, FromRequestParts, MatchedPath
 use axum::http::{StatusCode, request::Parts};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post, put};
 use proto::api::ErrorBody;
 use sha2::{Digest, Sha256};
 use tokio::sync::{Notify, Semaphore};
+use utoipa::OpenApi as _;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
 
 use crate::config::{Config, JSON_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
@@ -159,6 +161,31 @@ where
                 }
                 Err(e)
             }
+        }
+    }
+}
+
+/// Path-parameter extractor whose rejection is a JSON 400 naming the parameter's
+/// problem (axum's own answers in plain text).
+#[derive(Debug)]
+pub struct ApiPath<T>(pub T);
+
+impl<S, T> FromRequestParts<S> for ApiPath<T>
+where
+    axum::extract::Path<T>:
+        FromRequestParts<S, Rejection = axum::extract::rejection::PathRejection>,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, ApiError> {
+        match axum::extract::Path::<T>::from_request_parts(parts, state).await {
+            Ok(axum::extract::Path(v)) => Ok(Self(v)),
+            Err(r) => Err(ApiError::new(
+                StatusCode::BAD_REQUEST,
+                "bad_path",
+                r.body_text(),
+            )),
         }
     }
 }
@@ -378,47 +405,46 @@ async fn fallback() -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "not_found", "no such endpoint")
 }
 
-/// The full router.
-pub fn router(state: AppState) -> Router {
-    // The upload handler reads its body itself, with its own limit.
-    let uploads = Router::new()
-        .route("/v1/leases/{token}/trace", put(leases::upload))
-        .route("/v1/models/{id}/predict", post(training::predict))
+/// The API's routes with their OpenAPI description, each from its handler's
+/// `#[utoipa::path]` (see [`openapi`]). Trace uploads and predictions read their
+/// bodies themselves, with their own limit; every other body is limited to
+/// [`JSON_BODY_LIMIT_BYTES`].
+pub fn routes() -> OpenApiRouter<AppState> {
+    let uploads = OpenApiRouter::new()
+        .routes(routes!(leases::upload))
+        .routes(routes!(training::predict))
         .layer(DefaultBodyLimit::disable());
-    let json = Router::new()
-        .route("/healthz", get(ops::healthz))
-        .route("/metrics", get(ops::metrics))
-        .route("/openapi.json", get(ops::openapi))
-        .route(
-            "/v1/campaigns",
-            post(campaigns::create).get(campaigns::list),
-        )
-        .route("/v1/campaigns/{id}", get(campaigns::show))
-        .route("/v1/campaigns/{id}/hydro", get(campaigns::hydro))
-        .route("/v1/cases", get(cases::list))
-        .route("/v1/cases/{id}", get(cases::show))
-        .route("/v1/cases/{id}/trace", get(cases::trace))
-        .route("/v1/workers", post(leases::register))
-        .route("/v1/leases", post(leases::lease))
-        .route("/v1/leases/{token}/heartbeat", post(leases::heartbeat))
-        .route("/v1/leases/{token}/failure", post(leases::failure))
-        .route("/v1/leases/{token}/release", post(leases::release))
-        .route(
-            "/v1/campaigns/{id}/training-runs",
-            post(training::start).get(training::list),
-        )
-        .route("/v1/training-runs/{id}", get(training::show))
-        .route("/v1/training-runs/{id}/history", get(training::history))
-        .route(
-            "/v1/training-runs/{id}/predictions",
-            get(training::predictions),
-        )
-        .route("/v1/training-runs/{id}/cancel", post(training::cancel))
+    let json = OpenApiRouter::new()
+        .routes(routes!(ops::healthz))
+        .routes(routes!(ops::metrics))
+        .routes(routes!(ops::openapi))
+        .routes(routes!(campaigns::create, campaigns::list))
+        .routes(routes!(campaigns::show))
+        .routes(routes!(campaigns::hydro))
+        .routes(routes!(cases::list))
+        .routes(routes!(cases::show))
+        .routes(routes!(cases::trace))
+        .routes(routes!(leases::register))
+        .routes(routes!(leases::lease))
+        .routes(routes!(leases::heartbeat))
+        .routes(routes!(leases::failure))
+        .routes(routes!(leases::release))
+        .routes(routes!(training::start, training::list))
+        .routes(routes!(training::show))
+        .routes(routes!(training::history))
+        .routes(routes!(training::predictions))
+        .routes(routes!(training::cancel))
         .layer(DefaultBodyLimit::max(JSON_BODY_LIMIT_BYTES));
-    Router::new()
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .merge(uploads)
         .merge(json)
-        .merge(crate::dashboard::routes())
+}
+
+/// The full router: the API, the dashboard, a JSON 404 for anything else, and the
+/// latency metrics of every matched route.
+pub fn router(state: AppState) -> Router {
+    let (api, _) = routes().split_for_parts();
+    api.merge(crate::dashboard::routes())
         .fallback(fallback)
         .route_layer(middleware::from_fn_with_state(state.clone(), observe))
         .with_state(state)

@@ -1,310 +1,143 @@
-//! The OpenAPI 3.1 description of every endpoint, its schemas generated from the wire
-//! types of `proto::api` (schemars).
+//! The OpenAPI 3.1 document, generated from the handlers (utoipa).
+//!
+//! Every handler carries its own `#[utoipa::path]`: parameters, request body, and each
+//! status it can answer with its media type and schema, errors included; the router
+//! is assembled from those handlers (`utoipa_axum::routes!`), so a route cannot exist
+//! without its description, nor be described at another path. Schemas come from the
+//! wire types themselves (`proto::api`, the training request and run), with the same
+//! bounds the handlers enforce; checks across fields (a trace that must fit the upload
+//! limit, a duration of at least one step) are stated in the descriptions and answered
+//! with 422.
+//!
+//! The named error responses below are shared by the operations: every error is a JSON
+//! [`ErrorBody`].
 
-use proto::api::{
-    CampaignCreated, CampaignInfo, CampaignSpec, CaseInfo, CasePage, ErrorBody, FailureReport,
-    HydroPayload, LeaseExtended, LeaseGrant, LeaseRequest, RegisterWorker, UploadAccepted,
-    WorkerRegistered,
-};
-use schemars::{JsonSchema, SchemaGenerator};
-use serde_json::{Value, json};
+use proto::api::ErrorBody;
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+use utoipa::openapi::{ContentBuilder, RefOr, Response, ResponseBuilder};
+use utoipa::{Modify, OpenApi, ToSchema};
 
-/// One operation: method, path, summary, auth, request schema, success status and
-/// response schema.
-struct Op {
-    method: &'static str,
-    path: &'static str,
-    summary: &'static str,
-    auth: Option<&'static str>,
-    request: Option<&'static str>,
-    status: &'static str,
-    response: Option<&'static str>,
+/// An error response: JSON [`ErrorBody`].
+fn error(description: &str) -> RefOr<Response> {
+    ResponseBuilder::new()
+        .description(description)
+        .content(
+            "application/json",
+            ContentBuilder::new()
+                .schema(Some(utoipa::openapi::Ref::from_schema_name(
+                    ErrorBody::name(),
+                )))
+                .build(),
+        )
+        .build()
+        .into()
 }
 
-fn add<T: JsonSchema>(generator: &mut SchemaGenerator) {
-    let _ = generator.subschema_for::<T>();
-}
+macro_rules! error_response {
+    ($name:ident, $description:literal) => {
+        #[doc = $description]
+        #[derive(Debug)]
+        pub struct $name;
 
-/// The document.
-pub fn document() -> Value {
-    let mut generator = schemars::generate::SchemaSettings::draft2020_12()
-        .with(|s| s.definitions_path = "/components/schemas".into())
-        .into_generator();
-    add::<CampaignSpec>(&mut generator);
-    add::<CampaignCreated>(&mut generator);
-    add::<CampaignInfo>(&mut generator);
-    add::<CaseInfo>(&mut generator);
-    add::<CasePage>(&mut generator);
-    add::<ErrorBody>(&mut generator);
-    add::<RegisterWorker>(&mut generator);
-    add::<WorkerRegistered>(&mut generator);
-    add::<LeaseRequest>(&mut generator);
-    add::<LeaseGrant>(&mut generator);
-    add::<LeaseExtended>(&mut generator);
-    add::<FailureReport>(&mut generator);
-    add::<UploadAccepted>(&mut generator);
-    add::<HydroPayload>(&mut generator);
-    add::<proto::Trace>(&mut generator);
-    let schemas = generator.take_definitions(true);
-    let ops = [
-        Op {
-            method: "get",
-            path: "/healthz",
-            summary: "Liveness: the database answers",
-            auth: None,
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/metrics",
-            summary: "Prometheus metrics (text format)",
-            auth: None,
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/openapi.json",
-            summary: "This document",
-            auth: None,
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "post",
-            path: "/v1/campaigns",
-            summary: "Create a campaign and all its cases (422 names the field at fault)",
-            auth: Some("admin"),
-            request: Some("CampaignSpec"),
-            status: "201",
-            response: Some("CampaignCreated"),
-        },
-        Op {
-            method: "get",
-            path: "/v1/campaigns",
-            summary: "All campaigns with progress",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/v1/campaigns/{id}",
-            summary: "One campaign: counts by status, throughput, ETA",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("CampaignInfo"),
-        },
-        Op {
-            method: "get",
-            path: "/v1/campaigns/{id}/hydro",
-            summary: "The campaign's hydrodynamic database (409 while solving)",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("HydroPayload"),
-        },
-        Op {
-            method: "get",
-            path: "/v1/cases",
-            summary: "Cases, paginated: ?campaign=&status=&kind=grid|lhs&limit=&after=",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("CasePage"),
-        },
-        Op {
-            method: "get",
-            path: "/v1/cases/{id}",
-            summary: "One case: status, attempts, worker, timings, failure reasons",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("CaseInfo"),
-        },
-        Op {
-            method: "get",
-            path: "/v1/cases/{id}/trace",
-            summary: "The stored trace: binary (application/x-moorfarm-trace) by default, ?format=packed (application/x-moorfarm-trace-lz4, lossless, ≈ 1.8× smaller)|csv|json",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("Trace"),
-        },
-        Op {
-            method: "post",
-            path: "/v1/workers",
-            summary: "Register a worker",
-            auth: Some("worker"),
-            request: Some("RegisterWorker"),
-            status: "201",
-            response: Some("WorkerRegistered"),
-        },
-        Op {
-            method: "post",
-            path: "/v1/leases",
-            summary: "Lease the next queued case (long-poll; 204 when none)",
-            auth: Some("worker"),
-            request: Some("LeaseRequest"),
-            status: "200",
-            response: Some("LeaseGrant"),
-        },
-        Op {
-            method: "post",
-            path: "/v1/leases/{token}/heartbeat",
-            summary: "Extend a lease (409 when it is no longer held)",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: Some("LeaseExtended"),
-        },
-        Op {
-            method: "put",
-            path: "/v1/leases/{token}/trace",
-            summary: "Upload the binary trace of a held lease (201; 200 duplicate; 409 stale; 422 invalid)",
-            auth: Some("worker"),
-            request: None,
-            status: "201",
-            response: Some("UploadAccepted"),
-        },
-        Op {
-            method: "post",
-            path: "/v1/leases/{token}/failure",
-            summary: "Report a failed simulation with its reason",
-            auth: Some("worker"),
-            request: Some("FailureReport"),
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "post",
-            path: "/v1/campaigns/{id}/training-runs",
-            summary: "Start a training run (body: config, validation_fraction, allow_incomplete, cross_validation_folds, concurrent_folds, cross_validation_epochs; 409 while the dataset is incomplete)",
-            auth: Some("admin"),
-            request: None,
-            status: "201",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/v1/campaigns/{id}/training-runs",
-            summary: "The campaign's training runs, newest first",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/v1/training-runs/{id}",
-            summary: "A training run: status, phase, epoch, losses so far, metrics (validation, LHS test, cross-validation) when done",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/v1/training-runs/{id}/history",
-            summary: "Training and validation loss per epoch",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "get",
-            path: "/v1/training-runs/{id}/predictions",
-            summary: "Predicted against actual reductions on the LHS cases (409 until done)",
-            auth: Some("worker"),
-            request: None,
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "post",
-            path: "/v1/training-runs/{id}/cancel",
-            summary: "Stop a running training run after its epoch",
-            auth: Some("admin"),
-            request: None,
-            status: "202",
-            response: None,
-        },
-        Op {
-            method: "post",
-            path: "/v1/models/{id}/predict",
-            summary: "The three stiffness reductions of a 9 × N trace (binary upload format or JSON Trace; 422 for a wrong shape or non-finite values)",
-            auth: Some("worker"),
-            request: Some("Trace"),
-            status: "200",
-            response: None,
-        },
-        Op {
-            method: "post",
-            path: "/v1/leases/{token}/release",
-            summary: "Give a lease back without counting the attempt",
-            auth: Some("worker"),
-            request: None,
-            status: "204",
-            response: None,
-        },
-    ];
-    let mut paths = serde_json::Map::new();
-    for op in ops {
-        let reference = |name: &str| json!({ "$ref": format!("#/components/schemas/{name}") });
-        let mut o = json!({
-            "summary": op.summary,
-            "responses": {
-                op.status: { "description": "success" },
-                "default": {
-                    "description": "error",
-                    "content": { "application/json": { "schema": reference("ErrorBody") } }
-                }
+        impl<'s> utoipa::ToResponse<'s> for $name {
+            fn response() -> (&'s str, RefOr<Response>) {
+                (stringify!($name), error($description))
             }
-        });
-        if let Some(r) = op.response {
-            o["responses"][op.status]["content"] =
-                json!({ "application/json": { "schema": reference(r) } });
         }
-        if let Some(r) = op.request {
-            o["requestBody"] = json!({
-                "required": true,
-                "content": { "application/json": { "schema": reference(r) } }
-            });
-        }
-        if op.path.ends_with("/trace") && op.method == "put" {
-            o["requestBody"] = json!({
-                "required": true,
-                "content": {
-                    "application/x-moorfarm-trace": { "schema": { "type": "string", "format": "binary" } },
-                    "application/x-moorfarm-trace-lz4": { "schema": { "type": "string", "format": "binary" } }
-                }
-            });
-        }
-        if let Some(role) = op.auth {
-            o["security"] = json!([{ "bearer": [] }]);
-            o["description"] = json!(format!("Bearer token: {role} (or admin)."));
-        }
-        let entry = paths.entry(op.path.to_owned()).or_insert_with(|| json!({}));
-        entry[op.method] = o;
+    };
+}
+
+error_response!(
+    BadRequest,
+    "Malformed request: JSON that does not parse, a path parameter or query string of the wrong type, a body the client broke off"
+);
+error_response!(Unauthorized, "Missing or wrong bearer token");
+error_response!(
+    Forbidden,
+    "The credential does not open this operation (the worker token on an admin operation, the dashboard cookie on the worker protocol, a cookie-authenticated POST from another origin)"
+);
+error_response!(NotFound, "No such resource");
+error_response!(
+    RequestTimeout,
+    "The request body did not arrive within the body timeout"
+);
+error_response!(PayloadTooLarge, "The body is over the operation's limit");
+error_response!(
+    UnsupportedMediaType,
+    "A JSON body without `Content-Type: application/json`"
+);
+error_response!(
+    Unprocessable,
+    "Well-formed but invalid input: `field` names what is at fault"
+);
+
+/// A body of bytes (a trace in the binary layout or its packed form).
+#[derive(Debug)]
+pub struct Binary;
+
+impl utoipa::PartialSchema for Binary {
+    fn schema() -> RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{KnownFormat, ObjectBuilder, SchemaFormat, Type};
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .format(Some(SchemaFormat::KnownFormat(KnownFormat::Binary)))
+            .into()
     }
-    json!({
-        "openapi": "3.1.0",
-        "info": {
-            "title": "moorfarm coordinator",
-            "version": env!("CARGO_PKG_VERSION"),
-            "description": "Campaigns of mooring-damage cases, leased to workers, traces stored and served."
-        },
-        "paths": paths,
-        "components": {
-            "schemas": schemas,
-            "securitySchemes": { "bearer": { "type": "http", "scheme": "bearer" } }
-        }
+}
+
+impl ToSchema for Binary {}
+
+/// The bearer scheme every authenticated operation uses.
+struct BearerScheme;
+
+impl Modify for BearerScheme {
+    fn modify(&self, api: &mut utoipa::openapi::OpenApi) {
+        let components = api.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "bearer",
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .description(Some(
+                        "The worker token (worker protocol and reads) or the admin token (everything)",
+                    ))
+                    .build(),
+            ),
+        );
+    }
+}
+
+/// The document's frame: info, shared responses and schemas, the security scheme. The
+/// paths are added by the router (`api::router`).
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "moorfarm coordinator",
+        description = "Campaigns of mooring-failure simulations, the worker protocol that runs them, and the CNN trained on their traces."
+    ),
+    components(
+        schemas(ErrorBody, super::cases::TraceFormat),
+        responses(
+            BadRequest,
+            Unauthorized,
+            Forbidden,
+            NotFound,
+            RequestTimeout,
+            PayloadTooLarge,
+            UnsupportedMediaType,
+            Unprocessable
+        )
+    ),
+    modifiers(&BearerScheme)
+)]
+pub struct ApiDoc;
+
+/// The document as JSON text, made once from the router.
+pub fn document() -> &'static str {
+    static DOCUMENT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    DOCUMENT.get_or_init(|| {
+        let (_, api) = super::routes().split_for_parts();
+        api.to_json()
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     })
 }

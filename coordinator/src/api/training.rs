@@ -1,11 +1,14 @@
 //! Training runs and predictions.
 
 use axum::body::Bytes;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 
-use super::{AdminToken, AnyToken, ApiError, AppState};
+use super::openapi::{
+    BadRequest, Forbidden, NotFound, PayloadTooLarge, RequestTimeout, Unauthorized, Unprocessable,
+};
+use super::{AdminToken, AnyToken, ApiError, ApiPath, AppState};
 use crate::store::TrainingRunRow;
 use crate::training::{MAX_CV_FOLDS, TrainingRequest, execute, valid_folds};
 
@@ -30,10 +33,16 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             "must be ≥ 1 (or absent: one per core)",
         ));
     }
-    if request.cross_validation_epochs == Some(0) {
+    if request
+        .cross_validation_epochs
+        .is_some_and(|e| !(1..=train::fit::MAX_EPOCHS).contains(&e))
+    {
         return Err(ApiError::invalid_field(
             format!("{at}cross_validation_epochs"),
-            "must be ≥ 1 (or absent: the main fit's epochs)",
+            format!(
+                "must be in [1, {}] (or absent: the main fit's epochs)",
+                train::fit::MAX_EPOCHS
+            ),
         ));
     }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
@@ -45,14 +54,44 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
     Ok(())
 }
 
-/// `POST /v1/campaigns/{id}/training-runs` (admin): starts a run; 409 while the dataset
-/// is incomplete (unless `allow_incomplete`) or another run of the campaign is active.
+/// `POST /v1/campaigns/{id}/training-runs` answer.
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct TrainingRunCreated {
+    /// The run's id (also its model's id once done).
+    pub id: i64,
+}
+
+/// A prediction: the three lines' stiffness reductions.
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct Prediction {
+    /// Reductions of lines 1–3 as fractions.
+    pub reductions: [f64; 3],
+    /// The same in percent, as the network outputs them.
+    pub percent: [f32; 3],
+}
+
+/// Start a training run on the campaign's dataset (body optional: paper defaults);
+/// 409 while the dataset is incomplete (unless `allow_incomplete`) or another run of
+/// the campaign is active.
+#[utoipa::path(post, path = "/v1/campaigns/{id}/training-runs", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Campaign id")),
+    request_body(content = Option<TrainingRequest>, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Started", body = TrainingRunCreated),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 404, response = NotFound),
+        (status = 409, description = "The dataset is incomplete, or a run of the campaign is active", body = proto::api::ErrorBody),
+        (status = 413, response = PayloadTooLarge),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn start(
     State(state): State<AppState>,
     _admin: AdminToken,
-    Path(campaign): Path<i64>,
+    ApiPath(campaign): ApiPath<i64>,
     body: Bytes,
-) -> Result<(StatusCode, axum::Json<serde_json::Value>), ApiError> {
+) -> Result<(StatusCode, axum::Json<TrainingRunCreated>), ApiError> {
     let request: TrainingRequest = if body.is_empty() {
         TrainingRequest::default()
     } else {
@@ -96,10 +135,7 @@ pub async fn start(
             )
         })?;
     tokio::spawn(execute(state.store.clone(), state.training.clone(), id));
-    Ok((
-        StatusCode::CREATED,
-        axum::Json(serde_json::json!({ "id": id })),
-    ))
+    Ok((StatusCode::CREATED, axum::Json(TrainingRunCreated { id })))
 }
 
 async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
@@ -110,11 +146,18 @@ async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
         .ok_or_else(|| ApiError::not_found("training run"))
 }
 
-/// `GET /v1/campaigns/{id}/training-runs`: the campaign's runs, newest first.
+/// The campaign's training runs, newest first.
+#[utoipa::path(get, path = "/v1/campaigns/{id}/training-runs", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Campaign id")),
+    responses(
+        (status = 200, description = "The runs", body = Vec<TrainingRunRow>),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+    ))]
 pub async fn list(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(campaign): Path<i64>,
+    ApiPath(campaign): ApiPath<i64>,
 ) -> Result<axum::Json<Vec<TrainingRunRow>>, ApiError> {
     let mut runs = Vec::new();
     for id in state.store.training_runs_of(campaign).await? {
@@ -125,29 +168,56 @@ pub async fn list(
     Ok(axum::Json(runs))
 }
 
-/// `GET /v1/training-runs/{id}`: status, epoch, losses so far, metrics when done.
+/// A training run: status, phase, epoch, losses so far, and its metrics (validation,
+/// LHS test, cross-validation) when done.
+#[utoipa::path(get, path = "/v1/training-runs/{id}", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Training run id")),
+    responses(
+        (status = 200, description = "The run", body = TrainingRunRow),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<axum::Json<TrainingRunRow>, ApiError> {
     Ok(axum::Json(run_of(&state, id).await?))
 }
 
-/// `GET /v1/training-runs/{id}/history`: loss per epoch.
+/// Training and validation loss per epoch (the run's `history`).
+#[utoipa::path(get, path = "/v1/training-runs/{id}/history", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Training run id")),
+    responses(
+        (status = 200, description = "One record per epoch", body = serde_json::Value),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ))]
 pub async fn history(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<axum::Json<serde_json::Value>, ApiError> {
     Ok(axum::Json(run_of(&state, id).await?.history))
 }
 
-/// `GET /v1/training-runs/{id}/predictions`: predicted vs actual on the LHS cases.
+/// Predicted against actual reductions on the LHS test cases; 409 until the run is
+/// done.
+#[utoipa::path(get, path = "/v1/training-runs/{id}/predictions", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Training run id")),
+    responses(
+        (status = 200, description = "Predictions of the test cases", body = serde_json::Value),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
+    ))]
 pub async fn predictions(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<Response, ApiError> {
     let run = run_of(&state, id).await?;
     if run.status != "done" {
@@ -168,11 +238,21 @@ pub async fn predictions(
     Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
 }
 
-/// `POST /v1/training-runs/{id}/cancel` (admin): stops the run after its epoch.
+/// Stop a running training run after its epoch in progress.
+#[utoipa::path(post, path = "/v1/training-runs/{id}/cancel", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Training run id")),
+    responses(
+        (status = 202, description = "The run stops after its epoch"),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 404, response = NotFound),
+        (status = 409, description = "The run is not running", body = proto::api::ErrorBody),
+    ))]
 pub async fn cancel(
     State(state): State<AppState>,
     _admin: AdminToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
 ) -> Result<StatusCode, ApiError> {
     let run = run_of(&state, id).await?;
     if state.training.cancel(id) {
@@ -186,18 +266,37 @@ pub async fn cancel(
     }
 }
 
-/// `POST /v1/models/{id}/predict`: a 9 × N trace (binary upload format, or JSON
-/// `{"dt_s", "channels"}`) → the three reductions; 422 for a wrong shape or a
-/// non-finite value. The model is looked up before the body is read (404/409 cost the
-/// client its upload, not the server its memory), and the body has the trace upload's
-/// size limit and deadline.
+/// The three stiffness reductions a trained model reads in a 9 × N trace (the binary
+/// upload layout, packed or not, or JSON `{"dt_s", "channels"}`); 422 for a wrong
+/// shape or a non-finite value. The model is looked up before the body is read
+/// (404/409 cost the client its upload, not the server its memory), and the body has
+/// the trace upload's size limit and deadline.
+#[utoipa::path(post, path = "/v1/models/{id}/predict", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Model id: the id of a done training run")),
+    request_body(description = "The trace", content(
+        (super::openapi::Binary = "application/x-moorfarm-trace"),
+        (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
+        (super::openapi::Binary = "application/octet-stream"),
+        (proto::Trace = "application/json"),
+    )),
+    responses(
+        (status = 200, description = "The reductions", body = Prediction),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 403, response = Forbidden),
+        (status = 404, response = NotFound),
+        (status = 408, response = RequestTimeout),
+        (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
+        (status = 413, response = PayloadTooLarge),
+        (status = 422, response = Unprocessable),
+    ))]
 pub async fn predict(
     State(state): State<AppState>,
     _auth: AnyToken,
-    Path(id): Path<i64>,
+    ApiPath(id): ApiPath<i64>,
     headers: HeaderMap,
     body: axum::body::Body,
-) -> Result<axum::Json<serde_json::Value>, ApiError> {
+) -> Result<axum::Json<Prediction>, ApiError> {
     let run = run_of(&state, id).await?;
     if run.status != "done" {
         return Err(ApiError::new(
@@ -233,10 +332,10 @@ pub async fn predict(
     .await
     .map_err(|e| ApiError::internal(&e))?;
     match result {
-        Ok(p) => Ok(axum::Json(serde_json::json!({
-            "reductions": p.map(|v| f64::from(v) / 100.0),
-            "percent": p,
-        }))),
+        Ok(p) => Ok(axum::Json(Prediction {
+            reductions: p.map(|v| f64::from(v) / 100.0),
+            percent: p,
+        })),
         Err(e) if e.starts_with("422:") => Err(ApiError::invalid_field("trace", &e[4..])),
         Err(e) => Err(ApiError::internal(&e)),
     }

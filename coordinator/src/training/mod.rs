@@ -41,27 +41,31 @@ pub fn valid_folds(k: usize) -> bool {
 }
 
 /// `POST /v1/campaigns/{id}/training-runs` body.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainingRequest {
     /// Hyper-parameters (paper defaults).
     pub config: TrainConfig,
     /// Share of the grid cases held out for validation.
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1.0)]
     pub validation_fraction: f64,
     /// Train although cases are still queued, leased or failed.
     pub allow_incomplete: bool,
     /// After the main run, k-fold cross-validation over the grid cases (the paper's
-    /// Table 3: 5); 0 skips it.
+    /// Table 3: 5); 0 skips it, else 2–20.
+    #[schema(maximum = 20)]
     pub cross_validation_folds: usize,
     /// Folds trained at once (default: [`train::cv::concurrency`]'s, one per core on the
     /// CPU backend, one on a GPU; ≈ 2 GB of memory each at paper scale). The results do
     /// not depend on it.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1)]
     pub concurrent_folds: Option<usize>,
     /// Epochs each cross-validation fold trains at most (default: the main fit's
     /// `config.epochs`; early stopping may end a fold sooner). A budget for the folds
     /// on a CPU, where each fold costs as much as the main fit.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 100_000)]
     pub cross_validation_epochs: Option<usize>,
 }
 
