@@ -111,7 +111,9 @@ fn bounded_file(path: &Path, shown: &Path, field: &str) -> Result<(), FieldError
 /// The model with the files its hull names resolved inside the operator's model
 /// folder `root` (canonical), checked to be regular files within the size limit. A
 /// spec that arrives over HTTP may name no other server file: without a model folder
-/// only the built-in hull is accepted.
+/// only the built-in hull is accepted. Campaigns are stored with the paths as given
+/// (relative to the folder, so that no client sees where it is); this runs again
+/// before the solve reads them.
 ///
 /// # Errors
 /// A [`FieldError`] naming the hull field at fault.
@@ -205,7 +207,7 @@ pub async fn ensure(
     notify: Arc<Notify>,
     model_dir: Option<PathBuf>,
 ) {
-    if let Err(e) = ensure_inner(&store, id, &permits).await {
+    if let Err(e) = ensure_inner(&store, id, &permits, model_dir.as_deref()).await {
         tracing::error!(campaign = id, error = %e, "hydrodynamic database failed");
         let reason = scrub_paths(&e.to_string(), model_dir.as_deref());
         if let Err(e2) = store.hydro_failed(id, &reason).await {
@@ -224,7 +226,12 @@ enum HydroError {
     Model(String),
 }
 
-async fn ensure_inner(store: &Store, id: i64, permits: &Semaphore) -> Result<(), HydroError> {
+async fn ensure_inner(
+    store: &Store,
+    id: i64,
+    permits: &Semaphore,
+    model_dir: Option<&Path>,
+) -> Result<(), HydroError> {
     let Some(meta) = store.campaign_meta(id).await? else {
         return Ok(());
     };
@@ -234,7 +241,9 @@ async fn ensure_inner(store: &Store, id: i64, permits: &Semaphore) -> Result<(),
         store.hydro_ready(&hash, &existing).await?;
         return Ok(());
     }
-    let model = model_of(&meta.spec).map_err(|e| HydroError::Model(e.to_string()))?;
+    let model = model_of(&meta.spec)
+        .and_then(|m| confine_files(m, model_dir))
+        .map_err(|e| HydroError::Model(e.to_string()))?;
     let heading = meta.spec.sea_state.heading_deg.to_radians();
     let cache = store.data_dir().join("hydro-cache");
     let started = std::time::Instant::now();

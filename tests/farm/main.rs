@@ -95,7 +95,9 @@ impl Coordinator {
     }
 
     /// Starts `coordinator serve` as `how` says; `Err` with what it printed when it
-    /// exits before listening.
+    /// exits before listening. (The child is waited for on that path, and by `Drop`
+    /// or `stop` on the other.)
+    #[allow(clippy::zombie_processes)]
     pub fn launch(db: &Path, port: u16, lease_ttl_s: u64, how: &Launch) -> Result<Self, String> {
         let mut cmd = match how.open_files {
             Some(n) => {

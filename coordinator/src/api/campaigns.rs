@@ -37,8 +37,10 @@ pub async fn create(
             .map_err(|e| ApiError::invalid_field("train_when_complete", e.to_string()))?;
         super::training::validate_request(&request, "train_when_complete.")?;
     }
-    let model = hydro::model_of(&spec)
-        .and_then(|m| hydro::confine_files(m, state.config.model_dir.as_deref()))
+    let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
+    // The files it names are checked now and read at the solve; the spec keeps them
+    // as given, relative to the model folder.
+    hydro::confine_files(model.clone(), state.config.model_dir.as_deref())
         .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
     let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg);
     spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);
