@@ -83,6 +83,11 @@ impl DesignSpec {
 /// What `POST /v1/campaigns` accepts. Every field has the paper's default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "name": "two-level grid, 20 s records",
+    "settings": {"duration_s": 20.0, "dt_s": 0.05, "segments": 10},
+    "design": {"grid_levels": 2, "lhs_cases": 1, "lhs_seed": 5}
+}))]
 pub struct CampaignSpec {
     /// Name for people (1–200 characters, not blank).
     #[serde(default = "default_name")]
@@ -321,6 +326,7 @@ pub struct CasePage {
 /// `POST /v1/workers` body.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "node-07", "jobs": 2}))]
 pub struct RegisterWorker {
     /// Host name or other label.
     #[schema(min_length = 1, max_length = 200)]
@@ -342,6 +348,7 @@ pub struct WorkerRegistered {
 /// `POST /v1/leases` body.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"worker_id": "3f2a9c0d1e4b5a6c", "wait_s": 1}))]
 pub struct LeaseRequest {
     /// Registered worker id.
     pub worker_id: String,
@@ -386,6 +393,7 @@ pub struct LeaseExtended {
 /// `POST /v1/leases/{token}/failure` body.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"reason": "simulation diverged at t = 12.3 s in DOF 4"}))]
 pub struct FailureReport {
     /// Why the simulation failed (e.g. "simulation diverged at t = 12.3 s in DOF 4");
     /// not blank; kept to its first 4,096 bytes.

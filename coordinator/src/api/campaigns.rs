@@ -74,7 +74,7 @@ pub async fn list(
 
 /// One campaign: counts by status, throughput and ETA.
 #[utoipa::path(get, path = "/v1/campaigns/{id}", tag = "campaigns", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Campaign id")),
+    params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
         (status = 200, description = "The campaign", body = CampaignInfo),
         (status = 400, response = BadRequest),
@@ -97,7 +97,7 @@ pub async fn show(
 /// The campaign's solved hydrodynamic database (what workers simulate with); 409
 /// while it is being solved or when the solve failed.
 #[utoipa::path(get, path = "/v1/campaigns/{id}/hydro", tag = "campaigns", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Campaign id")),
+    params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
         (status = 200, description = "The database; its hash is the ETag", body = HydroPayload),
         (status = 400, response = BadRequest),

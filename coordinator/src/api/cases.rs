@@ -81,7 +81,7 @@ pub async fn list(
 
 /// One case: status, attempts, worker, timings and the reason of every failed attempt.
 #[utoipa::path(get, path = "/v1/cases/{id}", tag = "cases", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Case id")),
+    params(("id" = i64, Path, description = "Case id", example = 1)),
     responses(
         (status = 200, description = "The case", body = CaseInfo),
         (status = 400, response = BadRequest),
@@ -127,7 +127,7 @@ pub struct TraceQuery {
 
 /// The accepted trace of a case: binary by default, or packed, CSV or JSON.
 #[utoipa::path(get, path = "/v1/cases/{id}/trace", tag = "cases", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Case id"), TraceQuery),
+    params(("id" = i64, Path, description = "Case id", example = 1), TraceQuery),
     responses(
         (status = 200, description = "The trace",
             content(

@@ -74,7 +74,7 @@ pub struct Prediction {
 /// 409 while the dataset is incomplete (unless `allow_incomplete`) or another run of
 /// the campaign is active.
 #[utoipa::path(post, path = "/v1/campaigns/{id}/training-runs", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Campaign id")),
+    params(("id" = i64, Path, description = "Campaign id", example = 1)),
     request_body(content = Option<TrainingRequest>, content_type = "application/json"),
     responses(
         (status = 201, description = "Started", body = TrainingRunCreated),
@@ -148,7 +148,7 @@ async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
 
 /// The campaign's training runs, newest first.
 #[utoipa::path(get, path = "/v1/campaigns/{id}/training-runs", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Campaign id")),
+    params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
         (status = 200, description = "The runs", body = Vec<TrainingRunRow>),
         (status = 400, response = BadRequest),
@@ -171,7 +171,7 @@ pub async fn list(
 /// A training run: status, phase, epoch, losses so far, and its metrics (validation,
 /// LHS test, cross-validation) when done.
 #[utoipa::path(get, path = "/v1/training-runs/{id}", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Training run id")),
+    params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "The run", body = TrainingRunRow),
         (status = 400, response = BadRequest),
@@ -188,7 +188,7 @@ pub async fn show(
 
 /// Training and validation loss per epoch (the run's `history`).
 #[utoipa::path(get, path = "/v1/training-runs/{id}/history", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Training run id")),
+    params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "One record per epoch", body = serde_json::Value),
         (status = 400, response = BadRequest),
@@ -206,7 +206,7 @@ pub async fn history(
 /// Predicted against actual reductions on the LHS test cases; 409 until the run is
 /// done.
 #[utoipa::path(get, path = "/v1/training-runs/{id}/predictions", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Training run id")),
+    params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "Predictions of the test cases", body = serde_json::Value),
         (status = 400, response = BadRequest),
@@ -240,7 +240,7 @@ pub async fn predictions(
 
 /// Stop a running training run after its epoch in progress.
 #[utoipa::path(post, path = "/v1/training-runs/{id}/cancel", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Training run id")),
+    params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 202, description = "The run stops after its epoch"),
         (status = 400, response = BadRequest),
@@ -272,7 +272,7 @@ pub async fn cancel(
 /// (404/409 cost the client its upload, not the server its memory), and the body has
 /// the trace upload's size limit and deadline.
 #[utoipa::path(post, path = "/v1/models/{id}/predict", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Model id: the id of a done training run")),
+    params(("id" = i64, Path, description = "Model id: the id of a done training run", example = 1)),
     request_body(description = "The trace", content(
         (super::openapi::Binary = "application/x-moorfarm-trace"),
         (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),

@@ -43,6 +43,10 @@ pub fn valid_folds(k: usize) -> bool {
 /// `POST /v1/campaigns/{id}/training-runs` body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
+#[schema(example = json!({
+    "config": {"learning_rate": 0.001, "batch_size": 8, "epochs": 2},
+    "allow_incomplete": true
+}))]
 pub struct TrainingRequest {
     /// Hyper-parameters (paper defaults).
     pub config: TrainConfig,
