@@ -364,7 +364,14 @@ async fn write_durably(path: std::path::PathBuf, bytes: Bytes) -> std::io::Resul
         let dir = path
             .parent()
             .ok_or_else(|| std::io::Error::other("trace path without a folder"))?;
-        std::fs::create_dir_all(dir)?;
+        // A campaign's first trace makes its folder: the folder's own entry is synced
+        // too, or a power loss could drop the folder with the file in it.
+        if !dir.exists() {
+            std::fs::create_dir_all(dir)?;
+            if let Some(parent) = dir.parent() {
+                std::fs::File::open(parent)?.sync_all()?;
+            }
+        }
         let written = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
