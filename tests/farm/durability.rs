@@ -121,15 +121,7 @@ async fn lost_or_damaged_trace_files_are_found_at_start_and_their_cases_run_agai
         (emptied.0, "corrupt"),
         (removed.0, "missing"),
     ] {
-        let info: proto::api::CaseInfo = http()
-            .get(format!("{}/v1/cases/{case}", c.url))
-            .bearer_auth(WORKER_TOKEN)
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let info = case_info(&c.url, case).await;
         assert_eq!(info.status, CaseStatus::Queued);
         assert!(
             info.failures

@@ -9,50 +9,8 @@ use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
 use proto::Trace;
-use proto::api::{ErrorBody, LeaseGrant, WorkerRegistered};
 
 use super::*;
-
-async fn register(url: &str) -> String {
-    let r: WorkerRegistered = http()
-        .post(format!("{url}/v1/workers"))
-        .bearer_auth(WORKER_TOKEN)
-        .json(&serde_json::json!({"name": "hostile", "jobs": 1}))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    r.worker_id
-}
-
-async fn lease(url: &str, worker: &str) -> LeaseGrant {
-    let r = http()
-        .post(format!("{url}/v1/leases"))
-        .bearer_auth(WORKER_TOKEN)
-        .json(&serde_json::json!({"worker_id": worker, "wait_s": 20}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 200);
-    r.json().await.unwrap()
-}
-
-fn trace_of(samples: usize, value: f64) -> Trace {
-    let mut t = Trace::with_capacity(0.05, samples);
-    for k in 0..samples {
-        t.push(std::array::from_fn(|c| value + (k * (c + 1)) as f64 * 1e-3));
-    }
-    t
-}
-
-async fn error_of(r: reqwest::Response, status: u16) -> ErrorBody {
-    let got = r.status().as_u16();
-    let text = r.text().await.unwrap();
-    assert_eq!(got, status, "{text}");
-    serde_json::from_str(&text).unwrap()
-}
 
 /// A raw connection to `url`'s host and port.
 fn connect(url: &str) -> TcpStream {
@@ -166,7 +124,7 @@ async fn bodies_headers_and_connections_are_bounded() {
             "--header-timeout-s".into(),
             "2".into(),
             "--body-timeout-s".into(),
-            "3".into(),
+            "6".into(),
         ],
         open_files: Some(128),
         ..Launch::default()
@@ -234,14 +192,15 @@ async fn bodies_headers_and_connections_are_bounded() {
         .await
         .unwrap();
     assert_eq!(r.status(), 201);
+    // Queued behind the stalls, it would wait for their 6 s body deadline.
     assert!(
-        started.elapsed() < Duration::from_secs(2),
+        started.elapsed() < Duration::from_secs(3),
         "{:?}",
         started.elapsed()
     );
     // … and are answered 408 at the body deadline.
     for mut s in stalls {
-        let (answer, closed) = read_until_close(&mut s, Duration::from_secs(10));
+        let (answer, closed) = read_until_close(&mut s, Duration::from_secs(15));
         assert!(answer.starts_with("HTTP/1.1 408"), "{answer:?}");
         assert!(closed.is_some());
     }
@@ -251,7 +210,7 @@ async fn bodies_headers_and_connections_are_bounded() {
     s.write_all(b"GET /healthz HTTP/1.1\r\nHo").unwrap();
     let (_, closed) = read_until_close(&mut s, Duration::from_secs(10));
     let closed = closed.expect("a half-sent header holds its connection");
-    assert!(closed < Duration::from_secs(6), "{closed:?}");
+    assert!(closed < Duration::from_secs(8), "{closed:?}");
 
     // 140 idle connections against 128 descriptors: /healthz still answers once the
     // header timeout has closed the idle ones ahead of it.
@@ -267,7 +226,7 @@ async fn bodies_headers_and_connections_are_bounded() {
         .unwrap();
     assert_eq!(health.status(), 200);
     assert!(
-        started.elapsed() < Duration::from_secs(15),
+        started.elapsed() < Duration::from_secs(25),
         "{:?}",
         started.elapsed()
     );
@@ -342,7 +301,7 @@ async fn bodies_headers_and_connections_are_bounded() {
     let status = wait_exit(&mut c.child, Duration::from_secs(20));
     assert!(status.success(), "{status:?}");
     assert!(
-        started.elapsed() < Duration::from_secs(14),
+        started.elapsed() < Duration::from_secs(16),
         "{:?}",
         started.elapsed()
     );

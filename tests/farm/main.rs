@@ -352,3 +352,63 @@ pub async fn trace_bytes(url: &str, case_id: i64) -> Vec<u8> {
     assert_eq!(r.status(), 200);
     r.bytes().await.unwrap().to_vec()
 }
+
+/// Registers a worker by hand; its id.
+pub async fn register(url: &str) -> String {
+    let r: proto::api::WorkerRegistered = http()
+        .post(format!("{url}/v1/workers"))
+        .bearer_auth(WORKER_TOKEN)
+        .json(&serde_json::json!({"name": "manual", "jobs": 1}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    r.worker_id
+}
+
+/// Leases the next case by hand (waiting up to 20 s for one).
+pub async fn lease(url: &str, worker: &str) -> proto::api::LeaseGrant {
+    let r = http()
+        .post(format!("{url}/v1/leases"))
+        .bearer_auth(WORKER_TOKEN)
+        .json(&serde_json::json!({"worker_id": worker, "wait_s": 20}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    r.json().await.unwrap()
+}
+
+/// A valid 9-channel trace at 0.05 s: `value` plus a ramp per channel.
+pub fn trace_of(samples: usize, value: f64) -> proto::Trace {
+    let mut t = proto::Trace::with_capacity(0.05, samples);
+    for k in 0..samples {
+        t.push(std::array::from_fn(|c| value + (k * (c + 1)) as f64 * 1e-3));
+    }
+    t
+}
+
+/// The JSON error body of `r`, which must have `status` and a reason.
+pub async fn error_of(r: reqwest::Response, status: u16) -> proto::api::ErrorBody {
+    let got = r.status().as_u16();
+    let text = r.text().await.unwrap();
+    assert_eq!(got, status, "{text}");
+    let body: proto::api::ErrorBody = serde_json::from_str(&text).unwrap();
+    assert!(!body.reason.is_empty());
+    body
+}
+
+/// One case as the API shows it.
+pub async fn case_info(url: &str, id: i64) -> proto::api::CaseInfo {
+    http()
+        .get(format!("{url}/v1/cases/{id}"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap()
+}

@@ -3,46 +3,9 @@
 
 use std::time::Duration;
 
-use proto::Trace;
-use proto::api::{CaseStatus, ErrorBody, LeaseGrant, WorkerRegistered};
+use proto::api::CaseStatus;
 
 use super::*;
-
-async fn register(url: &str) -> String {
-    let r: WorkerRegistered = http()
-        .post(format!("{url}/v1/workers"))
-        .bearer_auth(WORKER_TOKEN)
-        .json(&serde_json::json!({"name": "manual", "jobs": 1}))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    r.worker_id
-}
-
-async fn lease(url: &str, worker: &str) -> LeaseGrant {
-    let r = http()
-        .post(format!("{url}/v1/leases"))
-        .bearer_auth(WORKER_TOKEN)
-        .json(&serde_json::json!({"worker_id": worker, "wait_s": 20}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 200);
-    r.json().await.unwrap()
-}
-
-fn trace_of(samples: usize, value: f32) -> Trace {
-    let mut t = Trace::with_capacity(0.05, samples);
-    for k in 0..samples {
-        t.push(std::array::from_fn(|c| {
-            f64::from(value) + (k * (c + 1)) as f64 * 1e-3
-        }));
-    }
-    t
-}
 
 async fn put(url: &str, token: &str, auth: &str, body: Vec<u8>) -> reqwest::Response {
     http()
@@ -53,13 +16,6 @@ async fn put(url: &str, token: &str, auth: &str, body: Vec<u8>) -> reqwest::Resp
         .send()
         .await
         .unwrap()
-}
-
-async fn error_of(r: reqwest::Response, status: u16) -> ErrorBody {
-    assert_eq!(r.status().as_u16(), status);
-    let body: ErrorBody = r.json().await.unwrap();
-    assert!(!body.reason.is_empty());
-    body
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -180,15 +136,7 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
     )
     .await;
     error_of(r, 401).await;
-    let case: proto::api::CaseInfo = http()
-        .get(format!("{url}/v1/cases/{}", first.case_id))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let case = case_info(&url, first.case_id).await;
     assert_eq!(case.status, CaseStatus::Leased);
     let r = http()
         .get(format!("{url}/v1/cases/{}/trace", first.case_id))
@@ -260,15 +208,7 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
     .await;
     assert_eq!(error_of(r, 409).await.error, "stale_lease");
     assert_eq!(trace_bytes(&url, first.case_id).await, good);
-    let case: proto::api::CaseInfo = http()
-        .get(format!("{url}/v1/cases/{}", first.case_id))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let case = case_info(&url, first.case_id).await;
     assert_eq!((case.status, case.attempts), (CaseStatus::Done, 2));
     assert!(
         case.failures[0].contains("lease expired"),
@@ -292,15 +232,7 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
             .unwrap();
         assert_eq!(r.status(), 200);
     }
-    let failed: proto::api::CaseInfo = http()
-        .get(format!("{url}/v1/cases/{}", failed_id.unwrap()))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let failed = case_info(&url, failed_id.unwrap()).await;
     assert_eq!(failed.status, CaseStatus::Failed);
     assert_eq!(failed.failures.len(), 3);
 
