@@ -5,10 +5,7 @@ use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec, HydroPayload};
 
-use super::openapi::{
-    BadRequest, Forbidden, NotFound, PayloadTooLarge, Unauthorized, Unprocessable,
-    UnsupportedMediaType,
-};
+use super::openapi::{ByIdErrors, CredentialErrors, JsonBodyErrors, Unauthorized};
 use super::{AdminToken, AnyToken, ApiError, ApiJson, ApiPath, AppState};
 use crate::hydro;
 
@@ -18,12 +15,8 @@ use crate::hydro;
     request_body = CampaignSpec,
     responses(
         (status = 201, description = "Created, with its number of cases", body = CampaignCreated),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
-        (status = 413, response = PayloadTooLarge),
-        (status = 415, response = UnsupportedMediaType),
-        (status = 422, response = Unprocessable),
+        CredentialErrors,
+        JsonBodyErrors,
     ))]
 pub async fn create(
     State(state): State<AppState>,
@@ -77,9 +70,7 @@ pub async fn list(
     params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
         (status = 200, description = "The campaign", body = CampaignInfo),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
     ))]
 pub async fn show(
     State(state): State<AppState>,
@@ -100,9 +91,7 @@ pub async fn show(
     params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
         (status = 200, description = "The database; its hash is the ETag", body = HydroPayload),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
         (status = 409, description = "Not solved (yet)", body = proto::api::ErrorBody),
     ))]
 pub async fn hydro(

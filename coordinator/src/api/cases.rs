@@ -8,7 +8,7 @@ use proto::api::{CaseInfo, CasePage, CaseStatus};
 use proto::{CaseKind, Trace};
 use serde::Deserialize;
 
-use super::openapi::{BadRequest, NotFound, Unauthorized, Unprocessable};
+use super::openapi::{BadRequest, ByIdErrors, Unauthorized, Unprocessable};
 use super::{AnyToken, ApiError, ApiPath, AppState, query_rejection};
 use crate::store::CaseFilter;
 
@@ -84,9 +84,7 @@ pub async fn list(
     params(("id" = i64, Path, description = "Case id", example = 1)),
     responses(
         (status = 200, description = "The case", body = CaseInfo),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
     ))]
 pub async fn show(
     State(state): State<AppState>,
@@ -136,9 +134,7 @@ pub struct TraceQuery {
                 (String = "text/csv"),
                 (Trace = "application/json"),
             )),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, description = "No such case, or it has no trace yet", body = proto::api::ErrorBody),
+        ByIdErrors,
     ))]
 pub async fn trace(
     State(state): State<AppState>,

@@ -13,8 +13,7 @@ use proto::api::{
 };
 
 use super::openapi::{
-    BadRequest, Forbidden, PayloadTooLarge, RequestTimeout, Unauthorized, Unprocessable,
-    UnsupportedMediaType,
+    BadRequest, CredentialErrors, JsonBodyErrors, PayloadTooLarge, RequestTimeout, Unprocessable,
 };
 use super::{ApiError, ApiJson, ApiPath, AppState, WorkerToken, body};
 use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
@@ -43,12 +42,8 @@ fn stale() -> ApiError {
     request_body = RegisterWorker,
     responses(
         (status = 201, description = "Registered", body = WorkerRegistered),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
-        (status = 413, response = PayloadTooLarge),
-        (status = 415, response = UnsupportedMediaType),
-        (status = 422, response = Unprocessable),
+        CredentialErrors,
+        JsonBodyErrors,
     ))]
 pub async fn register(
     State(state): State<AppState>,
@@ -80,12 +75,8 @@ pub async fn register(
         (status = 200, description = "A case to simulate, under a lease", body = LeaseGrant),
         (status = 204, description = "No case within the wait",
             headers(("x-moorfarm-unfinished" = u64, description = "Queued and leased cases left on the coordinator"))),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
-        (status = 413, response = PayloadTooLarge),
-        (status = 415, response = UnsupportedMediaType),
-        (status = 422, response = Unprocessable),
+        CredentialErrors,
+        JsonBodyErrors,
     ))]
 pub async fn lease(
     State(state): State<AppState>,
@@ -140,8 +131,7 @@ pub async fn lease(
     responses(
         (status = 200, description = "Extended", body = LeaseExtended),
         (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
+        CredentialErrors,
         (status = 409, description = "The lease is not held (expired, released or superseded)", body = proto::api::ErrorBody),
     ))]
 pub async fn heartbeat(
@@ -177,8 +167,7 @@ pub async fn heartbeat(
         (status = 201, description = "Accepted: the case is done", body = UploadAccepted),
         (status = 200, description = "The same trace was accepted before", body = UploadAccepted),
         (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
+        CredentialErrors,
         (status = 408, response = RequestTimeout),
         (status = 409, description = "Stale lease, or another trace already accepted", body = proto::api::ErrorBody),
         (status = 413, response = PayloadTooLarge),
@@ -397,13 +386,9 @@ async fn write_durably(path: std::path::PathBuf, bytes: Bytes) -> std::io::Resul
     request_body = FailureReport,
     responses(
         (status = 200, description = "Recorded; what became of the case", body = FailureRecorded),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
+        CredentialErrors,
+        JsonBodyErrors,
         (status = 409, description = "The lease is not held", body = proto::api::ErrorBody),
-        (status = 413, response = PayloadTooLarge),
-        (status = 415, response = UnsupportedMediaType),
-        (status = 422, response = Unprocessable),
     ))]
 pub async fn failure(
     State(state): State<AppState>,
@@ -444,8 +429,7 @@ pub async fn failure(
     responses(
         (status = 204, description = "Released: the case is queued again"),
         (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
+        CredentialErrors,
         (status = 409, description = "The lease is not held", body = proto::api::ErrorBody),
     ))]
 pub async fn release(

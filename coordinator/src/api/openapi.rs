@@ -71,6 +71,42 @@ error_response!(
     "Well-formed but invalid input: `field` names what is at fault"
 );
 
+/// A set of the named error responses, for an operation's `responses(...)`.
+macro_rules! error_group {
+    ($name:ident, $description:literal, [$($status:literal => $response:ident),* $(,)?]) => {
+        #[doc = $description]
+        #[derive(Debug)]
+        pub struct $name;
+
+        impl utoipa::IntoResponses for $name {
+            fn responses() -> std::collections::BTreeMap<String, RefOr<Response>> {
+                [$((
+                    $status.to_string(),
+                    RefOr::Ref(utoipa::openapi::Ref::from_response_name(stringify!($response))),
+                )),*]
+                .into_iter()
+                .collect()
+            }
+        }
+    };
+}
+
+error_group!(CredentialErrors, "401 and 403: the errors of an operation that needs a given credential", [
+    401 => Unauthorized,
+    403 => Forbidden,
+]);
+error_group!(JsonBodyErrors, "The errors of reading and checking a JSON body", [
+    400 => BadRequest,
+    413 => PayloadTooLarge,
+    415 => UnsupportedMediaType,
+    422 => Unprocessable,
+]);
+error_group!(ByIdErrors, "The errors of reading one resource by its id", [
+    400 => BadRequest,
+    401 => Unauthorized,
+    404 => NotFound,
+]);
+
 /// A body of bytes (a trace in the binary layout or its packed form).
 #[derive(Debug)]
 pub struct Binary;

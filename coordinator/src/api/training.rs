@@ -6,7 +6,8 @@ use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 
 use super::openapi::{
-    BadRequest, Forbidden, NotFound, PayloadTooLarge, RequestTimeout, Unauthorized, Unprocessable,
+    BadRequest, ByIdErrors, CredentialErrors, Forbidden, JsonBodyErrors, NotFound, PayloadTooLarge,
+    RequestTimeout, Unauthorized, Unprocessable,
 };
 use super::{AdminToken, AnyToken, ApiError, ApiPath, AppState};
 use crate::store::TrainingRunRow;
@@ -78,13 +79,10 @@ pub struct Prediction {
     request_body(content = Option<TrainingRequest>, content_type = "application/json"),
     responses(
         (status = 201, description = "Started", body = TrainingRunCreated),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 403, response = Forbidden),
+        CredentialErrors,
+        JsonBodyErrors,
         (status = 404, response = NotFound),
         (status = 409, description = "The dataset is incomplete, or a run of the campaign is active", body = proto::api::ErrorBody),
-        (status = 413, response = PayloadTooLarge),
-        (status = 422, response = Unprocessable),
     ))]
 pub async fn start(
     State(state): State<AppState>,
@@ -174,9 +172,7 @@ pub async fn list(
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "The run", body = TrainingRunRow),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
     ))]
 pub async fn show(
     State(state): State<AppState>,
@@ -191,9 +187,7 @@ pub async fn show(
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "One record per epoch", body = serde_json::Value),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
     ))]
 pub async fn history(
     State(state): State<AppState>,
@@ -209,9 +203,7 @@ pub async fn history(
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 200, description = "Predictions of the test cases", body = serde_json::Value),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
-        (status = 404, response = NotFound),
+        ByIdErrors,
         (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
     ))]
 pub async fn predictions(
@@ -243,10 +235,8 @@ pub async fn predictions(
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
         (status = 202, description = "The run stops after its epoch"),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
+        ByIdErrors,
         (status = 403, response = Forbidden),
-        (status = 404, response = NotFound),
         (status = 409, description = "The run is not running", body = proto::api::ErrorBody),
     ))]
 pub async fn cancel(
@@ -281,10 +271,8 @@ pub async fn cancel(
     )),
     responses(
         (status = 200, description = "The reductions", body = Prediction),
-        (status = 400, response = BadRequest),
-        (status = 401, response = Unauthorized),
+        ByIdErrors,
         (status = 403, response = Forbidden),
-        (status = 404, response = NotFound),
         (status = 408, response = RequestTimeout),
         (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
         (status = 413, response = PayloadTooLarge),
