@@ -187,12 +187,39 @@ pub fn scrub_paths(reason: &str, root: Option<&Path>) -> String {
     }
 }
 
-/// The database key of a model in a sea heading.
-pub fn hydro_hash(model: &ModelSpec, heading_deg: f64) -> String {
+/// A digest of the contents of the files a resolved model's hull reads (`None` for
+/// the built-in hull), so that a mesh edited under the same name is solved anew
+/// instead of matching the database of its earlier contents.
+///
+/// # Errors
+/// A file cannot be read.
+pub fn files_digest(resolved: &ModelSpec) -> std::io::Result<Option<u64>> {
+    let files: Vec<PathBuf> = match &resolved.hull {
+        HullSpec::Oc4 { .. } => return Ok(None),
+        HullSpec::Gdf { mesh, lid } => std::iter::once(mesh.clone()).chain(lid.clone()).collect(),
+        HullSpec::Wamit { dir, stem, .. } => WAMIT_EXTENSIONS
+            .iter()
+            .map(|ext| dir.join(format!("{stem}.{ext}")))
+            .filter(|p| p.exists())
+            .collect(),
+    };
+    let mut bytes = Vec::new();
+    for f in files {
+        bytes.extend_from_slice(&sim::bem::database::fnv1a(&std::fs::read(f)?).to_le_bytes());
+    }
+    Ok(Some(sim::bem::database::fnv1a(&bytes)))
+}
+
+/// The database key of a model in a sea heading: a hash of the model JSON, the
+/// heading, the solver version and, for a hull read from files, their contents.
+pub fn hydro_hash(model: &ModelSpec, heading_deg: f64, files: Option<u64>) -> String {
     let json = serde_json::to_vec(model).unwrap_or_default();
     let mut bytes = json;
     bytes.extend_from_slice(&heading_deg.to_radians().to_le_bytes());
     bytes.extend_from_slice(&sim::bem::database::SOLVER_VERSION.to_le_bytes());
+    if let Some(digest) = files {
+        bytes.extend_from_slice(&digest.to_le_bytes());
+    }
     format!("{:016x}", sim::bem::database::fnv1a(&bytes))
 }
 

@@ -445,6 +445,46 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         "{}",
         info.hydro
     );
+    // A mesh inside the folder is solved and served; the same name with other
+    // contents is another database, the same contents the same one.
+    let write_mesh = |panel_m: f64| {
+        let hull = sim::bem::oc4::oc4_hull(panel_m);
+        sim::bem::gdf::write_gdf(&hull, &models.join("hull.gdf"), "test hull", 9.80665).unwrap();
+    };
+    let hydro_hash_of = |url: String| async move {
+        let mut spec = with(
+            "model.hull",
+            serde_json::json!({"source": "gdf", "mesh": "hull.gdf"}),
+        );
+        spec["name"] = serde_json::json!("mesh from the model folder");
+        let r = post(spec, url.clone()).await;
+        assert_eq!(r.status(), 201);
+        let id = r.json::<serde_json::Value>().await.unwrap()["id"]
+            .as_i64()
+            .unwrap();
+        let info = wait_for(&url, id, Duration::from_secs(120), |i| i.hydro != "pending").await;
+        assert_eq!(info.hydro, "ready");
+        assert_eq!(
+            info.spec.model.unwrap()["hull"]["mesh"],
+            "hull.gdf",
+            "the stored spec names the file as the campaign did"
+        );
+        let payload: proto::api::HydroPayload = http()
+            .get(format!("{url}/v1/campaigns/{id}/hydro"))
+            .bearer_auth(WORKER_TOKEN)
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        payload.hash
+    };
+    write_mesh(8.0);
+    let first = hydro_hash_of(url.clone()).await;
+    assert_eq!(hydro_hash_of(url.clone()).await, first);
+    write_mesh(10.0);
+    assert_ne!(hydro_hash_of(url.clone()).await, first);
     c.stop();
 }
 

@@ -33,9 +33,13 @@ pub async fn create(
     let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
     // The files it names are checked now and read at the solve; the spec keeps them
     // as given, relative to the model folder.
-    hydro::confine_files(model.clone(), state.config.model_dir.as_deref())
+    let resolved = hydro::confine_files(model.clone(), state.config.model_dir.as_deref())
         .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
-    let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg);
+    let digest = tokio::task::spawn_blocking(move || hydro::files_digest(&resolved))
+        .await
+        .map_err(|e| ApiError::internal(&e))?
+        .map_err(|_| ApiError::invalid_field("model.hull", "a file it names cannot be read"))?;
+    let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg, digest);
     spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);
     let (id, cases) = state.store.create_campaign(&spec, &hash).await?;
     tracing::info!(campaign = id, cases, name = %spec.name, "campaign created");
