@@ -37,9 +37,12 @@ done
 grep -q "until Ctrl-C" "$work/run.log" || { cat "$work/run.log"; exit 1; }
 admin=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["admin"])' "$work/farm.db.tokens.json")
 echo "schemathesis against http://127.0.0.1:$port (smoke campaign and model)"
+# One worker: with several, Hypothesis (on CPython 3.11) can fail inside its own
+# source inspection ("AST constructor recursion depth mismatch"), a race between
+# threads that has nothing to do with the API.
 schemathesis run "http://127.0.0.1:$port/openapi.json" \
     --header "Authorization: Bearer $admin" \
     --checks not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance \
     --phases examples,coverage,fuzzing,stateful \
-    --max-examples "${SCHEMATHESIS_EXAMPLES:-15}" --seed 20261216 --workers 4 \
+    --max-examples "${SCHEMATHESIS_EXAMPLES:-15}" --seed 20261216 --workers 1 \
     --request-timeout 60 --suppress-health-check all
