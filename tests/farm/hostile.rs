@@ -469,15 +469,8 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
             "hull.gdf",
             "the stored spec names the file as the campaign did"
         );
-        let payload: proto::api::HydroPayload = http()
-            .get(format!("{url}/v1/campaigns/{id}/hydro"))
-            .bearer_auth(WORKER_TOKEN)
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let payload: proto::api::HydroPayload =
+            get_json(&url, &format!("/v1/campaigns/{id}/hydro")).await;
         payload.hash
     };
     write_mesh(8.0);

@@ -266,10 +266,10 @@ pub async fn create_campaign(url: &str, spec: &CampaignSpec) -> i64 {
     v["id"].as_i64().unwrap()
 }
 
-/// The campaign's progress.
-pub async fn campaign(url: &str, id: i64) -> CampaignInfo {
+/// `GET {url}{path}` with the worker token, its JSON body.
+pub async fn get_json<T: serde::de::DeserializeOwned>(url: &str, path: &str) -> T {
     http()
-        .get(format!("{url}/v1/campaigns/{id}"))
+        .get(format!("{url}{path}"))
         .bearer_auth(WORKER_TOKEN)
         .send()
         .await
@@ -277,6 +277,11 @@ pub async fn campaign(url: &str, id: i64) -> CampaignInfo {
         .json()
         .await
         .unwrap()
+}
+
+/// The campaign's progress.
+pub async fn campaign(url: &str, id: i64) -> CampaignInfo {
+    get_json(url, &format!("/v1/campaigns/{id}")).await
 }
 
 /// Every case of a campaign (all pages).
@@ -402,13 +407,5 @@ pub async fn error_of(r: reqwest::Response, status: u16) -> proto::api::ErrorBod
 
 /// One case as the API shows it.
 pub async fn case_info(url: &str, id: i64) -> proto::api::CaseInfo {
-    http()
-        .get(format!("{url}/v1/cases/{id}"))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap()
+    get_json(url, &format!("/v1/cases/{id}")).await
 }

@@ -10,15 +10,7 @@ use std::time::Duration;
 use super::*;
 
 async fn run_status(url: &str, id: i64) -> serde_json::Value {
-    http()
-        .get(format!("{url}/v1/training-runs/{id}"))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap()
+    get_json(url, &format!("/v1/training-runs/{id}")).await
 }
 
 /// The run's status once it is done or failed (at most 120 s).
