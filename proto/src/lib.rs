@@ -24,7 +24,7 @@
 //!
 //! # Conventions
 //! SI units; field names carry their unit (`duration_s`, `hs_m`). Mooring lines are
-//! numbered 1–3 as in `shared/REFERENCE.md` (line 2 lies upwind on the −x axis); in
+//! numbered 1–3 as in `docs/oc4.md` (line 2 lies upwind on the −x axis); in
 //! arrays they sit at index 0–2.
 //!
 //! # Example

@@ -10,12 +10,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::{CaseKind, ProtoError};
 
-/// Default significant wave height [m] (REFERENCE.md "Wave condition": our default,
+/// Default significant wave height [m] (docs/oc4.md "The default sea": our default,
 /// the paper does not state its sea state).
 pub const DEFAULT_HS_M: f64 = 6.0;
-/// Default spectral peak period [s] (REFERENCE.md).
+/// Default spectral peak period [s] (docs/oc4.md).
 pub const DEFAULT_TP_S: f64 = 10.0;
-/// Default JONSWAP peak-enhancement factor [-] (REFERENCE.md).
+/// Default JONSWAP peak-enhancement factor [-] (docs/oc4.md).
 pub const DEFAULT_GAMMA: f64 = 2.87;
 /// Default random-phase seed shared by every case of a campaign.
 pub const DEFAULT_WAVE_SEED: u64 = 20_140_601;

@@ -2,13 +2,13 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Standard gravity [m/s²] (REFERENCE.md "Environment", OpenFAST `Gravity`).
+/// Standard gravity [m/s²] (docs/oc4.md "Environment", OpenFAST `Gravity`).
 pub const GRAVITY_M_S2: f64 = 9.80665;
-/// Sea-water density [kg/m³] (REFERENCE.md, OpenFAST `WtrDens`).
+/// Sea-water density [kg/m³] (docs/oc4.md, OpenFAST `WtrDens`).
 pub const WATER_DENSITY_KG_M3: f64 = 1025.0;
-/// Water depth of the OC4 site [m] (REFERENCE.md, OpenFAST `WtrDpth`).
+/// Water depth of the OC4 site [m] (docs/oc4.md, OpenFAST `WtrDpth`).
 pub const OC4_WATER_DEPTH_M: f64 = 200.0;
-/// Kinematic viscosity of sea water [m²/s] (REFERENCE.md, OpenFAST `KinVisc`).
+/// Kinematic viscosity of sea water [m²/s] (docs/oc4.md, OpenFAST `KinVisc`).
 pub const KINEMATIC_VISCOSITY_M2_S: f64 = 1.464e-5;
 
 /// Gravity, water density and depth (flat seabed at `z = −water_depth_m`).
@@ -23,7 +23,7 @@ pub struct Environment {
 }
 
 impl Default for Environment {
-    /// The OC4 site of REFERENCE.md.
+    /// The OC4 site of docs/oc4.md.
     fn default() -> Self {
         Self {
             gravity_m_s2: GRAVITY_M_S2,

@@ -22,7 +22,7 @@
 //! SI units; angles in radians inside the engine (degrees only at the CLI and file
 //! edges). Frames as OpenFAST: x downwind/surge, z up, origin at the still-water line
 //! on the platform centreline. Line 1 is the line whose anchor lies at +x/+y, line 2
-//! lies upwind on −x, line 3 at +x/−y (REFERENCE.md). Loads are what the lines exert
+//! lies upwind on −x, line 3 at +x/−y (docs/oc4.md). Loads are what the lines exert
 //! on the body, moments about the body's reference point.
 //!
 //! # Example

@@ -1,7 +1,7 @@
 //! The model file: everything that defines a floating system, as data a user can read,
 //! edit and version (TOML on disk, JSON inside a campaign spec).
 //!
-//! [`ModelSpec::oc4`] is the built-in OC4 DeepCwind system of REFERENCE.md: platform
+//! [`ModelSpec::oc4`] is the built-in OC4 DeepCwind system of docs/oc4.md: platform
 //! with rigid tower and parked RNA, the large-volume hull solved by the built-in BEM,
 //! the Morison members and heave plates, the three catenary lines. `moorsim model
 //! --write model.toml` writes it; `moorsim case --model model.toml` reads it back. A
@@ -224,7 +224,7 @@ fn v3(a: [f64; 3]) -> Vec3 {
 }
 
 impl ModelSpec {
-    /// The OC4 DeepCwind system of REFERENCE.md with the default panel size.
+    /// The OC4 DeepCwind system of docs/oc4.md with the default panel size.
     pub fn oc4() -> Self {
         use crate::bem::oc4::{BASE_COLUMN_RADIUS_M, DEFAULT_PANEL_SIZE_M, KEEL_DEPTH_M};
         use crate::mooring::oc4::{OC4_ANCHORS_M, OC4_FAIRLEADS_M, OC4_LINE_LENGTH_M};
@@ -707,7 +707,7 @@ mod tests {
             assert!((a.drag_factor / b.drag_factor - 1.0).abs() < 1e-12);
         }
         assert_eq!(built.mooring, MooringSystem::oc4_intact());
-        // BEM.md §4: the pontoons and braces displace ≈ 360 m³.
+        // docs/bem.md §4: the pontoons and braces displace ≈ 360 m³.
         assert!(
             (built.member_volume_m3 - 362.6).abs() < 1.0,
             "{}",

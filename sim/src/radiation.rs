@@ -1,7 +1,7 @@
 //! The radiation memory of the Cummins equation: the impulse-response kernel `K(t)`
 //! from the radiation damping `B(ω)` and its convolution with the platform velocity.
 //!
-//! `K(t) = (2/π) ∫₀^∞ B(ω) cos(ωt) dω` (Ogilvie 1964; BEM.md §5.1). `B` is taken as
+//! `K(t) = (2/π) ∫₀^∞ B(ω) cos(ωt) dω` (Ogilvie 1964; docs/bem.md §5.1). `B` is taken as
 //! piecewise linear through the BEM frequencies with `B(0) = 0`, and tapered by a
 //! cosine window over the last [`TAPER_FRACTION`] of the band so that it reaches zero
 //! at the last frequency (truncating a non-zero `B` would ring in `K`). The integral of

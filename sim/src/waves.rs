@@ -1,6 +1,6 @@
 //! Irregular long-crested waves: the JONSWAP spectrum and its random-phase synthesis.
 //!
-//! DNV-RP-C205 JONSWAP (BEM.md §5.3), ω in rad/s, `ω_p = 2π/T_p`:
+//! DNV-RP-C205 JONSWAP (docs/bem.md §5.3), ω in rad/s, `ω_p = 2π/T_p`:
 //! ```text
 //! S_PM(ω) = (5/16) H_s² ω_p⁴ ω⁻⁵ exp[−(5/4)(ω/ω_p)⁻⁴]
 //! S_J(ω)  = A_γ S_PM(ω) γ^{exp(−(ω − ω_p)²/(2σ²ω_p²))},  σ = 0.07 (ω ≤ ω_p), 0.09 (ω > ω_p)

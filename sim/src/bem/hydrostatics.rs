@@ -1,4 +1,4 @@
-//! Hydrostatics of a wetted-surface mesh by the divergence theorem (BEM.md §4).
+//! Hydrostatics of a wetted-surface mesh by the divergence theorem (docs/bem.md §4).
 //!
 //! With the normal out of the body and the waterplane not meshed:
 //! `V = ∫ x n_x dS = ∫ y n_y dS = ∫ z n_z dS` (their spread is a mesh check),

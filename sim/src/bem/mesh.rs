@@ -298,7 +298,7 @@ pub const LID_COVERAGE: f64 = 0.95;
 /// Lid depth below the free surface as a fraction of the waterline diameter: deep
 /// enough to keep the wave term's free-surface singularity off the lid self-terms,
 /// shallow enough to push the thin layer's irregular frequency far above the band
-/// (BEM.md §3: 12 m column, lid at 0.3 m → about 5.7 rad/s).
+/// (docs/bem.md §3: 12 m column, lid at 0.3 m → about 5.7 rad/s).
 pub const LID_DEPTH_REL: f64 = 0.025;
 
 /// Interior free-surface lid of a surface-piercing vertical column (or the hemisphere)

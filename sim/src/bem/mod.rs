@@ -12,7 +12,7 @@
 //! - [`wamit`]: WAMIT `.1`, `.3`, `.hst` files.
 //! - [`quadrature`], [`special`]: numerical building blocks.
 //!
-//! Conventions (BEM.md §0): time factor `e^{−iωt}` inside the solver, normals out of
+//! Conventions (docs/bem.md §0): time factor `e^{−iωt}` inside the solver, normals out of
 //! the body into the fluid, `β = 0` waves travel towards +x, incident elevation of unit
 //! amplitude referenced at the origin. WAMIT files use `e^{+iωt}`: complex amplitudes
 //! are conjugated at that boundary.

@@ -1,15 +1,15 @@
-//! The BEM mesh of the OC4 DeepCwind semi-submersible (REFERENCE.md, OpenFAST
+//! The BEM mesh of the OC4 DeepCwind semi-submersible (docs/oc4.md, OpenFAST
 //! HydroDyn member table): the large-volume members only.
 //!
 //! Divisions cluster (cosine spacing) towards the waterline, the keel and the
-//! heave-plate rims, where the potential varies fastest (BEM.md §7 mesh rules).
+//! heave-plate rims, where the potential varies fastest (docs/bem.md §7 mesh rules).
 //!
 //! Meshed: the main column (D = 6.5 m, keel at −20 m), the three upper offset
 //! columns (D = 12 m, −14 m to the waterline) and the three base columns
 //! (D = 24 m, −20 m to −14 m) with their bottoms and the annular tops around the upper
 //! columns. Not meshed: the D = 1.6 m pontoons and braces, which carry Morison loads in
 //! the time domain (as in OpenFAST's HydroDyn model of this platform). Their volume,
-//! about 360 m³ (13,917 − 13,557 m³, REFERENCE.md and BEM.md §4), and the waterplane of
+//! about 360 m³ (13,917 − 13,557 m³, docs/oc4.md and docs/bem.md §4), and the waterplane of
 //! the three braces that pierce z = 0 are therefore missing from the hydrostatics here:
 //! the mesh displaces 2.6 % less than the published 13,917 m³ and its C33 is
 //! 2.4 % below the OC4 report's 3.836e6 N/m (3.745e6 expected for the columns alone).

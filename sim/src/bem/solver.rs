@@ -3,7 +3,7 @@
 //!
 //! Green's second identity with the free-surface Green function
 //! `G = −(1/4π)[1/R + 1/R₁ + k 𝒢⁺(k R_h, k(x₃+ξ₃))]` gives for the potential on the
-//! hull (BEM.md §1.2) `D Φ = S ∂Φ/∂n` with
+//! hull (docs/bem.md §1.2) `D Φ = S ∂Φ/∂n` with
 //! `S_ij = ∫_Γj G(x_i, ξ) dS`, `D_ij = δ_ij/2 + ∫_Γj ∂G/∂n_ξ dS`. The Rankine parts are
 //! integrated exactly over each panel (Hess–Smith, at the collocation point and at its
 //! mirror image in z = 0) and computed once for all frequencies; the wave part uses the

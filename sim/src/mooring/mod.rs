@@ -8,7 +8,7 @@
 //!   a block-tridiagonal system), the dynamic line's starting state.
 //! - [`system`]: the platform's set of lines — body pose in, 6-DOF load out — both
 //!   quasi-static (with the linearised stiffness matrix) and dynamic.
-//! - [`oc4`]: the three OC4 DeepCwind lines of REFERENCE.md.
+//! - [`oc4`]: the three OC4 DeepCwind lines of docs/oc4.md.
 //! - [`error`]: the error type, [`MooringError`].
 
 pub mod catenary;

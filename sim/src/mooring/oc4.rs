@@ -1,4 +1,4 @@
-//! The three catenary lines of the OC4 DeepCwind semi-submersible (REFERENCE.md,
+//! The three catenary lines of the OC4 DeepCwind semi-submersible (docs/oc4.md,
 //! OC4 Phase II definition report NREL/TP-5000-60601 and the OpenFAST r-test MoorDyn
 //! input of `5MW_OC4Semi_WSt_WavesWN`).
 

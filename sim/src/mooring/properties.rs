@@ -5,11 +5,11 @@ use serde::{Deserialize, Serialize};
 use crate::environment::Environment;
 use crate::mooring::MooringError;
 
-/// OC4 line diameter [m] (REFERENCE.md; paper Table 1).
+/// OC4 line diameter [m] (docs/oc4.md; paper Table 1).
 pub const OC4_DIAMETER_M: f64 = 0.0766;
-/// OC4 line mass per length in air [kg/m] (REFERENCE.md; paper Table 1).
+/// OC4 line mass per length in air [kg/m] (docs/oc4.md; paper Table 1).
 pub const OC4_MASS_PER_LENGTH_KG_M: f64 = 113.35;
-/// OC4 line axial stiffness EA [N] (REFERENCE.md; paper Table 1: 753.6 MN).
+/// OC4 line axial stiffness EA [N] (docs/oc4.md; paper Table 1: 753.6 MN).
 pub const OC4_EA_N: f64 = 7.536e8;
 /// MoorDyn transverse drag coefficient of the OpenFAST OC4 model [-].
 pub const OC4_CD_NORMAL: f64 = 2.0;
@@ -20,7 +20,7 @@ pub const OC4_CD_AXIAL: f64 = 0.4;
 /// MoorDyn axial added-mass coefficient [-].
 pub const OC4_CA_AXIAL: f64 = 0.25;
 /// Internal axial damping as a fraction of critical for the highest axial mode of the
-/// discretised line (REFERENCE.md: "internal damping set to critical", MoorDyn BA = −1).
+/// discretised line (docs/oc4.md: "internal damping set to critical", MoorDyn BA = −1).
 pub const OC4_INTERNAL_DAMPING_RATIO: f64 = 1.0;
 /// Seabed contact stiffness [Pa/m] (MoorDyn `kbot` of the OpenFAST model).
 pub const OC4_SEABED_STIFFNESS_PA_M: f64 = 3.0e6;
@@ -57,7 +57,7 @@ pub struct LineProperties {
 }
 
 impl LineProperties {
-    /// The OC4 DeepCwind chain of REFERENCE.md (OpenFAST MoorDyn coefficients).
+    /// The OC4 DeepCwind chain of docs/oc4.md (OpenFAST MoorDyn coefficients).
     pub fn oc4() -> Self {
         Self {
             diameter_m: OC4_DIAMETER_M,

@@ -70,7 +70,7 @@ pub struct MooringSystem {
 }
 
 impl MooringSystem {
-    /// The OC4 system of REFERENCE.md with line length `length_m` and damage `reductions`.
+    /// The OC4 system of docs/oc4.md with line length `length_m` and damage `reductions`.
     pub fn oc4(length_m: f64, reductions: &Reductions) -> Self {
         Self {
             env: Environment::default(),

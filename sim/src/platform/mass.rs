@@ -1,5 +1,5 @@
 //! Rigid-body mass properties of the OC4 system: platform, tower and parked
-//! rotor-nacelle assembly as one rigid body (REFERENCE.md "Mass properties").
+//! rotor-nacelle assembly as one rigid body (docs/oc4.md "Mass").
 
 use crate::math::{Mat3, Mat6, Vec3};
 
@@ -79,7 +79,7 @@ pub fn assemble(parts: &[RigidPart]) -> MassProperties {
 /// The OC4 platform with its rigid tower and parked RNA. The tower and RNA are point
 /// masses (their own inertia about their CM — a few 1e7 kg·m² — is below 1 % of the
 /// 1e10 kg·m² their offsets contribute); `with_turbine = false` models the platform
-/// alone (REFERENCE.md: it then floats about 1.5 m higher).
+/// alone (docs/oc4.md: it then floats about 1.5 m higher).
 pub fn oc4_mass(with_turbine: bool) -> MassProperties {
     let platform = RigidPart {
         mass_kg: PLATFORM_MASS_KG,

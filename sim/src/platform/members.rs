@@ -1,4 +1,4 @@
-//! Morison members of the OC4 hull (REFERENCE.md, OpenFAST HydroDyn member table) and
+//! Morison members of the OC4 hull (docs/oc4.md, OpenFAST HydroDyn member table) and
 //! their quadratic drag on the relative velocity.
 //!
 //! Each member is cut into strips; a strip below the mean free surface feels the
@@ -15,7 +15,7 @@ use crate::math::Vec3;
 
 /// Strip length [m] of the drag discretisation.
 pub const STRIP_LENGTH_M: f64 = 4.0;
-/// Heave-plate axial drag coefficient (HydroDyn joint coefficient, REFERENCE.md).
+/// Heave-plate axial drag coefficient (HydroDyn joint coefficient, docs/oc4.md).
 pub const HEAVE_PLATE_AXIAL_CD: f64 = 9.6;
 
 /// A cylindrical member between two points.
@@ -60,7 +60,7 @@ fn rotate_z(p: [f64; 3], angle: f64) -> Vec3 {
     Vec3::new(c * p[0] - s * p[1], s * p[0] + c * p[1], p[2])
 }
 
-/// The OC4 members of REFERENCE.md.
+/// The OC4 members of docs/oc4.md.
 pub fn oc4_members() -> Vec<Member> {
     let mut members = vec![Member {
         a_m: Vec3::new(0.0, 0.0, -20.0),

@@ -49,7 +49,7 @@ use crate::waves::{Jonswap, WaveComponents, WaveError};
 
 /// Wave ramp length in peak periods.
 pub const RAMP_PERIODS: f64 = 2.0;
-/// Radiation memory length [s] (BEM.md §5.1: the OC4 kernels fall below 1 % of K(0)
+/// Radiation memory length [s] (docs/bem.md §5.1: the OC4 kernels fall below 1 % of K(0)
 /// within 46 s).
 pub const MEMORY_S: f64 = 60.0;
 /// Wave components of the synthesis (one per bin over the energetic band).
@@ -164,7 +164,7 @@ impl SeaInput {
 }
 
 impl Default for SeaInput {
-    /// The default campaign sea state (REFERENCE.md).
+    /// The default campaign sea state (docs/oc4.md).
     fn default() -> Self {
         Self::from_state(&proto::SeaState::default())
     }
@@ -796,7 +796,7 @@ pub fn simulate_waves(
     Ok(trace)
 }
 
-/// Builds the OC4 case model of REFERENCE.md ([`crate::model::ModelSpec::oc4`], or
+/// Builds the OC4 case model of docs/oc4.md ([`crate::model::ModelSpec::oc4`], or
 /// its platform-only variant) from a hydrodynamic database of the
 /// `oc4_hull(panel_size)` mesh in depth `depth_m`.
 pub fn oc4_model(

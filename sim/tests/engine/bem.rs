@@ -13,7 +13,7 @@ const HULME_REL_TOL: f64 = 0.01;
 /// Hulme's surge damping at small ka is given to one significant digit.
 const HULME_ABS_TOL: f64 = 3e-4;
 
-/// Hulme (1982) via BEM.md §6.1: ka, heave A, heave B, surge A, surge B.
+/// Hulme (1982) via docs/bem.md §6.1: ka, heave A, heave B, surge A, surge B.
 const HULME: [[f64; 5]; 4] = [
     [0.1, 0.8627, 0.1816, 0.5223, 0.001],
     [0.5, 0.5861, 0.3391, 0.6439, 0.0987],

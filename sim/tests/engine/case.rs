@@ -47,14 +47,14 @@ fn calm_water_at_equilibrium_stays_at_rest() {
             .fold(0.0, f64::max);
         assert!(drift < CALM_DRIFT_M, "channel {c} drifted {drift} m");
     }
-    // The intact platform with tower and RNA floats at its design draft (REFERENCE.md).
+    // The intact platform with tower and RNA floats at its design draft (docs/oc4.md).
     assert!(f64::from(trace.channels[2][0]).abs() < 0.05);
 }
 
 #[test]
 fn line_2_stiffness_loss_moves_the_platform_downwave_and_slackens_line_2() {
     // Line 2 is the upwind line on −x: softening it lets the platform drift to +x and
-    // lowers its mean tension (REFERENCE.md; the paper identifies line 2 best).
+    // lowers its mean tension (docs/oc4.md; the paper identifies line 2 best).
     let intact = simulate(model(), &Reductions::INTACT, &sea(6.0), 150.0, 0.05).unwrap();
     let damaged = simulate(
         model(),
@@ -296,7 +296,7 @@ fn a_sea_heading_missing_from_the_database_is_refused() {
 
 #[test]
 fn platform_only_floats_higher_by_the_turbine_weight_over_the_heave_stiffness() {
-    // REFERENCE.md: without the 0.6 MN tower and RNA the platform floats ≈ 1.5 m
+    // docs/oc4.md: without the 0.6 MN tower and RNA the platform floats ≈ 1.5 m
     // higher; statically Δz = Δm g / (C33 + K33).
     use sim::platform::simulate::static_equilibrium;
     let full = model();

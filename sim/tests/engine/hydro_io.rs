@@ -22,7 +22,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 fn oc4_hull_hydrostatics_match_the_columns_and_the_published_values() {
     let env = Environment::default();
     let h = Hydrostatics::of(&oc4_hull(DEFAULT_PANEL_SIZE_M), &env, Vec3::zeros());
-    // Columns only, exact circles (BEM.md §4): V = 13,556.8 m³, z_B = −13.153 m,
+    // Columns only, exact circles (docs/bem.md §4): V = 13,556.8 m³, z_B = −13.153 m,
     // A_wp = 372.48 m², C33 = 3.745e6 N/m, C55 (buoyancy) = −3.40e8 N·m/rad.
     assert!((h.volume_m3 - 13_556.8).abs() < 0.1, "{}", h.volume_m3);
     let spread = h
@@ -43,8 +43,8 @@ fn oc4_hull_hydrostatics_match_the_columns_and_the_published_values() {
     assert!((0.02..0.03).contains(&v_deficit), "{v_deficit}");
     let c33_deficit = 1.0 - h.restoring_buoyancy[(2, 2)] / 3.836e6;
     assert!((0.015..0.03).contains(&c33_deficit), "{c33_deficit}");
-    // With the platform mass and CM of REFERENCE.md the gravity term −m g z_G is
-    // +1.779e9 N·m/rad (BEM.md §4).
+    // With the platform mass and CM of docs/oc4.md the gravity term −m g z_G is
+    // +1.779e9 N·m/rad (docs/bem.md §4).
     let mass = MassModel {
         mass_kg: 1.3473e7,
         cog_m: Vec3::new(0.0, 0.0, -13.46),

@@ -10,7 +10,7 @@ use sim::radiation::RadiationKernel;
 fn kernel_reproduces_damping_and_ogilvie_recovers_the_infinite_frequency_added_mass() {
     // Floating hemisphere (a = 1 m), B(ω) computed to ka = 9 where B has decayed to
     // < 1 % of its peak. Ogilvie: A∞ = A(ω) + (1/ω)∫K(t) sin(ωt) dt at every ω;
-    // BEM.md reports 0.4 % (surge) / 0.01 % (heave) agreement for the OC4 columns.
+    // docs/bem.md reports 0.4 % (surge) / 0.01 % (heave) agreement for the OC4 columns.
     let env = Environment::default();
     let g = env.gravity_m_s2;
     let mesh = hemisphere(1.0, 8, 32);

@@ -1,7 +1,7 @@
 //! Reference evaluation of the infinite-depth wave term `𝒢⁺(r, z)` and `∂𝒢⁺/∂r`.
 //!
 //! Dimensionless arguments `r = k R_h ≥ 0`, `z = k (x₃ + ξ₃) ≤ 0`, time factor
-//! `e^{−iωt}` (BEM.md §2.1). With `X = r`, `Y = −z` (Newman 1985, "F-form"):
+//! `e^{−iωt}` (docs/bem.md §2.1). With `X = r`, `Y = −z` (Newman 1985, "F-form"):
 //! ```text
 //! Re 𝒢⁺ = −2 ∫₀^Y e^{t−Y} (X²+t²)^{−½} dt − π e^{−Y} [(H₀−Y₀)(X) + 2 Y₀(X)]
 //! Re ∂𝒢⁺/∂r = 2X ∫₀^Y e^{t−Y} (X²+t²)^{−3/2} dt − π e^{−Y} [2/π − (H₁−Y₁)(X) − 2 Y₁(X)]
@@ -110,7 +110,7 @@ pub fn wave_term_exact(r: f64, z: f64) -> WaveTerm {
 pub(crate) mod tests {
     use super::*;
 
-    /// BEM.md §2.2 reference values (adaptive quadrature, |err| < 1e-9, given to 6
+    /// docs/bem.md §2.2 reference values (adaptive quadrature, |err| < 1e-9, given to 6
     /// decimals): r, z, Re 𝒢⁺, Im 𝒢⁺, Re ∂𝒢⁺/∂r, Im ∂𝒢⁺/∂r.
     pub(crate) const REFERENCE: [[f64; 6]; 10] = [
         [0.01, -0.01, 7.574732, 6.220511, -59.445814, -0.031103],
@@ -147,7 +147,7 @@ pub(crate) mod tests {
 
     #[test]
     fn free_surface_limit_has_the_logarithmic_singularity() {
-        // 𝒢⁺(r, 0) = −2 ln(r/2) − 2γ + 2πi + O(r) (BEM.md §2.1).
+        // 𝒢⁺(r, 0) = −2 ln(r/2) − 2γ + 2πi + O(r) (docs/bem.md §2.1).
         let r = 1e-4;
         let w = wave_term_exact(r, 0.0);
         let euler_gamma = 0.577_215_664_901_532_9;

@@ -1,7 +1,7 @@
 //! The finite-depth free-surface Green function (water depth `h`, flat seabed).
 //!
 //! Delhommeau's form (Capytaine theory manual, "Green function in finite depth",
-//! BEM.md §2.3d): with `K = ω²/g`, `k tanh kh = K`, `r = R_h`, `Z = x₃ + ξ₃`,
+//! docs/bem.md §2.3d): with `K = ω²/g`, `k tanh kh = K`, `r = R_h`, `Z = x₃ + ξ₃`,
 //! `z₁ = x₃ − ξ₃`,
 //! ```text
 //! −4πG = L(r, z₁) + L(r, 2h + Z),

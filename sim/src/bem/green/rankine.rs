@@ -1,5 +1,5 @@
 //! Exact integrals of `1/|M − ξ|` and of its gradient over a flat polygonal panel
-//! (Hess & Smith 1964; Newman 1986; the formulas of BEM.md §2.4).
+//! (Hess & Smith 1964; Newman 1986; the formulas of docs/bem.md §2.4).
 //!
 //! For vertices `P_k` counter-clockwise about the unit normal `n`, `Z = (M − c)·n`,
 //! `r_k = |M − P_k|`, edge length `d_k`, unit edge `p_k`, inward edge normal
@@ -126,7 +126,7 @@ mod tests {
 
     #[test]
     fn unit_square_at_its_centroid() {
-        // BEM.md §2.4: ∫∫ 1/r dS = 4 ln(1 + √2).
+        // docs/bem.md §2.4: ∫∫ 1/r dS = 4 ln(1 + √2).
         let v = rankine_integral_exact(&unit_square(), &Vec3::new(0.5, 0.5, 0.0));
         assert!((v.potential - 4.0 * (1.0 + 2.0_f64.sqrt()).ln()).abs() < 1e-12);
         assert!(v.gradient.norm() < 1e-12);

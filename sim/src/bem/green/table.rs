@@ -9,11 +9,11 @@
 //! v₂ = Im 𝒢⁺ = 2π e^{z} J₀(r),   v₃ = Im ∂𝒢⁺/∂r = −2π e^{z} J₁(r)
 //! ```
 //! `S` is the logarithmic free-surface singularity of `𝒢⁺` (the `P` term of Wu et al.
-//! 2017, BEM.md §2.3c), so `v₀`, `v₁` are bounded and continuous; they are
+//! 2017, docs/bem.md §2.3c), so `v₀`, `v₁` are bounded and continuous; they are
 //! interpolated by tensor-product cubic Lagrange polynomials on the 4×4 surrounding
 //! nodes, and `S`, `S_r` are added back exactly. Outside the table the slow reference
 //! evaluator is used ([`super::exact`]). Measured error against the reference: see the
-//! tests (below 1e-5 absolute on the BEM.md points).
+//! tests (below 1e-5 absolute on the docs/bem.md points).
 
 use std::sync::OnceLock;
 
@@ -102,7 +102,7 @@ fn column(r: f64, z_abs: &[f64]) -> Vec<[f64; 4]> {
             rem1 += adaptive(&|t: f64| radial.integrand1(t), y_prev, y, tol);
             y_prev = y;
             if r == 0.0 && y == 0.0 {
-                // Limits at the corner: v₀ → −2γ, v₁ → 0 (BEM.md §2.1 expansion).
+                // Limits at the corner: v₀ → −2γ, v₁ → 0 (docs/bem.md §2.1 expansion).
                 return [-2.0 * EULER_GAMMA, 0.0, 2.0 * std::f64::consts::PI, 0.0];
             }
             let w = radial.combine(y, rem0, rem1);
