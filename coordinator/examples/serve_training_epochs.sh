@@ -7,7 +7,7 @@
 #   coordinator/examples/serve_training_epochs.sh COORDINATOR DB DATA_DIR [RUN] [EPOCHS]
 #
 # e.g. after `coordinator run --preset paper-cpu --cv-folds 0 --out P` stopped with
-# Ctrl-C once "training run 1 started" (BENCHMARKS.md, "Session 10"):
+# Ctrl-C once "training run 1 started" (BENCHMARKS.md, "Training"):
 #   coordinator/examples/serve_training_epochs.sh target/release/coordinator \
 #       P/moorfarm.db P/moorfarm-data 1 2
 # Prints each epoch's seconds (the run's own history) and whether a training process

@@ -7,9 +7,10 @@
 //! again: measured on the 2-core machine, a third of the step is the kernel's page
 //! fault path (`clear_page_erms`, memcg accounting). Serving those blocks from the heap
 //! and never trimming it below 2 GiB (the step's peak is ≈ 1.3 GB) keeps the pages
-//! mapped: the step drops from 4.8–5.0 s to 3.3 s and the forward pass from 1.45 s to
-//! 1.2 s (BENCHMARKS.md). jemalloc and mimalloc as global allocators, tried the same
-//! way, gave 4.0–4.2 s: they still return the pages of huge blocks.
+//! mapped, which took about a third off the step when it was measured (the step
+//! benchmark, `train/benches/step.rs`, with `MOORFARM_BENCH_GLIBC_MMAP=1` for glibc's
+//! default). jemalloc and mimalloc as global allocators did less: they still return
+//! the pages of huge blocks.
 //!
 //! The setting is process-wide and stays: [`TrainingHeap::enter`] makes it when a
 //! training starts, and hands the heap's free pages back to the system when the
@@ -18,12 +19,12 @@
 //! It covers glibc's main arena only. A thread other than the main one allocates from
 //! an arena of its own, made of 64 MiB heaps that glibc maps and unmaps as they fill
 //! and empty: a training on such a thread (the coordinator's, a cross-validation fold)
-//! faults its pages in again every step — measured, 3.1 s per step against 1.9 s on the
-//! main thread, 16× the page faults. [`one_arena`], called by a binary before it starts
+//! faults its pages in again every step (≈ 16× the page faults of the main thread and a
+//! markedly slower step; `… --bench step -- N thread` with `MOORFARM_BENCH_ARENAS=1`
+//! shows it). [`one_arena`], called by a binary before it starts
 //! any thread, keeps every thread on the main arena (the `train` binary and the
 //! coordinator's training processes, `coordinator train-run`, do; the coordinator's
-//! server does not: there one arena took ≈ 15 % off the worker protocol's request
-//! rate under load, which is why its trainings run in a process of their own).
+//! server does not: there one arena slows the worker protocol under load, which is why its trainings run in a process of their own).
 
 /// Largest heap top glibc keeps without trimming [bytes] (the C `int` maximum).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]

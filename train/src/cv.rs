@@ -145,9 +145,9 @@ fn train_fold(
 }
 
 /// Folds of a `k`-fold cross-validation to train at once: `requested`, else one per
-/// core on the CPU backend (flex trains a network on one thread; on this 2-core
-/// machine two paper-scale folds side by side take 35 s per epoch each, one alone
-/// 36 s, three no more per hour than two), one on a GPU. Each fold holds its own
+/// core on the CPU backend (flex trains a network on one thread, so folds side by side
+/// each run at about the speed of one alone, and more folds than cores gain nothing),
+/// one on a GPU. Each fold holds its own
 /// standardised copy of the data and its activations: ≈ 2 GB at paper scale.
 pub fn concurrency(requested: Option<usize>, k: usize) -> usize {
     requested.unwrap_or_else(|| match crate::device::backend() {

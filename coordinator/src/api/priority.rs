@@ -2,9 +2,10 @@
 //!
 //! Every state change is a statement on one SQLite writer connection, served in
 //! arrival order. Uploads bring two statements each (lookup, commit); when many
-//! arrive at once, a lease queued behind them waits for all of them. Measured with the
-//! farm bench: letting uploads queue freely gives 561 round trips/s but a lease p50 of
-//! 25–35 ms. With this gate upload statements go one at a time, each first waiting
+//! arrive at once, a lease queued behind them waits for all of them: uploads queued
+//! freely raise the throughput a little but multiply the lease latency (the farm
+//! bench, `coordinator/benches/farm_load.rs`, shows both). With this gate upload
+//! statements go [`TURNS`] at a time, each first waiting
 //! (at most [`MAX_YIELD`]) until no lease or heartbeat statement is waiting or running,
 //! so a lease waits for at most the one upload statement already on the connection.
 

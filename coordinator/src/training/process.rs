@@ -4,10 +4,9 @@
 //!
 //! Why a process: glibc gives every thread but the main one an arena of 64 MiB heaps,
 //! and the network's activations (74 MB each at paper scale) do not fit one, so a
-//! training on a server thread maps and faults in its activations again every step —
-//! ≈ 1.6× slower steps (BENCHMARKS.md, sessions 8 and 10). One arena for the whole
-//! server would fix the training but costs the worker protocol ≈ 15 % of its request
-//! rate. The training process keeps every thread on the main arena (`train::alloc`),
+//! training on a server thread maps and faults in its activations again every step,
+//! and its steps are markedly slower (BENCHMARKS.md, "Training"). One arena for the
+//! whole server would fix the training but slows the worker protocol under load. The training process keeps every thread on the main arena (`train::alloc`),
 //! the server keeps its arenas, and a crash of the training (out of memory, a panic
 //! in a backend) fails the run instead of taking the server down.
 //!

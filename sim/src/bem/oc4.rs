@@ -31,8 +31,8 @@ pub const BASE_COLUMN_RADIUS_M: f64 = 12.0;
 pub const BASE_COLUMN_TOP_DEPTH_M: f64 = 14.0;
 /// Offset-column axes [m] (x, y).
 pub const OFFSET_COLUMNS_M: [[f64; 2]; 3] = [[14.43376, 25.0], [-28.86751, 0.0], [14.43376, -25.0]];
-/// Default panel size [m]: the converged setting of the panel-size study (see
-/// BENCHMARKS.md "OC4 hydrodynamic database").
+/// Default panel size [m]: the cost/accuracy choice of the panel-size study
+/// (BENCHMARKS.md, "BEM: the default OC4 database").
 pub const DEFAULT_PANEL_SIZE_M: f64 = 2.0;
 
 /// The OC4 hull mesh for a target panel size [m].
