@@ -3,7 +3,7 @@
 //! part). Run with `cargo bench -p moorfarm-sim --bench case`.
 
 use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
-use sim::platform::simulate::{CaseModel, SeaInput, oc4_model, simulate};
+use sim::platform::simulate::{CaseModel, IntegrationParameters, SeaInput, oc4_model, simulate};
 
 fn main() {
     divan::main();
@@ -30,5 +30,12 @@ fn case_900s_default(bencher: divan::Bencher) {
         ..SeaInput::default()
     };
     let reductions = proto::Reductions::from_fractions([0.2, 0.5, 0.0]).unwrap_or_default();
-    bencher.bench(|| simulate(&m, &reductions, &sea, 900.0, 0.05));
+    bencher.bench(|| {
+        simulate(
+            &m,
+            &reductions,
+            &sea,
+            &IntegrationParameters::new(900.0, 0.05),
+        )
+    });
 }

@@ -27,15 +27,9 @@ fn local_trace(spec: &CampaignSpec, case: &proto::api::CaseInfo, dir: &Path) -> 
     let sea = sim::platform::simulate::SeaInput::from_state(
         &spec.sea_state.for_case(case.kind, case.index),
     );
-    sim::platform::simulate::simulate(
-        &built,
-        &r,
-        &sea,
-        spec.settings.duration_s,
-        spec.settings.dt_s,
-    )
-    .unwrap()
-    .to_bytes()
+    sim::platform::simulate::simulate(&built, &r, &sea, &(&spec.settings).into())
+        .unwrap()
+        .to_bytes()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use rayon::prelude::*;
-use sim::platform::simulate::{SeaInput, simulate};
+use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use train::data::{Dataset, train_validation_split};
 use train::fit::{TrainConfig, fit, score};
 
@@ -26,7 +26,15 @@ fn dataset() -> Dataset {
     let cases = proto::doe::full_factorial_grid(LEVELS);
     let traces: Vec<proto::Trace> = cases
         .par_iter()
-        .map(|c| simulate(&model, &c.reductions, &sea, DURATION_S, 0.05).unwrap())
+        .map(|c| {
+            simulate(
+                &model,
+                &c.reductions,
+                &sea,
+                &IntegrationParameters::new(DURATION_S, 0.05),
+            )
+            .unwrap()
+        })
         .collect();
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions.as_fractions()).collect();
     Dataset::from_traces(&traces, &labels).unwrap()
@@ -86,7 +94,13 @@ fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
         .par_iter()
         .enumerate()
         .map(|(id, c)| {
-            let trace = simulate(&model, &c.reductions, &sea, 30.0, 0.05).unwrap();
+            let trace = simulate(
+                &model,
+                &c.reductions,
+                &sea,
+                &IntegrationParameters::new(30.0, 0.05),
+            )
+            .unwrap();
             (
                 DatasetCase {
                     id: id as i64,

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use proto::api::LeaseGrant;
-use sim::platform::simulate::{SeaInput, simulate};
+use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use tokio::sync::{Mutex, watch};
 
 use crate::cli::Args;
@@ -261,8 +261,7 @@ async fn simulate_case(shared: &Shared, grant: &LeaseGrant) -> Result<(Vec<u8>, 
             &model,
             &reductions,
             &sea,
-            settings.duration_s,
-            settings.dt_s,
+            &IntegrationParameters::from(&settings),
         )
         .map(|trace| {
             // Packed for the wire and the coordinator's disk (≈ 1.8× smaller, see

@@ -19,22 +19,22 @@ use super::{ApiError, ApiJson, ApiPath, AppState, WorkerToken, body};
 use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
 use crate::now_ms;
-use crate::store::{LeaseError, random_hex};
+use crate::store::{TraceRecord, random_hex};
 
 /// Random bytes naming one upload attempt's file.
 const ATTEMPT_ID_BYTES: usize = 8;
 /// Longest failure reason stored [bytes].
 const MAX_REASON_BYTES: usize = 4096;
+/// Why a lease operation was refused: `stale_lease` (409).
+const STALE_LEASE: &str = "lease is not held (expired, released or superseded)";
+/// Why an upload was refused after acceptance: `trace_conflict` (409).
+const TRACE_CONFLICT: &str = "case already has a different accepted trace";
 /// A long-polling lease re-checks the queue at least this often (a wake-up can be
 /// missed between a failed claim and the wait).
 const POLL_RECHECK: Duration = Duration::from_millis(500);
 
 fn stale() -> ApiError {
-    ApiError::new(
-        StatusCode::CONFLICT,
-        "stale_lease",
-        LeaseError::Stale.to_string(),
-    )
+    ApiError::new(StatusCode::CONFLICT, "stale_lease", STALE_LEASE)
 }
 
 /// Register a worker: the id it leases with and the lease time-to-live.
@@ -146,10 +146,9 @@ pub async fn heartbeat(
             .heartbeat(&token, state.config.lease_ttl)
             .await?
     };
-    match extended {
-        Ok(expires_ms) => Ok(axum::Json(LeaseExtended { expires_ms })),
-        Err(_) => Err(stale()),
-    }
+    extended
+        .map(|expires_ms| axum::Json(LeaseExtended { expires_ms }))
+        .ok_or_else(stale)
 }
 
 /// Upload the trace of a held lease (binary layout or its packed form, at most
@@ -276,11 +275,14 @@ async fn upload_inner(
         .accept_trace(
             token,
             holder.case_id,
-            &relative,
-            (samples, dt_s),
-            crc,
-            size,
-            sim_wall_s,
+            &TraceRecord {
+                relative_path: &relative,
+                samples,
+                dt_s,
+                crc32: crc,
+                bytes: size,
+                sim_wall_s,
+            },
         )
         .await;
     drop(turn);
@@ -291,29 +293,25 @@ async fn upload_inner(
             return Err(e.into());
         }
     };
-    match accepted {
-        Ok(()) => {
-            Metrics::inc(&state.metrics.uploads_accepted);
-            Ok((
-                StatusCode::CREATED,
-                axum::Json(UploadAccepted {
-                    case_id: holder.case_id,
-                    crc32: crc,
-                    duplicate: false,
-                }),
-            )
-                .into_response())
+    if accepted {
+        Metrics::inc(&state.metrics.uploads_accepted);
+        return Ok((
+            StatusCode::CREATED,
+            axum::Json(UploadAccepted {
+                case_id: holder.case_id,
+                crc32: crc,
+                duplicate: false,
+            }),
+        )
+            .into_response());
+    }
+    let _ = tokio::fs::remove_file(&path).await;
+    // A concurrent identical upload may have won: acknowledge it.
+    match state.store.lease_holder(token).await? {
+        Some(h) if h.status == CaseStatus::Done => {
+            duplicate_or_conflict(state, h.case_id, crc).await
         }
-        Err(_) => {
-            let _ = tokio::fs::remove_file(&path).await;
-            // A concurrent identical upload may have won: acknowledge it.
-            match state.store.lease_holder(token).await? {
-                Some(h) if h.status == CaseStatus::Done => {
-                    duplicate_or_conflict(state, h.case_id, crc).await
-                }
-                _ => Err(stale()),
-            }
-        }
+        _ => Err(stale()),
     }
 }
 
@@ -339,7 +337,7 @@ async fn duplicate_or_conflict(
         _ => Err(ApiError::new(
             StatusCode::CONFLICT,
             "trace_conflict",
-            LeaseError::Conflict.to_string(),
+            TRACE_CONFLICT,
         )),
     }
 }
@@ -412,14 +410,14 @@ pub async fn failure(
         .report_failure(&token, &reason, state.config.max_attempts)
         .await?
     {
-        Ok(status) => {
+        Some(status) => {
             Metrics::inc(&state.metrics.failures_reported);
             if status == CaseStatus::Queued {
                 state.work_available.notify_waiters();
             }
             Ok(axum::Json(FailureRecorded { status }))
         }
-        Err(_) => Err(stale()),
+        None => Err(stale()),
     }
 }
 
@@ -437,11 +435,10 @@ pub async fn release(
     _auth: WorkerToken,
     ApiPath(token): ApiPath<String>,
 ) -> Result<StatusCode, ApiError> {
-    match state.store.release(&token).await? {
-        Ok(()) => {
-            state.work_available.notify_waiters();
-            Ok(StatusCode::NO_CONTENT)
-        }
-        Err(_) => Err(stale()),
+    if state.store.release(&token).await? {
+        state.work_available.notify_waiters();
+        Ok(StatusCode::NO_CONTENT)
+    } else {
+        Err(stale())
     }
 }

@@ -15,8 +15,6 @@
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use sqlx::Row;
-
 use super::{Store, StoreError};
 use crate::now_ms;
 
@@ -33,6 +31,22 @@ pub struct TraceAudit {
     pub requeued: Vec<(i64, String)>,
     /// Unreferenced files deleted (paths relative to the data directory).
     pub orphans_deleted: Vec<String>,
+}
+
+/// A trace row to check.
+#[derive(sqlx::FromRow)]
+struct AuditRow {
+    case_id: i64,
+    path: String,
+    crc32: i64,
+    samples: i64,
+}
+
+/// The attempt a requeued case had reached.
+#[derive(sqlx::FromRow)]
+struct AttemptRow {
+    attempts: i64,
+    worker_id: Option<String>,
 }
 
 /// Why the file of a trace row is not that trace, or `None` when it is.
@@ -91,26 +105,25 @@ impl Store {
     /// SQL or file-system failure (a bad trace file is not an error: its case is
     /// queued again).
     pub async fn audit_traces(&self) -> Result<TraceAudit, StoreError> {
-        let rows = sqlx::query(
+        let rows: Vec<AuditRow> = sqlx::query_as(
             "SELECT t.case_id, t.path, t.crc32, t.samples FROM traces t JOIN cases c ON c.id = t.case_id \
              WHERE c.status = 'done' ORDER BY t.case_id",
         )
         .fetch_all(&self.write)
         .await?;
-        let all_paths: Vec<String> = sqlx::query("SELECT path FROM traces")
+        let all_paths: Vec<String> = sqlx::query_scalar("SELECT path FROM traces")
             .fetch_all(&self.write)
-            .await?
-            .iter()
-            .map(|r| r.get::<String, _>(0))
-            .collect();
+            .await?;
+        let checked = rows.len();
+        // A CRC or sample count out of range cannot match a file: the file is judged bad.
         let entries: Vec<(i64, String, u32, usize)> = rows
-            .iter()
+            .into_iter()
             .map(|r| {
                 (
-                    r.get::<i64, _>(0),
-                    r.get::<String, _>(1),
-                    u32::try_from(r.get::<i64, _>(2)).unwrap_or(0),
-                    usize::try_from(r.get::<i64, _>(3)).unwrap_or(0),
+                    r.case_id,
+                    r.path,
+                    u32::try_from(r.crc32).unwrap_or(0),
+                    usize::try_from(r.samples).unwrap_or(0),
                 )
             })
             .collect();
@@ -133,7 +146,7 @@ impl Store {
         .await
         .map_err(|e| StoreError::Corrupt(format!("audit task: {e}")))??;
         let mut audit = TraceAudit {
-            checked: rows.len(),
+            checked,
             ..TraceAudit::default()
         };
         for (case_id, rel, why) in bad {
@@ -160,7 +173,7 @@ impl Store {
             .bind(case_id)
             .execute(&mut *tx)
             .await?;
-        let row = sqlx::query(
+        let row: AttemptRow = sqlx::query_as(
             "UPDATE cases SET status = 'queued', lease_token = NULL, lease_expires_ms = NULL, \
              finished_ms = NULL, sim_wall_s = NULL WHERE id = ? RETURNING attempts, worker_id",
         )
@@ -169,8 +182,8 @@ impl Store {
         .await?;
         sqlx::query("INSERT INTO case_failures (case_id, attempt, worker_id, reason, at_ms) VALUES (?, ?, ?, ?, ?)")
             .bind(case_id)
-            .bind(row.get::<i64, _>(0))
-            .bind(row.get::<Option<String>, _>(1))
+            .bind(row.attempts)
+            .bind(row.worker_id)
             .bind(format!("{why}; queued again at start-up"))
             .bind(now)
             .execute(&mut *tx)

@@ -4,7 +4,9 @@ use std::sync::OnceLock;
 
 use proto::Reductions;
 use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
-use sim::platform::simulate::{CaseModel, SeaInput, SimError, oc4_model, simulate};
+use sim::platform::simulate::{
+    CaseModel, IntegrationParameters, SeaInput, SimError, oc4_model, simulate,
+};
 
 /// Calm water must hold the equilibrium: the issue allows 1 mm in 100 s.
 const CALM_DRIFT_M: f64 = 1e-3;
@@ -24,6 +26,11 @@ fn model() -> &'static CaseModel {
     })
 }
 
+/// `duration_s` sampled every `dt_s`.
+fn run(duration_s: f64, dt_s: f64) -> IntegrationParameters {
+    IntegrationParameters::new(duration_s, dt_s)
+}
+
 fn sea(hs_m: f64) -> SeaInput {
     SeaInput {
         hs_m,
@@ -37,7 +44,7 @@ fn sea(hs_m: f64) -> SeaInput {
 
 #[test]
 fn calm_water_at_equilibrium_stays_at_rest() {
-    let trace = simulate(model(), &Reductions::INTACT, &sea(0.0), 100.0, 0.05).unwrap();
+    let trace = simulate(model(), &Reductions::INTACT, &sea(0.0), &run(100.0, 0.05)).unwrap();
     assert_eq!(trace.len(), 2001);
     for c in 0..3 {
         let first = f64::from(trace.channels[c][0]);
@@ -55,13 +62,12 @@ fn calm_water_at_equilibrium_stays_at_rest() {
 fn line_2_stiffness_loss_moves_the_platform_downwave_and_slackens_line_2() {
     // Line 2 is the upwind line on −x: softening it lets the platform drift to +x and
     // lowers its mean tension (docs/oc4.md; the paper identifies line 2 best).
-    let intact = simulate(model(), &Reductions::INTACT, &sea(6.0), 150.0, 0.05).unwrap();
+    let intact = simulate(model(), &Reductions::INTACT, &sea(6.0), &run(150.0, 0.05)).unwrap();
     let damaged = simulate(
         model(),
         &Reductions::from_fractions([0.0, 0.9, 0.0]).unwrap(),
         &sea(6.0),
-        150.0,
-        0.05,
+        &run(150.0, 0.05),
     )
     .unwrap();
     let from = 600; // after the 20 s ramp and its transient
@@ -88,19 +94,19 @@ fn line_2_stiffness_loss_moves_the_platform_downwave_and_slackens_line_2() {
 #[test]
 fn same_case_twice_gives_identical_bits() {
     let r = Reductions::from_fractions([0.3, 0.0, 0.6]).unwrap();
-    let a = simulate(model(), &r, &sea(6.0), 30.0, 0.05).unwrap();
-    let b = simulate(model(), &r, &sea(6.0), 30.0, 0.05).unwrap();
+    let a = simulate(model(), &r, &sea(6.0), &run(30.0, 0.05)).unwrap();
+    let b = simulate(model(), &r, &sea(6.0), &run(30.0, 0.05)).unwrap();
     assert_eq!(a, b);
 }
 
 #[test]
 fn bad_durations_are_errors() {
     assert!(matches!(
-        simulate(model(), &Reductions::INTACT, &sea(6.0), 0.0, 0.05),
+        simulate(model(), &Reductions::INTACT, &sea(6.0), &run(0.0, 0.05)),
         Err(SimError::Invalid(_))
     ));
     assert!(matches!(
-        simulate(model(), &Reductions::INTACT, &sea(-1.0), 10.0, 0.05),
+        simulate(model(), &Reductions::INTACT, &sea(-1.0), &run(10.0, 0.05)),
         Err(SimError::Waves(_))
     ));
 }
@@ -115,7 +121,14 @@ fn heave_free_decay_period_matches_the_frequency_domain_prediction() {
     let m = model();
     let mut offset = Vec6::zeros();
     offset[2] = 1.0;
-    let trace = simulate_from(m, &Reductions::INTACT, &sea(0.0), 200.0, 0.05, &offset).unwrap();
+    let trace = simulate_from(
+        m,
+        &Reductions::INTACT,
+        &sea(0.0),
+        &run(200.0, 0.05),
+        &offset,
+    )
+    .unwrap();
     let (period, zeta) = decay_period_and_damping(&trace.channels[2], 0.05).unwrap();
     let undamped = period * (1.0 - zeta * zeta).sqrt();
     let pose = static_equilibrium(m, &m.mooring).unwrap();
@@ -157,8 +170,7 @@ fn small_regular_waves_reproduce_the_frequency_domain_rao() {
             m,
             &Reductions::INTACT,
             &Forcing::waves(waves, 60.0),
-            400.0,
-            0.05,
+            &run(400.0, 0.05),
             &Vec6::zeros(),
         )
         .unwrap();
@@ -196,8 +208,8 @@ fn second_order_drift_pushes_the_platform_downwave() {
     }
     let mut without = m.clone();
     without.include_drift = false;
-    let on = simulate(m, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
-    let off = simulate(&without, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
+    let on = simulate(m, &Reductions::INTACT, &sea(6.0), &run(300.0, 0.05)).unwrap();
+    let off = simulate(&without, &Reductions::INTACT, &sea(6.0), &run(300.0, 0.05)).unwrap();
     let shift = on.mean(0, 2000) - off.mean(0, 2000);
     assert!(shift > 0.3, "drift moved the mean surge by {shift} m");
 }
@@ -227,8 +239,14 @@ fn undamped_unmoored_free_oscillation_conserves_energy_to_the_integrators_order(
         / (free.mass.matrix[(2, 2)] + free.hydro.added_mass_inf[(2, 2)]))
         .sqrt();
     let error = |dt: f64| {
-        let trace =
-            simulate_from(&free, &Reductions::INTACT, &sea(0.0), 400.0, dt, &offset).unwrap();
+        let trace = simulate_from(
+            &free,
+            &Reductions::INTACT,
+            &sea(0.0),
+            &run(400.0, dt),
+            &offset,
+        )
+        .unwrap();
         let eq = f64::from(trace.channels[2][0]) - 2.0;
         trace.channels[2]
             .iter()
@@ -256,8 +274,8 @@ fn current_pushes_the_platform_downstream_onto_the_upstream_line() {
         current_m_s: 1.0,
         ..calm
     };
-    let still = simulate(m, &Reductions::INTACT, &calm, 60.0, 0.05).unwrap();
-    let flow = simulate(m, &Reductions::INTACT, &with_current, 60.0, 0.05).unwrap();
+    let still = simulate(m, &Reductions::INTACT, &calm, &run(60.0, 0.05)).unwrap();
+    let flow = simulate(m, &Reductions::INTACT, &with_current, &run(60.0, 0.05)).unwrap();
     let drag: f64 = m
         .strips
         .iter()
@@ -287,7 +305,7 @@ fn a_sea_heading_missing_from_the_database_is_refused() {
         heading_rad: std::f64::consts::FRAC_PI_2,
         ..sea(2.0)
     };
-    let err = simulate(model(), &Reductions::INTACT, &beam, 10.0, 0.05).unwrap_err();
+    let err = simulate(model(), &Reductions::INTACT, &beam, &run(10.0, 0.05)).unwrap_err();
     assert!(
         matches!(&err, SimError::Invalid(msg) if msg.contains("heading")),
         "{err}"
@@ -347,7 +365,13 @@ fn mean_drift_from_wamit_8_files_drives_surge_and_yaw() {
         );
         assert!((b[2] - yaw_per_a2).abs() < 1e-6 * yaw_per_a2);
     }
-    let trace = simulate(&from_files, &Reductions::INTACT, &sea(6.0), 300.0, 0.05).unwrap();
+    let trace = simulate(
+        &from_files,
+        &Reductions::INTACT,
+        &sea(6.0),
+        &run(300.0, 0.05),
+    )
+    .unwrap();
     let mean_yaw = trace.mean(5, 2000).to_radians();
     // Σ a_i² over the spectrum = Hs²/16 (m0).
     let moment = yaw_per_a2 * 6.0 * 6.0 / 16.0 * 2.0;

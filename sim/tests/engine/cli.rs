@@ -214,7 +214,7 @@ fn a_written_model_file_runs_a_binary_case_and_bad_files_name_the_field() {
 fn moorsim_case_writes_the_bits_of_the_library_simulation() {
     // The farm's end-to-end test compares the coordinator's traces with the library
     // calls `moorsim case` makes; this closes the chain: the binary writes those bits.
-    use sim::platform::simulate::{SeaInput, simulate};
+    use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
     let dir = std::env::temp_dir().join(format!("moorsim-bits-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut spec = sim::model::ModelSpec::oc4();
@@ -240,7 +240,9 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
         ..SeaInput::default()
     };
     let r = proto::Reductions::from_fractions([0.45, 0.9, 0.1]).unwrap();
-    let expected = simulate(&model, &r, &sea, 15.0, 0.05).unwrap().to_bytes();
+    let expected = simulate(&model, &r, &sea, &IntegrationParameters::new(15.0, 0.05))
+        .unwrap()
+        .to_bytes();
     assert!(std::fs::read(&out).unwrap() == expected);
     // The wave train of one case of a per-case-waves campaign (campaign seed 11).
     super::run_ok(
@@ -267,7 +269,9 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
         ..proto::SeaState::default()
     };
     let sea = SeaInput::from_state(&campaign.for_case(proto::CaseKind::Lhs, 3));
-    let per_case = simulate(&model, &r, &sea, 15.0, 0.05).unwrap().to_bytes();
+    let per_case = simulate(&model, &r, &sea, &IntegrationParameters::new(15.0, 0.05))
+        .unwrap()
+        .to_bytes();
     assert!(per_case != expected, "another wave train");
     assert!(std::fs::read(&out).unwrap() == per_case);
     let bad = super::moorsim_cmd()

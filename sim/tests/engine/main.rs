@@ -7,6 +7,7 @@
 mod bem;
 mod case;
 mod cli;
+mod golden;
 mod hydro_io;
 mod mooring;
 mod radiation;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use sim::platform::simulate::{SeaInput, simulate};
+use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use sim::platform::trace::Trace;
 
 use crate::common::ModelArgs;
@@ -142,8 +142,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let hydro_s = start.elapsed().as_secs_f64();
     let sea = SeaInput::from_state(&sea_state);
     let start = Instant::now();
-    let trace =
-        simulate(&model, &reductions, &sea, args.duration, args.dt).context("simulation failed")?;
+    let trace = simulate(
+        &model,
+        &reductions,
+        &sea,
+        &IntegrationParameters::new(args.duration, args.dt),
+    )
+    .context("simulation failed")?;
     let sim_s = start.elapsed().as_secs_f64();
     let format = args
         .format

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
-use sim::platform::simulate::{SeaInput, simulate};
+use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 
 /// Which parameter the study varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -95,8 +95,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             &args.cache_dir,
         )?;
         let start = Instant::now();
-        let trace = simulate(&model, &proto::Reductions::INTACT, &sea, args.duration, dt)
-            .with_context(|| format!("run with {value}"))?;
+        let trace = simulate(
+            &model,
+            &proto::Reductions::INTACT,
+            &sea,
+            &IntegrationParameters::new(args.duration, dt),
+        )
+        .with_context(|| format!("run with {value}"))?;
         runs.push((
             value,
             dt,

@@ -6,7 +6,9 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{SeaInput, decay_period_and_damping, simulate_from};
+use sim::platform::simulate::{
+    IntegrationParameters, SeaInput, decay_period_and_damping, simulate_from,
+};
 
 /// Arguments of `moorsim decay`.
 #[derive(Debug, clap::Args)]
@@ -67,8 +69,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         seed: 0,
         ..SeaInput::default()
     };
-    let trace = simulate_from(&model, &reductions, &calm, args.duration, args.dt, &offset)
-        .context("decay simulation failed")?;
+    let trace = simulate_from(
+        &model,
+        &reductions,
+        &calm,
+        &IntegrationParameters::new(args.duration, args.dt),
+        &offset,
+    )
+    .context("decay simulation failed")?;
     std::fs::write(&args.out, trace.to_csv())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let (period, zeta) = decay_period_and_damping(&trace.channels[args.dof.index()], args.dt)

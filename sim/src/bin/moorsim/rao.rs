@@ -5,7 +5,9 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{Forcing, frequency_domain_rao, harmonic_amplitude, simulate_waves};
+use sim::platform::simulate::{
+    Forcing, IntegrationParameters, frequency_domain_rao, harmonic_amplitude, simulate_waves,
+};
 use sim::waves::WaveComponents;
 
 /// Arguments of `moorsim rao`.
@@ -69,8 +71,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             &model,
             &intact,
             &Forcing::waves(waves, RAMP_S),
-            args.duration,
-            DT_S,
+            &IntegrationParameters::new(args.duration, DT_S),
             &Vec6::zeros(),
         )
         .context("simulation failed")?;

@@ -1,0 +1,245 @@
+//! Training runs: creation (one active per campaign), status, phase, progress and
+//! metrics as the runner reports them, and the requeue of runs a restart interrupted.
+
+use super::{Store, StoreError};
+use crate::now_ms;
+
+/// A training run as stored.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+pub struct TrainingRunRow {
+    /// Run id (also the model id of `POST /v1/models/{id}/predict`).
+    pub id: i64,
+    /// Campaign.
+    pub campaign_id: i64,
+    /// `queued`, `running`, `done`, `failed` or `cancelled`.
+    pub status: String,
+    /// The start request.
+    pub request: serde_json::Value,
+    /// Epochs finished (of the main training).
+    pub epoch: i64,
+    /// What the run is doing now (`training`, `testing`, `cross-validation fold 2/5,
+    /// epoch 13: train 0.412, selection 0.530 %²`, …).
+    pub phase: String,
+    /// Loss per epoch so far.
+    pub history: serde_json::Value,
+    /// Scores when done; while a cross-validation runs, the main fit's with the folds
+    /// finished so far (`cross_validation`: `folds`, `folds_planned`, no `mean` yet).
+    pub metrics: Option<serde_json::Value>,
+    /// Why it failed or was restarted.
+    pub error: Option<String>,
+    /// Times it was restarted after a coordinator restart.
+    pub restarts: i64,
+    /// Run folder relative to the data dir.
+    pub dir: String,
+    /// Created [Unix ms].
+    pub created_ms: i64,
+    /// Started [Unix ms].
+    pub started_ms: Option<i64>,
+    /// Finished [Unix ms].
+    pub finished_ms: Option<i64>,
+}
+
+/// A training run's columns.
+#[derive(sqlx::FromRow)]
+struct RunRow {
+    id: i64,
+    campaign_id: i64,
+    status: String,
+    request_json: String,
+    epoch: i64,
+    history_json: String,
+    metrics_json: Option<String>,
+    error: Option<String>,
+    restarts: i64,
+    dir: String,
+    created_ms: i64,
+    started_ms: Option<i64>,
+    finished_ms: Option<i64>,
+    phase: String,
+}
+
+/// A stored JSON column.
+fn parse_json(s: &str) -> Result<serde_json::Value, StoreError> {
+    serde_json::from_str(s).map_err(|e| StoreError::Corrupt(e.to_string()))
+}
+
+impl Store {
+    /// Creates a queued training run unless one is queued or running for the campaign.
+    ///
+    /// # Errors
+    /// SQL failure; `Ok(None)` when another run is active.
+    pub async fn create_training_run(
+        &self,
+        campaign_id: i64,
+        request: &serde_json::Value,
+    ) -> Result<Option<i64>, StoreError> {
+        let mut tx = self.write.begin().await?;
+        let active: i64 = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM training_runs WHERE campaign_id = ? AND status IN ('queued', 'running')",
+        )
+        .bind(campaign_id)
+        .fetch_one(&mut *tx)
+        .await?;
+        if active > 0 {
+            return Ok(None);
+        }
+        let id: i64 = sqlx::query_scalar(
+            "INSERT INTO training_runs (campaign_id, request_json, dir, created_ms) VALUES (?, ?, '', ?) RETURNING id",
+        )
+        .bind(campaign_id)
+        .bind(request.to_string())
+        .bind(now_ms())
+        .fetch_one(&mut *tx)
+        .await?;
+        sqlx::query("UPDATE training_runs SET dir = ? WHERE id = ?")
+            .bind(format!("runs/{id}"))
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(Some(id))
+    }
+
+    /// One training run.
+    ///
+    /// # Errors
+    /// SQL failure or corrupt JSON.
+    pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRunRow>, StoreError> {
+        let row: Option<RunRow> = sqlx::query_as(
+            "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms, phase FROM training_runs WHERE id = ?",
+        )
+        .bind(id)
+        .fetch_optional(&self.read)
+        .await?;
+        row.map(|r| {
+            Ok(TrainingRunRow {
+                id: r.id,
+                campaign_id: r.campaign_id,
+                status: r.status,
+                request: parse_json(&r.request_json)?,
+                epoch: r.epoch,
+                history: parse_json(&r.history_json)?,
+                metrics: r.metrics_json.as_deref().map(parse_json).transpose()?,
+                error: r.error,
+                restarts: r.restarts,
+                dir: r.dir,
+                created_ms: r.created_ms,
+                started_ms: r.started_ms,
+                finished_ms: r.finished_ms,
+                phase: r.phase,
+            })
+        })
+        .transpose()
+    }
+
+    /// Runs left `running` by a previous process: queued again with a visible note
+    /// (they resume from their last epoch checkpoint).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn requeue_interrupted_runs(&self) -> Result<Vec<i64>, StoreError> {
+        sqlx::query(
+            "UPDATE training_runs SET status = 'queued', restarts = restarts + 1, \
+             error = 'coordinator restarted during training: resumed from the last epoch checkpoint' WHERE status = 'running'",
+        )
+        .execute(&self.write)
+        .await?;
+        Ok(
+            sqlx::query_scalar("SELECT id FROM training_runs WHERE status = 'queued' ORDER BY id")
+                .fetch_all(&self.read)
+                .await?,
+        )
+    }
+
+    /// Updates a run's status (and start/finish times).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn set_training_status(
+        &self,
+        id: i64,
+        status: &str,
+        error: Option<&str>,
+        metrics: Option<&serde_json::Value>,
+    ) -> Result<(), StoreError> {
+        let now = now_ms();
+        sqlx::query(
+            "UPDATE training_runs SET status = ?1, \
+             error = COALESCE(?2, error), metrics_json = COALESCE(?3, metrics_json), \
+             started_ms = CASE WHEN ?1 = 'running' THEN ?4 ELSE started_ms END, \
+             finished_ms = CASE WHEN ?1 IN ('done', 'failed', 'cancelled') THEN ?4 ELSE finished_ms END \
+             WHERE id = ?5",
+        )
+        .bind(status)
+        .bind(error)
+        .bind(metrics.map(serde_json::Value::to_string))
+        .bind(now)
+        .bind(id)
+        .execute(&self.write)
+        .await?;
+        Ok(())
+    }
+
+    /// Records the metrics known so far of a running run (the main fit's while its
+    /// cross-validation goes on, with the folds finished).
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_metrics(
+        &self,
+        id: i64,
+        metrics: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET metrics_json = ? WHERE id = ?")
+            .bind(metrics.to_string())
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
+    /// Records what a run is doing now.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_phase(&self, id: i64, phase: &str) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET phase = ? WHERE id = ?")
+            .bind(phase)
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+
+    /// The training runs of a campaign, newest first.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_runs_of(&self, campaign_id: i64) -> Result<Vec<i64>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT id FROM training_runs WHERE campaign_id = ? ORDER BY id DESC",
+        )
+        .bind(campaign_id)
+        .fetch_all(&self.read)
+        .await?)
+    }
+
+    /// Records the history after an epoch.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_progress(
+        &self,
+        id: i64,
+        epoch: usize,
+        history: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        sqlx::query("UPDATE training_runs SET epoch = ?, history_json = ? WHERE id = ?")
+            .bind(epoch as i64)
+            .bind(history.to_string())
+            .bind(id)
+            .execute(&self.write)
+            .await?;
+        Ok(())
+    }
+}

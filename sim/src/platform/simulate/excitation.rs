@@ -1,0 +1,126 @@
+//! The wave loads on the hull, sampled at every half output step for the RK4 stages:
+//! first-order excitation from the database's `X(ω, β)` and the slowly varying
+//! second-order drift by Newman's approximation.
+
+use num_complex::Complex64;
+
+use crate::bem::database::HydroDatabase;
+use crate::math::Vec6;
+use crate::waves::WaveComponents;
+
+use super::sea::ramp;
+
+/// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for database heading
+/// `heading`; zero outside the band.
+pub(super) fn excitation_at(db: &HydroDatabase, omega: f64, heading: usize) -> [Complex64; 6] {
+    let w = &db.omegas;
+    let zero = [Complex64::new(0.0, 0.0); 6];
+    if w.is_empty() || omega < w[0] || omega > w[w.len() - 1] {
+        return zero;
+    }
+    let i = w.partition_point(|&x| x <= omega).clamp(1, w.len() - 1);
+    let f = if w[i] > w[i - 1] {
+        (omega - w[i - 1]) / (w[i] - w[i - 1])
+    } else {
+        0.0
+    };
+    let (a, b) = (&db.excitation[i - 1][heading], &db.excitation[i][heading]);
+    std::array::from_fn(|j| a[j] * (1.0 - f) + b[j] * f)
+}
+
+/// First-order excitation `Σ a_i Re{X(ω_i) e^{−i(ω_i t + ε_i)}}` ramped in over
+/// `ramp_s`, at `t = n dt/2` for `n = 0..=2 steps` (database heading `heading`).
+pub(super) fn first_order(
+    db: &HydroDatabase,
+    waves: &WaveComponents,
+    heading: usize,
+    dt_s: f64,
+    steps: usize,
+    ramp_s: f64,
+) -> Vec<Vec6> {
+    let xs: Vec<[Complex64; 6]> = waves
+        .omega
+        .iter()
+        .map(|&w| excitation_at(db, w, heading))
+        .collect();
+    let half_rotation: Vec<Complex64> = waves
+        .omega
+        .iter()
+        .map(|w| Complex64::new((0.5 * w * dt_s).cos(), -(0.5 * w * dt_s).sin()))
+        .collect();
+    let mut phasors: Vec<Complex64> = waves
+        .phase
+        .iter()
+        .map(|e| Complex64::new(e.cos(), -e.sin()))
+        .collect();
+    let coeffs: Vec<[Complex64; 6]> = xs
+        .iter()
+        .zip(&waves.amplitude)
+        .map(|(x, a)| x.map(|v| v * *a))
+        .collect();
+    (0..=2 * steps)
+        .map(|n| {
+            let mut f = Vec6::zeros();
+            for (c, p) in coeffs.iter().zip(&phasors) {
+                for j in 0..6 {
+                    f[j] += (c[j] * p).re;
+                }
+            }
+            for (p, r) in phasors.iter_mut().zip(&half_rotation) {
+                *p *= r;
+            }
+            f * ramp(n as f64 * 0.5 * dt_s, ramp_s)
+        })
+        .collect()
+}
+
+/// Second-order drift in surge, sway and yaw by Newman's approximation, per load
+/// component d:
+/// `F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)]`,
+/// `s_i = sign D_i`, whose mean is `Σ a_i² D_i`; `D` are the mean drift coefficients
+/// at the database frequencies `omegas`. Sampled like [`first_order`]; empty when
+/// there are no coefficients.
+pub(super) fn newman_drift(
+    omegas: &[f64],
+    drift_coeffs: &[[f64; 3]],
+    waves: &WaveComponents,
+    dt_s: f64,
+    steps: usize,
+    ramp_s: f64,
+) -> Vec<[f64; 3]> {
+    if drift_coeffs.is_empty() {
+        return Vec::new();
+    }
+    let interp = |w: f64, d: usize| {
+        let om = omegas;
+        let i = om.partition_point(|&x| x <= w).clamp(1, om.len() - 1);
+        let f = ((w - om[i - 1]) / (om[i] - om[i - 1])).clamp(0.0, 1.0);
+        drift_coeffs[i - 1][d] * (1.0 - f) + drift_coeffs[i][d] * f
+    };
+    let roots: Vec<[(f64, f64); 3]> = waves
+        .omega
+        .iter()
+        .zip(&waves.amplitude)
+        .map(|(&w, &a)| {
+            [0, 1, 2].map(|d| {
+                let c = interp(w, d);
+                (a * c.signum() * c.abs().sqrt(), a * c.abs().sqrt())
+            })
+        })
+        .collect();
+    (0..=2 * steps)
+        .map(|n| {
+            let t = n as f64 * 0.5 * dt_s;
+            let mut sums = [(0.0, 0.0); 3];
+            for ((w, e), r) in waves.omega.iter().zip(&waves.phase).zip(&roots) {
+                let c = (w * t + e).cos();
+                for d in 0..3 {
+                    sums[d].0 += r[d].0 * c;
+                    sums[d].1 += r[d].1 * c;
+                }
+            }
+            let ramped = ramp(t, ramp_s);
+            [0, 1, 2].map(|d| 2.0 * sums[d].0 * sums[d].1 * ramped)
+        })
+        .collect()
+}

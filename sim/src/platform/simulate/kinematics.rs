@@ -1,0 +1,135 @@
+//! Water at the Morison members: the wave particle velocity at every strip and plate
+//! (linear theory at the members' mean positions, none above z = 0) plus the current,
+//! and the quadratic drag it exerts on the moving body.
+
+use num_complex::Complex64;
+
+use crate::bem::green::finite::wavenumber;
+use crate::math::{Vec3, Vec6};
+use crate::pose::Pose;
+use crate::waves::WaveComponents;
+
+use super::CaseModel;
+use super::sea::ramp;
+
+/// `cosh k(z+h)/sinh kh` and `sinh k(z+h)/sinh kh`, stable for large kh.
+fn velocity_profiles(k: f64, z: f64, h: f64) -> (f64, f64) {
+    if !h.is_finite() || k * h > 30.0 {
+        let e = (k * z).exp();
+        return (e, e);
+    }
+    let s = (k * h).sinh();
+    ((k * (z + h)).cosh() / s, (k * (z + h)).sinh() / s)
+}
+
+/// Water velocity at every strip and plate (mean positions), sampled every
+/// [`KINEMATICS_STRIDE`] output steps and interpolated linearly in between (the
+/// shortest significant wave period, ~3 s, spans 30 samples at 0.1 s: < 0.6 % error).
+pub(super) struct Kinematics {
+    /// `[point][sample]` velocity [m/s], earth frame.
+    velocity: Vec<Vec<Vec3>>,
+}
+
+/// Output steps between wave-kinematics samples.
+const KINEMATICS_STRIDE: usize = 2;
+
+impl Kinematics {
+    pub(super) fn new(
+        points: &[Vec3],
+        waves: &WaveComponents,
+        depth: f64,
+        g: f64,
+        dt_out: f64,
+        steps_out: usize,
+        ramp_s: f64,
+    ) -> Self {
+        let dt = dt_out * KINEMATICS_STRIDE as f64;
+        let steps = steps_out.div_ceil(KINEMATICS_STRIDE);
+        let dir = Vec3::new(waves.heading_rad.cos(), waves.heading_rad.sin(), 0.0);
+        let nc = waves.omega.len();
+        // Per point and component: u_h and w as Re{c · p(t)} with the shared phasor
+        // p_i(t) = e^{−i(ω_i t + ε_i)}, stored as split real/imaginary parts.
+        let mut cu = vec![(0.0, 0.0); points.len() * nc];
+        let mut cw = vec![(0.0, 0.0); points.len() * nc];
+        for (ip, p) in points.iter().enumerate() {
+            for (ic, (&w, &a)) in waves.omega.iter().zip(&waves.amplitude).enumerate() {
+                let k = wavenumber(w, g, depth);
+                let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
+                let kx = k * p.dot(&dir);
+                let space = Complex64::new(kx.cos(), kx.sin());
+                let u = space * (a * w * ch);
+                let v = space * Complex64::new(0.0, a * w * sh);
+                cu[ip * nc + ic] = (u.re, u.im);
+                cw[ip * nc + ic] = (v.re, v.im);
+            }
+        }
+        let mut phasors: Vec<Complex64> = waves
+            .phase
+            .iter()
+            .map(|e| Complex64::new(e.cos(), -e.sin()))
+            .collect();
+        let rotation: Vec<Complex64> = waves
+            .omega
+            .iter()
+            .map(|w| Complex64::new((w * dt).cos(), -(w * dt).sin()))
+            .collect();
+        let mut velocity = vec![Vec::with_capacity(steps + 1); points.len()];
+        for n in 0..=steps {
+            let r = ramp(n as f64 * dt, ramp_s);
+            for (ip, out) in velocity.iter_mut().enumerate() {
+                let (mut uh, mut wz) = (0.0, 0.0);
+                let row_u = &cu[ip * nc..(ip + 1) * nc];
+                let row_w = &cw[ip * nc..(ip + 1) * nc];
+                for ((pu, pw), ph) in row_u.iter().zip(row_w).zip(&phasors) {
+                    uh += pu.0 * ph.re - pu.1 * ph.im;
+                    wz += pw.0 * ph.re - pw.1 * ph.im;
+                }
+                out.push((dir * uh + Vec3::z() * wz) * r);
+            }
+            for (ph, rot) in phasors.iter_mut().zip(&rotation) {
+                *ph *= rot;
+            }
+        }
+        Self { velocity }
+    }
+
+    /// Velocity of point `ip` at output step `n` (linear between samples).
+    pub(super) fn at(&self, ip: usize, n: usize) -> Vec3 {
+        let (i, r) = (n / KINEMATICS_STRIDE, n % KINEMATICS_STRIDE);
+        let v = &self.velocity[ip];
+        if r == 0 || i + 1 >= v.len() {
+            return v[i.min(v.len() - 1)];
+        }
+        let f = r as f64 / KINEMATICS_STRIDE as f64;
+        v[i] * (1.0 - f) + v[i + 1] * f
+    }
+}
+
+/// Morison drag load on the body (force and moment about the body origin).
+pub(super) fn drag_load(model: &CaseModel, pose: &Pose, vel: &Vec6, water: &[Vec3]) -> Vec6 {
+    let rot = pose.rotation();
+    let v0 = Vec3::new(vel[0], vel[1], vel[2]);
+    let w = Vec3::new(vel[3], vel[4], vel[5]);
+    let mut load = Vec6::zeros();
+    let mut add = |r: Vec3, f: Vec3| {
+        let m = r.cross(&f);
+        for a in 0..3 {
+            load[a] += f[a];
+            load[a + 3] += m[a];
+        }
+    };
+    for (s, u) in model.strips.iter().zip(water) {
+        let r = rot * s.point_m;
+        let axis = rot * s.axis;
+        let rel = u - (v0 + w.cross(&r));
+        let normal = rel - axis * rel.dot(&axis);
+        add(r, normal * (s.drag_factor * normal.norm()));
+    }
+    for (p, u) in model.plates.iter().zip(&water[model.strips.len()..]) {
+        let r = rot * p.point_m;
+        let axis = rot * p.axis;
+        let along = (u - (v0 + w.cross(&r))).dot(&axis);
+        add(r, axis * (p.drag_factor * along.abs() * along));
+    }
+    load
+}

@@ -1,0 +1,157 @@
+//! The sea of one case: the campaign's sea state in the engine's units, its wave
+//! components over the database band, the ramp that brings them in, and the database
+//! heading the waves travel along.
+
+use crate::bem::database::HydroDatabase;
+use crate::math::Vec3;
+use crate::waves::{Jonswap, WaveComponents, WaveError};
+
+use super::SimError;
+
+/// Wave ramp length in peak periods.
+pub const RAMP_PERIODS: f64 = 2.0;
+/// Wave components of the synthesis (one per bin over the energetic band).
+pub const WAVE_COMPONENTS: usize = 200;
+/// The synthesis band starts at this fraction of the peak frequency (JONSWAP holds
+/// < 1e-4 of its energy below 0.6 ω_p) and ends at the database's last frequency.
+const BAND_START_PEAK_FRACTION: f64 = 0.6;
+
+/// The wave input of one case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeaInput {
+    /// Significant height [m].
+    pub hs_m: f64,
+    /// Peak period [s].
+    pub tp_s: f64,
+    /// JONSWAP γ.
+    pub gamma: f64,
+    /// Heading [rad].
+    pub heading_rad: f64,
+    /// Phase seed.
+    pub seed: u64,
+    /// Uniform current speed [m/s] (0: none).
+    pub current_m_s: f64,
+    /// Direction the current flows towards [rad], 0 = +x.
+    pub current_heading_rad: f64,
+}
+
+impl SeaInput {
+    /// The engine's view of a campaign's sea state (degrees to radians).
+    pub fn from_state(state: &proto::SeaState) -> Self {
+        Self {
+            hs_m: state.hs_m,
+            tp_s: state.tp_s,
+            gamma: state.gamma,
+            heading_rad: state.heading_deg.to_radians(),
+            seed: state.seed,
+            current_m_s: state.current_m_s,
+            current_heading_rad: state.current_heading_deg.to_radians(),
+        }
+    }
+
+    /// The current velocity [m/s], earth frame.
+    pub fn current_velocity(&self) -> Vec3 {
+        let (s, c) = self.current_heading_rad.sin_cos();
+        Vec3::new(c, s, 0.0) * self.current_m_s
+    }
+}
+
+impl Default for SeaInput {
+    /// The default campaign sea state (docs/oc4.md).
+    fn default() -> Self {
+        Self::from_state(&proto::SeaState::default())
+    }
+}
+
+/// What drives the platform: wave components (one for regular waves), the time over
+/// which they are ramped in, and a uniform current.
+#[derive(Debug, Clone)]
+pub struct Forcing {
+    /// The wave components.
+    pub waves: WaveComponents,
+    /// Cosine ramp length of the waves [s].
+    pub ramp_s: f64,
+    /// Uniform current [m/s], earth frame, constant over depth.
+    pub current_m_s: Vec3,
+}
+
+impl Forcing {
+    /// Waves without current.
+    pub fn waves(waves: WaveComponents, ramp_s: f64) -> Self {
+        Self {
+            waves,
+            ramp_s,
+            current_m_s: Vec3::zeros(),
+        }
+    }
+}
+
+impl Forcing {
+    /// The JONSWAP sea `sea` over the energetic part of `db`'s band: the spectrum's
+    /// components from `BAND_START_PEAK_FRACTION · ω_p` (at most half the band's top)
+    /// to the database's last frequency, ramped in over [`RAMP_PERIODS`] peak periods,
+    /// with the sea's current.
+    ///
+    /// # Errors
+    /// An invalid sea state.
+    pub fn irregular(sea: &SeaInput, db: &HydroDatabase) -> Result<Self, WaveError> {
+        let spectrum = Jonswap::new(sea.hs_m, sea.tp_s, sea.gamma)?;
+        let (db_lo, db_hi) = (
+            db.omegas.first().copied().unwrap_or(0.1),
+            db.omegas.last().copied().unwrap_or(2.0),
+        );
+        let w_lo = db_lo
+            .max(BAND_START_PEAK_FRACTION * spectrum.peak_omega())
+            .min(0.5 * db_hi);
+        let waves = WaveComponents::synthesise(
+            &spectrum,
+            w_lo,
+            db_hi,
+            WAVE_COMPONENTS,
+            sea.heading_rad,
+            sea.seed,
+        )?;
+        Ok(Self {
+            waves,
+            ramp_s: RAMP_PERIODS * sea.tp_s,
+            current_m_s: sea.current_velocity(),
+        })
+    }
+}
+
+/// Headings closer than this [rad] are the same heading (database files round them).
+const HEADING_TOL_RAD: f64 = 1e-4;
+
+/// Index of the database heading equal to `heading_rad` (modulo 2π).
+///
+/// # Errors
+/// [`SimError::Invalid`] naming the database's headings when none matches: the
+/// database must be solved for the sea's direction.
+pub fn heading_index(db: &HydroDatabase, heading_rad: f64) -> Result<usize, SimError> {
+    let tau = std::f64::consts::TAU;
+    db.headings_rad
+        .iter()
+        .position(|h| {
+            let d = (h - heading_rad).rem_euclid(tau);
+            d.min(tau - d) < HEADING_TOL_RAD
+        })
+        .ok_or_else(|| {
+            SimError::Invalid(format!(
+                "wave heading {:.3} deg is not in the hydrodynamic database (headings {:?} deg)",
+                heading_rad.to_degrees(),
+                db.headings_rad
+                    .iter()
+                    .map(|h| (h.to_degrees() * 1e3).round() / 1e3)
+                    .collect::<Vec<_>>()
+            ))
+        })
+}
+
+/// Cosine ramp from 0 to 1 over `ramp_s`.
+pub(super) fn ramp(t: f64, ramp_s: f64) -> f64 {
+    if t >= ramp_s || ramp_s <= 0.0 {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * t / ramp_s).cos())
+    }
+}

@@ -1,0 +1,204 @@
+//! The loop's behaviour on tiny datasets: schedule, resume, early stopping, overfitting
+//! and saved weights.
+
+use super::*;
+use crate::data::Dataset;
+
+/// Four random traces of 40 samples with labels far from zero.
+fn tiny() -> Dataset {
+    crate::data::random_dataset(4, 40)
+}
+
+#[test]
+fn the_schedule_halves_the_rate_on_a_plateau_and_stops_after_its_patience() {
+    let config = TrainConfig {
+        learning_rate: 0.01,
+        plateau_patience: 2,
+        early_stopping_patience: 5,
+        ..TrainConfig::default()
+    };
+    let mut s = Schedule::new(&config);
+    let losses = [5.0, 4.0, 4.5, 4.2, 3.9, 4.0, 4.0, 4.0, 4.0, 4.0];
+    let steps: Vec<ScheduleStep> = losses.iter().map(|&l| s.after_epoch(l)).collect();
+    let improved: Vec<bool> = steps.iter().map(|x| x.improved).collect();
+    assert_eq!(
+        improved,
+        [
+            true, true, false, false, true, false, false, false, false, false
+        ]
+    );
+    // Plateaus of 2 epochs after epochs 4 (→ 0.005), 7 and 9 (→ 0.00125).
+    assert!(
+        (s.learning_rate - 0.00125).abs() < 1e-12,
+        "{}",
+        s.learning_rate
+    );
+    // Five epochs without improvement after epoch 5: stop at epoch 10, not before.
+    assert!(steps[..9].iter().all(|x| !x.stop));
+    assert!(steps[9].stop);
+    // The paper's constant schedule never changes the rate nor stops.
+    let mut paper = Schedule::new(&TrainConfig::default());
+    for _ in 0..100 {
+        assert!(!paper.after_epoch(1.0).stop);
+    }
+    assert_eq!(paper.learning_rate, PAPER_LEARNING_RATE);
+}
+
+#[test]
+fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one() {
+    let data = tiny();
+    let config = TrainConfig {
+        learning_rate: 3e-3,
+        batch_size: 2,
+        epochs: 6,
+        plateau_patience: 2,
+        ..TrainConfig::default()
+    };
+    let dir = std::env::temp_dir().join(format!(
+        "moorfarm-resume-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let straight = fit(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Some(&dir.join("a")),
+        |_| true,
+    )
+    .unwrap();
+    // Stopped after epoch 3 (as a cancel or a crash would leave it), then resumed.
+    let b = dir.join("b");
+    let stopped = fit(&data, &[0, 1, 2], &[3], &config, Some(&b), |r| r.epoch < 3);
+    assert!(matches!(stopped, Err(FitError::Cancelled(3))));
+    // As if killed between the two renames of the checkpoint swap.
+    std::fs::rename(b.join("last"), b.join("last.old")).unwrap();
+    assert_eq!(checkpoint_history(&b).len(), 3);
+    let mut seen = Vec::new();
+    let resumed = resume(&data, &[0, 1, 2], &[3], &config, &b, |r| {
+        seen.push(r.epoch);
+        true
+    })
+    .unwrap();
+    assert_eq!(seen, [4, 5, 6], "only the missing epochs run");
+    let losses = |t: &Trained| {
+        t.history
+            .iter()
+            .map(|r| (r.epoch, r.train_loss, r.validation_loss, r.learning_rate))
+            .collect::<Vec<_>>()
+    };
+    // Adam's moments and the schedule were restored: the same numbers, not just close.
+    assert_eq!(losses(&resumed), losses(&straight));
+    assert_eq!(resumed.best_epoch, straight.best_epoch);
+    let w = |t: &Trained| {
+        t.model
+            .tensors()
+            .into_iter()
+            .flat_map(|t| t.2)
+            .collect::<Vec<f32>>()
+    };
+    assert_eq!(w(&resumed), w(&straight));
+    // Other hyper-parameters cannot resume it.
+    let other = TrainConfig {
+        learning_rate: 1e-2,
+        ..config.clone()
+    };
+    assert!(resume(&data, &[0, 1, 2], &[3], &other, &b, |_| true).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn early_stopping_ends_training_before_the_epoch_budget() {
+    let data = tiny();
+    let config = TrainConfig {
+        learning_rate: 1e-12,
+        batch_size: 4,
+        epochs: 50,
+        early_stopping_patience: 3,
+        ..TrainConfig::default()
+    };
+    // A vanishing rate cannot improve the validation loss for long.
+    let trained = fit(&data, &[0, 1, 2], &[3], &config, None, |_| true).unwrap();
+    assert!(trained.history.len() < 50, "{}", trained.history.len());
+    assert_eq!(trained.history.len(), trained.best_epoch + 3);
+}
+
+#[test]
+fn a_tiny_network_overfits_a_tiny_batch() {
+    let data = tiny();
+    let all = [0, 1, 2, 3];
+    let config = TrainConfig {
+        learning_rate: 3e-3,
+        batch_size: 4,
+        epochs: 300,
+        ..TrainConfig::default()
+    };
+    let trained = fit(&data, &all, &all, &config, None, |_| true).unwrap();
+    let first = trained.history[0].train_loss;
+    let best = trained.history[trained.best_epoch - 1].validation_loss;
+    assert!(first > 500.0, "initial loss {first}");
+    assert!(best < 1e-2 * first, "loss {first} → {best}");
+    // The kept model is the best epoch's, and predicts its training cases.
+    let p = predict(
+        &trained,
+        &proto::Trace {
+            dt_s: 0.05,
+            channels: data.examples[2]
+                .input
+                .chunks(40)
+                .map(<[f32]>::to_vec)
+                .collect(),
+        },
+    )
+    .unwrap();
+    assert!(
+        (p[0] - 20.0).abs() < 3.0 && (p[1] - 50.0).abs() < 3.0,
+        "{p:?}"
+    );
+}
+
+#[test]
+fn saved_weights_predict_the_same() {
+    let data = tiny();
+    let config = TrainConfig {
+        epochs: 2,
+        batch_size: 2,
+        ..TrainConfig::default()
+    };
+    let dir = std::env::temp_dir().join(format!("moorfarm-train-{}", std::process::id()));
+    let trained = fit(&data, &[0, 1, 2], &[3], &config, Some(&dir), |_| true).unwrap();
+    crate::artifacts::save_config(
+        &dir,
+        &crate::artifacts::RunConfig {
+            train: config,
+            samples: 40,
+            train_cases: 3,
+            validation_cases: 1,
+        },
+    )
+    .unwrap();
+    crate::artifacts::save_trained(&dir, &trained).unwrap();
+    let back = crate::artifacts::load_trained(&dir).unwrap();
+    let trace = proto::Trace {
+        dt_s: 0.05,
+        channels: data.examples[3]
+            .input
+            .chunks(40)
+            .map(<[f32]>::to_vec)
+            .collect(),
+    };
+    assert_eq!(
+        predict(&trained, &trace).unwrap(),
+        predict(&back, &trace).unwrap()
+    );
+    assert!(dir.join("last/weights.bin").exists());
+    // Wrong length: a clear error.
+    let short = proto::Trace {
+        dt_s: 0.05,
+        channels: vec![vec![0.0; 30]; 9],
+    };
+    assert!(predict(&back, &short).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}
