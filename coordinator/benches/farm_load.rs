@@ -89,9 +89,9 @@ fn main() -> anyhow::Result<()> {
         move |addr| {
             let _ = tx.send(addr);
         },
-        Some(Box::pin(async move {
+        async move {
             let _ = stop_rx.await;
-        })),
+        },
     ));
     let addr = rx.recv_timeout(Duration::from_secs(30))?;
     let url = format!("http://{addr}");

@@ -32,9 +32,7 @@ async fn main() -> anyhow::Result<()> {
     let done = store.done_cases(campaign).await?;
     let mut traces = Vec::with_capacity(done.len());
     for c in &done {
-        traces.push(proto::Trace::from_bytes(&coordinator::trace_file::read(
-            &c.path,
-        )?)?);
+        traces.push(proto::trace_file::read(&c.path)?);
     }
     let labels: Vec<[f64; 3]> = done.iter().map(|c| c.reductions).collect();
     let data = train::data::Dataset::from_traces(&traces, &labels)?;

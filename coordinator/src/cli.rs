@@ -1,50 +1,15 @@
-//! `coordinator serve [--db moorfarm.db] [--listen 127.0.0.1:8080] [--data-dir DIR]`;
-//! every flag also reads an environment variable (`MOORFARM_DB`, …).
+//! The flags of `coordinator serve`: `[--db moorfarm.db] [--listen 127.0.0.1:8080]
+//! [--data-dir DIR] …`; every flag also reads an environment variable (`MOORFARM_DB`,
+//! …). The binary's whole command line is the application's (`moorfarm::cli`).
 
-use std::io::Write as _;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
-
-use clap::{Parser, Subcommand};
 
 use crate::config::{
     Config, DEFAULT_BODY_TIMEOUT, DEFAULT_HEADER_TIMEOUT, DEFAULT_MAX_ATTEMPTS,
     DEFAULT_MAX_CONNECTIONS,
 };
-
-/// The coordinator's command line.
-#[derive(Debug, Parser)]
-#[command(
-    name = "coordinator",
-    version,
-    about = "moorfarm coordinator: campaigns, cases and traces over HTTP"
-)]
-pub struct Cli {
-    #[command(subcommand)]
-    command: Command,
-    /// Log as JSON lines.
-    #[arg(long, global = true)]
-    log_json: bool,
-}
-
-#[derive(Debug, Subcommand)]
-enum Command {
-    /// Serve the API and the dashboard (migrations applied at start).
-    Serve(ServeArgs),
-    /// The whole pipeline on this machine: coordinator, local workers, campaign,
-    /// training, cross-validation, LHS test and report (resumes from its database).
-    Run(crate::pipeline::RunArgs),
-    /// Export a campaign's dataset (traces, labels, case metadata) for numpy/pandas.
-    Export(crate::export::ExportArgs),
-    /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
-    #[command(hide = true)]
-    Worker(worker::cli::Args),
-    /// Train one run: the job on stdin, progress on stdout (what the coordinator starts
-    /// for each training run; see `training::process`).
-    #[command(name = "train-run", hide = true)]
-    TrainRun,
-}
 
 /// Flags of `coordinator serve`.
 #[derive(Debug, clap::Args)]
@@ -92,7 +57,12 @@ pub struct ServeArgs {
 }
 
 impl ServeArgs {
-    fn config(&self) -> anyhow::Result<Config> {
+    /// The server's configuration from these flags (the model folder canonicalised;
+    /// no training process: the binary that can train sets it).
+    ///
+    /// # Errors
+    /// A flag out of range, or a model folder that is not one.
+    pub fn config(&self) -> anyhow::Result<Config> {
         anyhow::ensure!(self.lease_ttl_s >= 1, "--lease-ttl-s must be at least 1");
         anyhow::ensure!(self.max_attempts >= 1, "--max-attempts must be at least 1");
         let mut c = Config::new(self.db.clone());
@@ -119,73 +89,6 @@ impl ServeArgs {
             );
             c.model_dir = Some(canonical);
         }
-        c.training_process = Some(std::env::current_exe()?);
         Ok(c)
-    }
-}
-
-/// Entry point of the `coordinator` binary.
-///
-/// # Errors
-/// Bad flags, or the server fails to start.
-pub fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
-    let default_filter = match cli.command {
-        // Requests are not news while a progress display runs.
-        Command::Run(_) if !cli.log_json => "warn,coordinator::pipeline=info",
-        _ => "info",
-    };
-    if let Command::Worker(args) = cli.command {
-        return worker::cli::run(args);
-    }
-    if let Command::TrainRun = cli.command {
-        // Before any thread: the training keeps every thread on glibc's main arena.
-        train::alloc::one_arena();
-        init_tracing(cli.log_json, "info");
-        return crate::training::process::child_main();
-    }
-    init_tracing(cli.log_json, default_filter);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()?;
-    let outcome = match cli.command {
-        Command::Worker(_) | Command::TrainRun => unreachable!("handled above"),
-        Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json)),
-        Command::Export(args) => runtime.block_on(crate::export::run(args)),
-        Command::Serve(args) => {
-            let config = args.config()?;
-            runtime.block_on(crate::server::serve(
-                config,
-                |addr| {
-                    println!("moorfarm coordinator listening on http://{addr}");
-                    let _ = std::io::stdout().flush();
-                },
-                None,
-            ))
-        }
-    };
-    // Whatever the outcome: a training run's blocking thread may still be inside an
-    // epoch, and dropping the runtime would wait for it (hours at paper scale). Its
-    // last epoch checkpoint is whole (see `train::fit`), the database still says
-    // `running`, and the next start resumes it from there.
-    runtime.shutdown_timeout(SHUTDOWN_GRACE);
-    outcome
-}
-
-/// How long the runtime waits for blocking tasks (a training epoch) at exit.
-const SHUTDOWN_GRACE: Duration = Duration::from_secs(1);
-
-fn init_tracing(json: bool, default_filter: &str) {
-    use tracing_subscriber::EnvFilter;
-    let filter =
-        EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default_filter));
-    let builder = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()));
-    if json {
-        builder.json().init();
-    } else {
-        builder.init();
     }
 }

@@ -1,4 +1,4 @@
-//! moorfarm's coordinator: the farm's single source of truth.
+//! moorfarm's coordinator: the farm's single source of truth, and only the server.
 //!
 //! It persists campaigns and their cases in SQLite (WAL mode, schema in
 //! `migrations/`), solves each campaign's hydrodynamic database once, and hands cases
@@ -29,6 +29,12 @@
 //! crash leaves at most an unreferenced file, which the next start deletes after
 //! checking every stored trace against its row (`store::TraceAudit`).
 //!
+//! This crate owns the server: API, store, dashboard, hydrodynamic solves, training
+//! runs and the report it serves. The programs around it — the binaries' command
+//! lines, the one-command pipeline `coordinator run`, the dataset export — are the
+//! application package's (`moorfarm`), which depends on this crate, never the other
+//! way round.
+//!
 //! # Layout
 //! - [`cli`]: `coordinator serve` flags and environment variables.
 //! - [`config`]: the resolved configuration.
@@ -38,6 +44,9 @@
 //! - [`metrics`]: counters and latency histograms in Prometheus text format.
 //! - [`trace_file`]: reading a stored trace, packed or plain.
 //! - [`training`]: CNN training runs off the request path, and served models.
+//! - [`report`]: a training run's report (Markdown and self-contained HTML), also
+//!   served by the dashboard.
+//! - [`dashboard`]: the server-rendered pages.
 //! - [`server`]: start-up, background tasks and graceful shutdown.
 //! - [`listener`]: the accept loop: header/idle timeouts, connection cap, shutdown
 //!   deadline.
@@ -46,11 +55,9 @@ pub mod api;
 pub mod cli;
 pub mod config;
 pub mod dashboard;
-pub mod export;
 pub mod hydro;
 pub mod listener;
 pub mod metrics;
-pub mod pipeline;
 pub mod report;
 pub mod server;
 pub mod store;

@@ -1,5 +1,5 @@
 //! Start-up (database, tokens, pending hydrodynamic solves), the background lease
-//! reaper, and serving until SIGTERM/SIGINT with a graceful shutdown.
+//! reaper, and serving until the caller's shutdown future completes, gracefully.
 
 use std::future::Future;
 use std::sync::Arc;
@@ -69,7 +69,7 @@ async fn token_for(
     Ok(hash)
 }
 
-/// Serves `config` until `shutdown` completes (or SIGTERM/SIGINT when `None`).
+/// Serves `config` until `shutdown` completes (the binary passes SIGTERM/SIGINT).
 /// `on_listen` receives the bound address (the port may have been 0).
 ///
 /// # Errors
@@ -77,7 +77,7 @@ async fn token_for(
 pub async fn serve(
     config: Config,
     on_listen: impl FnOnce(std::net::SocketAddr),
-    shutdown: Option<std::pin::Pin<Box<dyn Future<Output = ()> + Send>>>,
+    shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> anyhow::Result<()> {
     let store = Store::open(&config.db, &config.data_dir).await?;
     let worker = token_for(
@@ -184,7 +184,6 @@ pub async fn serve(
     let addr = listener.local_addr()?;
     tracing::info!(%addr, db = %config.db.display(), "coordinator listening");
     on_listen(addr);
-    let shutdown = shutdown.unwrap_or_else(|| Box::pin(wait_for_signal()));
     let training = state.training.clone();
     crate::listener::serve(
         listener,
@@ -203,20 +202,4 @@ pub async fn serve(
     store.close().await;
     tracing::info!("coordinator stopped");
     Ok(())
-}
-
-/// SIGTERM or SIGINT.
-pub async fn wait_for_signal() {
-    #[cfg(unix)]
-    {
-        use tokio::signal::unix::{SignalKind, signal};
-        if let Ok(mut term) = signal(SignalKind::terminate()) {
-            tokio::select! {
-                _ = term.recv() => {}
-                _ = tokio::signal::ctrl_c() => {}
-            }
-            return;
-        }
-    }
-    let _ = tokio::signal::ctrl_c().await;
 }

@@ -2,7 +2,8 @@
 //!
 //! Every crate of the workspace speaks in these types: the physics engine takes a
 //! [`Case`] and returns a trace, the coordinator stores them, the trainer reads
-//! them. This crate does no I/O and has no heavy dependencies (`lz4_flex`, pure Rust,
+//! them. Its only I/O is [`trace_file`], the one reader of trace files; it has no heavy
+//! dependencies (`lz4_flex`, pure Rust,
 //! for [`packed`]).
 //!
 //! # Layout
@@ -18,6 +19,7 @@
 //!   pieces (a packed upload is checked without being unpacked whole).
 //! - [`packed`]: the lossless packed (≈ 1.8× smaller) form of a binary trace for the
 //!   wire and the coordinator's disk.
+//! - [`trace_file`]: reading a trace file, packed or plain.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
 //!   Latin-hypercube sampling.
 //! - [`error`]: [`ProtoError`], what validation of raw input can reject.
@@ -45,6 +47,7 @@ pub mod sea_state;
 pub mod settings;
 pub mod trace;
 pub mod trace_check;
+pub mod trace_file;
 
 pub use case::{Case, CaseKind};
 pub use error::ProtoError;

@@ -1,5 +1,5 @@
-//! `coordinator`: the farm's coordinator (see the `coordinator` crate).
+//! `coordinator`: the farm's coordinator (see `moorfarm::cli`).
 
 fn main() -> anyhow::Result<()> {
-    coordinator::cli::main()
+    moorfarm::cli::coordinator_main()
 }

@@ -1,6 +1,6 @@
-//! `worker`: leases cases from a coordinator, simulates and uploads them (see the
-//! `worker` crate).
+//! `worker`: leases cases from a coordinator, simulates and uploads them (see
+//! `moorfarm::cli` and the `worker` crate).
 
 fn main() -> anyhow::Result<()> {
-    worker::cli::main()
+    moorfarm::cli::worker_main()
 }

@@ -6,7 +6,7 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use coordinator::export::npy;
+use moorfarm::export::npy;
 
 use super::*;
 

@@ -250,13 +250,15 @@ pub fn main() -> anyhow::Result<()> {
         Command::Predict { model, trace, json } => {
             let trained = load_trained(&model).context("model")?;
             let bytes = std::fs::read(&trace).with_context(|| trace.display().to_string())?;
-            let t = if proto::packed::is_packed(&bytes) {
-                proto::Trace::from_bytes(&proto::packed::unpack(&bytes, usize::MAX)?)?
+            let binary = proto::packed::is_packed(&bytes)
+                || matches!(
+                    trace.extension().and_then(|e| e.to_str()),
+                    Some("bin" | "mftr")
+                );
+            let t = if binary {
+                proto::Trace::from_bytes(&proto::trace_file::binary_of(bytes, &trace)?)?
             } else {
-                match trace.extension().and_then(|e| e.to_str()) {
-                    Some("bin" | "mftr") => proto::Trace::from_bytes(&bytes)?,
-                    _ => proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?,
-                }
+                proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?
             };
             let p = predict(&trained, &t)?;
             if json {

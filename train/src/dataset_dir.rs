@@ -64,16 +64,19 @@ pub fn read(dir: &Path) -> Result<(Dataset, Vec<DatasetCase>), ArtifactError> {
     let mut traces = Vec::with_capacity(cases.len());
     for c in &cases {
         let path = dir.join(&c.trace);
-        let bytes = std::fs::read(&path).map_err(|source| ArtifactError::Io {
-            path: path.clone(),
-            source,
-        })?;
-        traces.push(
-            Trace::from_bytes(&bytes).map_err(|e| ArtifactError::Corrupt {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?,
-        );
+        traces.push(proto::trace_file::read(&path).map_err(|source| {
+            if source.kind() == std::io::ErrorKind::InvalidData {
+                ArtifactError::Corrupt {
+                    path: path.clone(),
+                    reason: source.to_string(),
+                }
+            } else {
+                ArtifactError::Io {
+                    path: path.clone(),
+                    source,
+                }
+            }
+        })?);
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     let data = Dataset::from_traces(&traces, &labels).map_err(|e| ArtifactError::Corrupt {

@@ -7,17 +7,18 @@
 //!   lease); uploads retry with exponential backoff while the coordinator is
 //!   unreachable, and pending traces of an earlier run are retried at start;
 //! - a lost lease (heartbeat 409) is not an error: the case belongs to someone else now;
-//! - SIGTERM/SIGINT stops leasing, releases the leases in flight and exits;
+//! - the shutdown future (SIGTERM/SIGINT in the binary) stops leasing, releases the leases in flight and exits;
 //! - `--exit-when-idle` exits once the coordinator has no unfinished case left (a
 //!   Kubernetes Job or a Slurm array task).
 //!
 //! # Layout
-//! - [`cli`]: flags and environment variables.
+//! - [`args`]: flags and environment variables (the binary is the application's,
+//!   `moorfarm::cli`).
 //! - [`client`]: the coordinator's API with retries.
 //! - [`models`]: hydrodynamic databases and case models per campaign, cached.
 //! - [`run`]: the lease–simulate–upload loop.
 
-pub mod cli;
+pub mod args;
 pub mod client;
 pub mod models;
 pub mod run;

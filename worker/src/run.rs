@@ -2,6 +2,7 @@
 //! heartbeat alongside, and uploading; graceful shutdown releases what is in flight.
 
 use std::collections::HashSet;
+use std::future::Future;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +12,7 @@ use proto::api::LeaseGrant;
 use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use tokio::sync::{Mutex, watch};
 
-use crate::cli::Args;
+use crate::args::Args;
 use crate::client::{Client, ClientError, Lease};
 use crate::models::Models;
 
@@ -30,14 +31,19 @@ struct Shared {
     exit_when_idle: bool,
 }
 
-/// Runs the worker until shutdown (or idleness with `--exit-when-idle`).
+/// Runs the worker until `shutdown` completes (the binary passes SIGTERM/SIGINT) —
+/// then the leases in flight are released — or, with `--exit-when-idle`, until the
+/// coordinator has no unfinished case left.
 ///
 /// # Errors
 /// Registration is refused, or the cache folder cannot be made.
-pub async fn run(args: Args) -> anyhow::Result<()> {
+pub async fn run(
+    args: Args,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> anyhow::Result<()> {
     let (tx, rx) = watch::channel(false);
     tokio::spawn(async move {
-        wait_for_signal().await;
+        shutdown.await;
         tracing::info!("shutdown requested: releasing leases in flight");
         let _ = tx.send(true);
     });
@@ -92,21 +98,6 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-async fn wait_for_signal() {
-    #[cfg(unix)]
-    {
-        use tokio::signal::unix::{SignalKind, signal};
-        if let Ok(mut term) = signal(SignalKind::terminate()) {
-            tokio::select! {
-                _ = term.recv() => {}
-                _ = tokio::signal::ctrl_c() => {}
-            }
-            return;
-        }
-    }
-    let _ = tokio::signal::ctrl_c().await;
 }
 
 /// Uploads the traces an earlier run finished but could not deliver.

@@ -562,7 +562,12 @@ mod tests {
 
     #[test]
     fn the_schedule_names_the_folds_and_their_epoch_budget() {
-        let mut request = crate::pipeline::preset::Preset::PaperCpu.training();
+        // The `paper-cpu` preset's request.
+        let mut request = crate::training::TrainingRequest {
+            config: train::fit::TrainConfig::cpu_practical(),
+            cross_validation_folds: 5,
+            ..crate::training::TrainingRequest::default()
+        };
         let json = |r: &crate::training::TrainingRequest| serde_json::to_value(r).unwrap();
         let s = schedule_summary(&json(&request));
         assert!(s.contains("600 epochs at most"), "{s}");

@@ -106,9 +106,8 @@ fn run_inner(
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
     let mut traces = Vec::with_capacity(cases.len());
     for c in cases {
-        let bytes = crate::trace_file::read(std::path::Path::new(&c.trace))
-            .map_err(|e| Outcome::Failed(format!("{}: {e}", c.trace)))?;
-        traces.push(proto::Trace::from_bytes(&bytes).map_err(|e| failed(&e))?);
+        traces
+            .push(proto::trace_file::read(std::path::Path::new(&c.trace)).map_err(|e| failed(&e))?);
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     let data = train::data::Dataset::from_traces(&traces, &labels).map_err(|e| failed(&e))?;

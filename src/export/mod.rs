@@ -31,7 +31,7 @@ use proto::Trace;
 use proto::api::{CaseInfo, CaseStatus};
 use zip::write::SimpleFileOptions;
 
-use crate::store::Store;
+use coordinator::store::Store;
 
 /// Export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -215,7 +215,7 @@ fn write_dir(
     let mut index = Vec::with_capacity(cases.len());
     let (mut samples, mut bytes_written) = (None, 0_u64);
     for (c, path) in cases.iter().zip(paths) {
-        let bytes = crate::trace_file::read(path).with_context(|| path.display().to_string())?;
+        let bytes = proto::trace_file::read_binary(path)?;
         let t = Trace::from_bytes(&bytes).with_context(|| path.display().to_string())?;
         if *samples.get_or_insert(t.len()) != t.len() {
             bail!(
@@ -247,8 +247,7 @@ fn write_dir(
 }
 
 fn read_trace(path: &Path) -> anyhow::Result<Trace> {
-    let bytes = crate::trace_file::read(path).with_context(|| path.display().to_string())?;
-    Trace::from_bytes(&bytes).with_context(|| path.display().to_string())
+    Ok(proto::trace_file::read(path)?)
 }
 
 fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::Result<Exported> {
@@ -279,7 +278,7 @@ fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::R
 /// # Errors
 /// As [`export_npz`], or the database cannot be opened.
 pub async fn run(args: ExportArgs) -> anyhow::Result<()> {
-    let mut config = crate::config::Config::new(args.db.clone());
+    let mut config = coordinator::config::Config::new(args.db.clone());
     if let Some(d) = &args.data_dir {
         config.data_dir.clone_from(d);
     }

@@ -5,7 +5,7 @@ use proto::SimSettings;
 use proto::api::{CampaignSpec, DesignSpec};
 use train::fit::TrainConfig;
 
-use crate::training::{DEFAULT_VALIDATION_FRACTION, TrainingRequest};
+use coordinator::training::{DEFAULT_VALIDATION_FRACTION, TrainingRequest};
 
 /// Folds of the paper's cross-validation (Table 3).
 pub const PAPER_FOLDS: usize = 5;

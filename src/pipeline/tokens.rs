@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use serde::{Deserialize, Serialize};
 
-use crate::store::random_hex;
+use coordinator::store::random_hex;
 
 /// Random bytes per generated token.
 const TOKEN_BYTES: usize = 24;

@@ -24,9 +24,9 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, bail};
 use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
 
-use crate::config::Config;
-use crate::store::TrainingRunRow;
-use crate::training::{MAX_CV_FOLDS, TrainingRequest, valid_folds};
+use coordinator::config::Config;
+use coordinator::store::TrainingRunRow;
+use coordinator::training::{MAX_CV_FOLDS, TrainingRequest, valid_folds};
 pub use preset::Preset;
 use progress::{Mode, Progress};
 
@@ -215,14 +215,14 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     config.training_process = Some(std::env::current_exe()?);
     let (addr_tx, addr_rx) = tokio::sync::oneshot::channel();
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
-    let server = tokio::spawn(crate::server::serve(
+    let server = tokio::spawn(coordinator::server::serve(
         config,
         move |addr| {
             let _ = addr_tx.send(addr);
         },
-        Some(Box::pin(async move {
+        async move {
             let _ = stop_rx.await;
-        })),
+        },
     ));
     let Ok(addr) = addr_rx.await else {
         return match server.await {
@@ -272,13 +272,13 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     };
     let outcome = tokio::select! {
         r = pipeline(&session, progress) => r,
-        () = crate::server::wait_for_signal() => Err(anyhow::anyhow!(
+        () = crate::runtime::wait_for_signal() => Err(anyhow::anyhow!(
             "interrupted: rerun the same command to resume (database {})", db.display()
         )),
     };
     if outcome.is_ok() && args.keep_serving {
         eprintln!("serving http://{addr}/ until Ctrl-C");
-        crate::server::wait_for_signal().await;
+        crate::runtime::wait_for_signal().await;
     }
     let _ = stop_tx.send(());
     match tokio::time::timeout(Duration::from_secs(20), server).await {
@@ -335,9 +335,12 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
     let info = simulate(session, campaign, &mut progress).await?;
     let run = train(api, args, campaign, &info, &mut progress).await?;
     progress.say("writing the report");
-    let store =
-        crate::store::Store::open(db, &crate::config::Config::new(db.to_owned()).data_dir).await?;
-    let written = crate::report::write(&store, campaign, run.id, out).await?;
+    let store = coordinator::store::Store::open(
+        db,
+        &coordinator::config::Config::new(db.to_owned()).data_dir,
+    )
+    .await?;
+    let written = coordinator::report::write(&store, campaign, run.id, out).await?;
     store.close().await;
     let summary = serde_json::json!({
         "preset": args.preset,

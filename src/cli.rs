@@ -1,0 +1,109 @@
+//! The command lines of the two binaries.
+//!
+//! `coordinator serve | run | export` (flags and environment variables: `coordinator
+//! --help`; those of `serve` are `coordinator::cli::ServeArgs`) and `worker --join
+//! URL` (`worker::args::Args`). Two hidden subcommands are the child processes the
+//! programs start themselves: `coordinator worker` (the local workers of `coordinator
+//! run`, the same executable) and `coordinator train-run` (one training run, see
+//! `coordinator::training::process`).
+
+use std::io::Write as _;
+
+use clap::{Parser, Subcommand};
+
+use crate::runtime::{SHUTDOWN_GRACE, init_tracing, multi_thread, wait_for_signal};
+
+/// The coordinator's command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "coordinator",
+    version,
+    about = "moorfarm coordinator: campaigns, cases and traces over HTTP"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// Log as JSON lines.
+    #[arg(long, global = true)]
+    log_json: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Serve the API and the dashboard (migrations applied at start).
+    Serve(coordinator::cli::ServeArgs),
+    /// The whole pipeline on this machine: coordinator, local workers, campaign,
+    /// training, cross-validation, LHS test and report (resumes from its database).
+    Run(crate::pipeline::RunArgs),
+    /// Export a campaign's dataset (traces, labels, case metadata) for numpy/pandas.
+    Export(crate::export::ExportArgs),
+    /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
+    #[command(hide = true)]
+    Worker(worker::args::Args),
+    /// Train one run: the job on stdin, progress on stdout (what the coordinator starts
+    /// for each training run; see `coordinator::training::process`).
+    #[command(name = "train-run", hide = true)]
+    TrainRun,
+}
+
+/// Entry point of the `coordinator` binary.
+///
+/// # Errors
+/// Bad flags, or the server fails to start.
+pub fn coordinator_main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let default_filter = match cli.command {
+        // Requests are not news while a progress display runs.
+        Command::Run(_) if !cli.log_json => "warn,moorfarm::pipeline=info",
+        _ => "info",
+    };
+    if let Command::Worker(args) = cli.command {
+        return run_worker(args);
+    }
+    if let Command::TrainRun = cli.command {
+        // Before any thread: the training keeps every thread on glibc's main arena.
+        train::alloc::one_arena();
+        init_tracing(cli.log_json, "info");
+        return coordinator::training::process::child_main();
+    }
+    init_tracing(cli.log_json, default_filter);
+    let runtime = multi_thread()?;
+    let outcome = match cli.command {
+        Command::Worker(_) | Command::TrainRun => unreachable!("handled above"),
+        Command::Run(args) => runtime.block_on(crate::pipeline::run(args, cli.log_json)),
+        Command::Export(args) => runtime.block_on(crate::export::run(args)),
+        Command::Serve(args) => {
+            let mut config = args.config()?;
+            config.training_process = Some(std::env::current_exe()?);
+            runtime.block_on(coordinator::server::serve(
+                config,
+                |addr| {
+                    println!("moorfarm coordinator listening on http://{addr}");
+                    let _ = std::io::stdout().flush();
+                },
+                wait_for_signal(),
+            ))
+        }
+    };
+    // Whatever the outcome: a training run's blocking thread may still be inside an
+    // epoch, and dropping the runtime would wait for it (hours at paper scale). Its
+    // last epoch checkpoint is whole (see `train::fit`), the database still says
+    // `running`, and the next start resumes it from there.
+    runtime.shutdown_timeout(SHUTDOWN_GRACE);
+    outcome
+}
+
+/// Entry point of the `worker` binary.
+///
+/// # Errors
+/// Registration fails for good, or the cache folder cannot be made.
+pub fn worker_main() -> anyhow::Result<()> {
+    run_worker(<worker::args::Args as Parser>::parse())
+}
+
+/// Runs a worker with parsed `args` until SIGTERM/SIGINT (or idleness with
+/// `--exit-when-idle`).
+fn run_worker(args: worker::args::Args) -> anyhow::Result<()> {
+    init_tracing(args.log_json, "info");
+    multi_thread()?.block_on(worker::run::run(args, wait_for_signal()))
+}
