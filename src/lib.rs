@@ -15,5 +15,5 @@
 
 pub mod cli;
 pub mod export;
-pub mod pipeline;
-pub mod runtime;
+pub(crate) mod pipeline;
+pub(crate) mod runtime;

@@ -22,13 +22,11 @@ async fn main() -> anyhow::Result<()> {
     let (db, data_dir) = (PathBuf::from(&args[0]), PathBuf::from(&args[1]));
     let (campaign, run): (i64, i64) = (args[2].parse()?, args[3].parse()?);
     let store = Store::open(&db, &data_dir).await?;
-    let request: coordinator::training::TrainingRequest = serde_json::from_value(
-        store
-            .training_run(run)
-            .await?
-            .context("no such training run")?
-            .request,
-    )?;
+    let request = store
+        .training_run(run)
+        .await?
+        .context("no such training run")?
+        .request;
     let done = store.done_cases(campaign).await?;
     let mut traces = Vec::with_capacity(done.len());
     for c in &done {

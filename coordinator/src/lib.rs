@@ -51,17 +51,17 @@
 //! - [`listener`]: the accept loop: header/idle timeouts, connection cap, shutdown
 //!   deadline.
 
-pub mod api;
+pub(crate) mod api;
 pub mod cli;
 pub mod config;
-pub mod dashboard;
-pub mod hydro;
-pub mod listener;
-pub mod metrics;
+pub(crate) mod dashboard;
+pub(crate) mod hydro;
+pub(crate) mod listener;
+pub(crate) mod metrics;
 pub mod report;
 pub mod server;
 pub mod store;
-pub mod trace_file;
+pub(crate) mod trace_file;
 pub mod training;
 
 /// Milliseconds since the Unix epoch.

@@ -7,7 +7,10 @@ use std::time::Duration;
 
 use tokio::sync::{Notify, Semaphore};
 
-use crate::api::{AppState, router, token_hash};
+use axum::Router;
+use axum::middleware;
+
+use crate::api::{AppState, token_hash};
 use crate::config::Config;
 use crate::metrics::Metrics;
 use crate::store::{Store, random_hex};
@@ -202,4 +205,17 @@ pub async fn serve(
     store.close().await;
     tracing::info!("coordinator stopped");
     Ok(())
+}
+
+/// The full router: the API, the dashboard, a JSON 404 for anything else, and the
+/// latency metrics of every matched route.
+fn router(state: AppState) -> Router {
+    let (api, _) = crate::api::routes().split_for_parts();
+    api.merge(crate::dashboard::routes())
+        .fallback(crate::api::fallback)
+        .route_layer(middleware::from_fn_with_state(
+            state.clone(),
+            crate::api::observe,
+        ))
+        .with_state(state)
 }

@@ -111,8 +111,7 @@ pub struct CampaignSpec {
     /// coordinator starts by itself once every case has finished (done or failed);
     /// absent: training starts only on request.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<Object>)]
-    pub train_when_complete: Option<serde_json::Value>,
+    pub train_when_complete: Option<crate::training::TrainingRequest>,
 }
 
 fn default_name() -> String {
@@ -172,6 +171,7 @@ impl FieldError {
             ProtoError::NotFinite { field, .. }
             | ProtoError::OutOfRange { field, .. }
             | ProtoError::TooLarge { field, .. }
+            | ProtoError::Invalid { field, .. }
             | ProtoError::WrongCount { field, .. } => field,
         };
         let field = if section.is_empty() {

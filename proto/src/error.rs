@@ -41,6 +41,14 @@ pub enum ProtoError {
         /// What would be too large, and the limit.
         what: String,
     },
+    /// A value that breaks a rule of its field.
+    #[error("{field} {reason}")]
+    Invalid {
+        /// Name of the field.
+        field: &'static str,
+        /// The rule it breaks.
+        reason: String,
+    },
     /// A list with the wrong number of entries.
     #[error("expected {expected} values for {field}, got {got}")]
     WrongCount {

@@ -15,11 +15,14 @@
 //! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
 //! - [`trace`]: [`Trace`], the 9-channel response of one case, and its binary and
 //!   CSV encodings.
+//! - [`trace_layout`]: the binary layout's constants and format errors.
 //! - [`trace_check`]: [`trace_check::TraceCheck`], the trace's validation fed in
 //!   pieces (a packed upload is checked without being unpacked whole).
 //! - [`packed`]: the lossless packed (≈ 1.8× smaller) form of a binary trace for the
 //!   wire and the coordinator's disk.
 //! - [`trace_file`]: reading a trace file, packed or plain.
+//! - [`training`]: the training contract — hyper-parameters, request, epoch records,
+//!   scores, cross-validation, the run and its status.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
 //!   Latin-hypercube sampling.
 //! - [`error`]: [`ProtoError`], what validation of raw input can reject.
@@ -48,6 +51,8 @@ pub mod settings;
 pub mod trace;
 pub mod trace_check;
 pub mod trace_file;
+pub mod trace_layout;
+pub mod training;
 
 pub use case::{Case, CaseKind};
 pub use error::ProtoError;

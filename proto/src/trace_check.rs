@@ -8,7 +8,7 @@
 //! same bytes, including which error wins when several checks fail (the checksum
 //! first, then the channel count, the step, the first non-finite sample).
 
-use crate::trace::{
+use crate::trace_layout::{
     BINARY_HEADER_BYTES, BINARY_MAGIC, BINARY_TRAILER_BYTES, BINARY_VERSION, CHANNELS,
     TraceFormatError,
 };

@@ -3,7 +3,8 @@
 //! part). Run with `cargo bench -p moorfarm-sim --bench case`.
 
 use sim::bem::database::{Oc4HydroKey, oc4_database_cached};
-use sim::platform::simulate::{CaseModel, IntegrationParameters, SeaInput, oc4_model, simulate};
+use sim::model::oc4_model;
+use sim::platform::simulate::{CaseModel, IntegrationParameters, SeaInput, simulate};
 
 fn main() {
     divan::main();

@@ -664,6 +664,26 @@ impl ModelSpec {
     }
 }
 
+/// Builds the OC4 case model of docs/oc4.md ([`ModelSpec::oc4`], or
+/// its platform-only variant) from a hydrodynamic database of the
+/// `oc4_hull(panel_size)` mesh in depth `depth_m`.
+pub fn oc4_model(
+    hydro: HydroDatabase,
+    hull_volume_m3: f64,
+    depth_m: f64,
+    segments: usize,
+    with_turbine: bool,
+) -> CaseModel {
+    let spec = if with_turbine {
+        ModelSpec::oc4()
+    } else {
+        ModelSpec::oc4_platform_only()
+    };
+    let mut model = spec.assemble(hydro, hull_volume_m3, segments);
+    model.depth_m = depth_m;
+    model
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

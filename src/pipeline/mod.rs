@@ -25,10 +25,11 @@ use anyhow::{Context as _, bail};
 use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
 
 use coordinator::config::Config;
-use coordinator::store::TrainingRunRow;
-use coordinator::training::{MAX_CV_FOLDS, TrainingRequest, valid_folds};
 pub use preset::Preset;
 use progress::{Mode, Progress};
+use proto::training::{
+    MAX_CV_FOLDS, TrainingRequest, TrainingRun, TrainingRunCreated, TrainingStatus, valid_folds,
+};
 
 /// How often the run polls the API for progress.
 const POLL: Duration = Duration::from_millis(500);
@@ -444,21 +445,21 @@ async fn train(
     campaign: i64,
     info: &CampaignInfo,
     progress: &mut Progress,
-) -> anyhow::Result<TrainingRunRow> {
+) -> anyhow::Result<TrainingRun> {
     let mut request = args.training();
-    let runs: Vec<TrainingRunRow> = api
+    let runs: Vec<TrainingRun> = api
         .get(&format!("/v1/campaigns/{campaign}/training-runs"))
         .await?;
-    let wanted = serde_json::to_value(&request)?;
-    let same = |r: &TrainingRunRow| {
-        r.request.get("config") == wanted.get("config")
-            && r.request.get("cross_validation_folds") == wanted.get("cross_validation_folds")
-            && r.request.get("cross_validation_epochs") == wanted.get("cross_validation_epochs")
+    // The same study: hyper-parameters and cross-validation (not how many folds train
+    // at once, nor whether incomplete data was allowed).
+    let same = |r: &TrainingRun| {
+        r.request.config == request.config
+            && r.request.cross_validation_folds == request.cross_validation_folds
+            && r.request.cross_validation_epochs == request.cross_validation_epochs
     };
-    let id = match runs
-        .iter()
-        .find(|r| same(r) && matches!(r.status.as_str(), "done" | "queued" | "running"))
-    {
+    let id = match runs.iter().find(|r| {
+        same(r) && r.status != TrainingStatus::Failed && r.status != TrainingStatus::Cancelled
+    }) {
         Some(r) => {
             progress.say(&format!("training run {} is {}", r.id, r.status));
             r.id
@@ -471,36 +472,35 @@ async fn train(
                 ));
                 request.allow_incomplete = true;
             }
-            let created: serde_json::Value = api
+            let created: TrainingRunCreated = api
                 .post(&format!("/v1/campaigns/{campaign}/training-runs"), &request)
                 .await?;
-            let id = created["id"].as_i64().context("training run id")?;
+            let id = created.id;
             progress.say(&format!("training run {id} started"));
             id
         }
     };
     let max = request.config.epochs as u64;
     loop {
-        let run: TrainingRunRow = api.get(&format!("/v1/training-runs/{id}")).await?;
+        let run: TrainingRun = api.get(&format!("/v1/training-runs/{id}")).await?;
         // The main fit's last losses; a cross-validation's phase carries its fold's.
         let last = run
             .history
-            .as_array()
-            .and_then(|h| h.last())
-            .and_then(|r| Some((r["train_loss"].as_f64()?, r["validation_loss"].as_f64()?)))
+            .last()
+            .map(|r| (r.train_loss, r.validation_loss))
             .filter(|_| !run.phase.starts_with("cross-validation"));
         let phase = if run.phase.is_empty() {
-            run.status.clone()
+            run.status.to_string()
         } else {
             run.phase.clone()
         };
         progress.epochs(&phase, u64::try_from(run.epoch).unwrap_or(0), max, last);
-        match run.status.as_str() {
-            "done" => {
+        match run.status {
+            TrainingStatus::Done => {
                 progress.finish();
                 return Ok(run);
             }
-            "failed" | "cancelled" => {
+            TrainingStatus::Failed | TrainingStatus::Cancelled => {
                 progress.finish();
                 bail!(
                     "training run {id} {}: {}",

@@ -6,6 +6,7 @@
 
 mod campaign;
 mod chaos;
+mod compat;
 mod dashboard;
 mod durability;
 mod faults;

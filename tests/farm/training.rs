@@ -290,7 +290,14 @@ async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_fin
     let url = c.url.clone();
     // A bad request is refused at creation, naming the field.
     let mut spec = small_spec(3, 4, 20.0);
-    spec.train_when_complete = Some(serde_json::json!({"config": {"batch_size": 0}}));
+    let request = |config: proto::training::TrainConfig| proto::training::TrainingRequest {
+        config,
+        ..proto::training::TrainingRequest::default()
+    };
+    spec.train_when_complete = Some(request(proto::training::TrainConfig {
+        batch_size: 0,
+        ..proto::training::TrainConfig::default()
+    }));
     let r = http()
         .post(format!("{url}/v1/campaigns"))
         .bearer_auth(ADMIN_TOKEN)
@@ -301,8 +308,11 @@ async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_fin
     assert_eq!(r.status(), 422);
     let body: serde_json::Value = r.json().await.unwrap();
     assert_eq!(body["field"], "train_when_complete.config", "{body}");
-    spec.train_when_complete = Some(serde_json::json!({
-        "config": {"epochs": 2, "batch_size": 8, "learning_rate": 0.001}
+    spec.train_when_complete = Some(request(proto::training::TrainConfig {
+        epochs: 2,
+        batch_size: 8,
+        learning_rate: 0.001,
+        ..proto::training::TrainConfig::default()
     }));
     let id = create_campaign(&url, &spec).await;
     let runs = |url: String| async move {

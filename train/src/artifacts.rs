@@ -17,8 +17,10 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::data::Normalisation;
-use crate::fit::{EpochRecord, TrainConfig, Trained};
+use proto::training::{EpochRecord, TrainConfig};
+
 use crate::model::Cnn;
+use crate::trained::Trained;
 
 /// Artifact errors.
 #[derive(Debug, Error)]

@@ -18,26 +18,7 @@ use crate::metrics::{Metrics, Scores};
 /// Fraction of the training folds used to select the epoch.
 pub const SELECTION_FRACTION: f64 = 0.1;
 
-/// One fold's result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FoldResult {
-    /// 1-based fold.
-    pub fold: usize,
-    /// Scores on the held-out fold.
-    pub metrics: Metrics,
-    /// Epoch kept.
-    pub best_epoch: usize,
-}
-
-/// All folds and their mean (Table 3 layout: rows = folds + mean, columns = MSE, MAE,
-/// R² per line and overall).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CrossValidation {
-    /// Per fold.
-    pub folds: Vec<FoldResult>,
-    /// Mean over folds.
-    pub mean: Metrics,
-}
+pub use proto::training::{CrossValidation, FoldResult};
 
 fn mean_scores(s: &[Scores]) -> Scores {
     let n = s.len().max(1) as f64;

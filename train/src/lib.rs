@@ -11,6 +11,7 @@
 //! - [`metrics`]: MSE, MAE, R² per line and overall (paper eqs. 11a–c).
 //! - [`data`]: the dataset, per-channel standardisation, splits and k-fold partitions.
 //! - [`fit`]: the training loop (Adam, best-on-validation, checkpoints) and prediction.
+//! - [`trained`]: a trained network with its standardisation and history.
 //! - [`infer`]: the inference forward pass in this crate's own cache-blocked kernels.
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
 //! - [`cv`]: k-fold cross-validation and the Table-3 layout.
@@ -31,3 +32,4 @@ pub mod infer;
 pub mod metrics;
 pub mod model;
 pub mod run;
+pub mod trained;

@@ -4,40 +4,12 @@
 //! MSE = (1/n) Σ (y − ŷ)²      MAE = (1/n) Σ |y − ŷ|      R² = 1 − Σ (y − ŷ)² / Σ (y − ȳ)²
 //! ```
 //! "Overall" pools every line's values into one set of n·3 pairs (R² about the pooled
-//! mean), as the paper's Table 3 reports a single overall figure.
+//! mean), as the paper's Table 3 reports a single overall figure. The types are the
+//! training contract's (`proto::training`); this module computes them.
 
-use serde::{Deserialize, Deserializer, Serialize};
+pub use proto::training::{Metrics, Scores};
 
 use crate::model::OUTPUTS;
-
-/// MSE, MAE and R² of one set of pairs. In JSON a NaN is `null` (JSON has no NaN),
-/// and `null` reads back as NaN.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Scores {
-    /// Mean squared error [%²].
-    #[serde(deserialize_with = "null_as_nan")]
-    pub mse: f64,
-    /// Mean absolute error [%].
-    #[serde(deserialize_with = "null_as_nan")]
-    pub mae: f64,
-    /// Coefficient of determination [-].
-    #[serde(deserialize_with = "null_as_nan")]
-    pub r2: f64,
-}
-
-/// Reads a number, or `null` (what serde_json writes for NaN) as NaN.
-fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
-}
-
-/// Scores per line and overall.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
-    /// Lines 1–3.
-    pub lines: [Scores; OUTPUTS],
-    /// All lines pooled.
-    pub overall: Scores,
-}
 
 /// Scores of `(actual, predicted)` pairs; R² is NaN when the actual values are all
 /// equal.

@@ -7,36 +7,14 @@
 use std::path::Path;
 
 use proto::CaseKind;
-use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
 use crate::data::{Dataset, train_validation_split};
 use crate::dataset_dir::DatasetCase;
 use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, resume, score};
 use crate::metrics::Metrics;
-use crate::model::OUTPUTS;
 
-/// One LHS prediction (the paper's Fig. 7).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Prediction {
-    /// Case id.
-    pub id: i64,
-    /// Actual reductions [%].
-    pub actual_percent: [f32; OUTPUTS],
-    /// Predicted reductions [%].
-    pub predicted_percent: [f32; OUTPUTS],
-}
-
-/// Scores of a finished run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunMetrics {
-    /// Epoch of the kept model.
-    pub best_epoch: usize,
-    /// On the validation split.
-    pub validation: Metrics,
-    /// On the LHS test cases (absent without them).
-    pub test_lhs: Option<Metrics>,
-}
+pub use proto::training::{CasePrediction, RunMetrics};
 
 /// Trains on `data` (cases described by `cases`, same order) into `out`; a run
 /// interrupted earlier in `out` continues from its last checkpoint.
@@ -50,7 +28,7 @@ pub fn run(
     validation: usize,
     out: &Path,
     on_epoch: impl FnMut(&EpochRecord) -> bool,
-) -> Result<(Trained, RunMetrics, Vec<Prediction>), FitError> {
+) -> Result<(Trained, RunMetrics, Vec<CasePrediction>), FitError> {
     let grid: Vec<usize> = (0..cases.len())
         .filter(|&i| cases[i].kind == CaseKind::Grid)
         .collect();
@@ -100,7 +78,7 @@ pub fn evaluate(
     data: &Dataset,
     cases: &[DatasetCase],
     ids: &[usize],
-) -> Result<(Metrics, Vec<Prediction>), FitError> {
+) -> Result<(Metrics, Vec<CasePrediction>), FitError> {
     if data.samples != trained.samples {
         return Err(FitError::Invalid(format!(
             "the dataset's records have {} samples per channel, the model was trained on {}",
@@ -112,7 +90,7 @@ pub fn evaluate(
     let predictions = ids
         .iter()
         .zip(&predicted)
-        .map(|(&i, p)| Prediction {
+        .map(|(&i, p)| CasePrediction {
             id: cases[i].id,
             actual_percent: data.examples[i].label,
             predicted_percent: *p,

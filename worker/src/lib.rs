@@ -20,5 +20,5 @@
 
 pub mod args;
 pub mod client;
-pub mod models;
+pub(crate) mod models;
 pub mod run;

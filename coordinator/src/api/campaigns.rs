@@ -25,10 +25,8 @@ pub async fn create(
 ) -> Result<(StatusCode, axum::Json<CampaignCreated>), ApiError> {
     spec.validate()
         .map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
-    if let Some(t) = &spec.train_when_complete {
-        let request: crate::training::TrainingRequest = serde_json::from_value(t.clone())
-            .map_err(|e| ApiError::invalid_field("train_when_complete", e.to_string()))?;
-        super::training::validate_request(&request, "train_when_complete.")?;
+    if let Some(request) = &spec.train_when_complete {
+        super::training::validate_request(request, "train_when_complete.")?;
     }
     let model = hydro::model_of(&spec).map_err(|e| ApiError::invalid_field(e.field, e.reason))?;
     // The files it names are checked now and read at the solve; the spec keeps them

@@ -18,11 +18,10 @@ pub mod training;
 use std::sync::Arc;
 use std::time::Instant;
 
-use axum::Router;
 use axum::extract::rejection::{JsonRejection, QueryRejection};
 use axum::extract::{DefaultBodyLimit, FromRequest, FromRequestParts, MatchedPath, Request, State};
 use axum::http::{StatusCode, request::Parts};
-use axum::middleware::{self, Next};
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use proto::api::ErrorBody;
 use sha2::{Digest, Sha256};
@@ -316,13 +315,13 @@ fn role_of(parts: &Parts, state: &AppState) -> Result<Role, ApiError> {
 /// Any valid credential: a token, or the dashboard cookie (read endpoints,
 /// predictions).
 #[derive(Debug, Clone, Copy)]
-pub struct AnyToken(pub Role);
+pub struct AnyToken;
 
 impl FromRequestParts<AppState> for AnyToken {
     type Rejection = ApiError;
 
     async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
-        role_of(parts, state).map(Self)
+        role_of(parts, state).map(|_| Self)
     }
 }
 
@@ -383,7 +382,7 @@ fn method_label(method: &axum::http::Method) -> &'static str {
 }
 
 /// Records the latency of every request by its route pattern.
-async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
+pub(crate) async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let method = method_label(req.method());
     // The route pattern (a fixed set); requests that match none share one label.
     let route = req
@@ -401,7 +400,7 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
     response
 }
 
-async fn fallback() -> ApiError {
+pub(crate) async fn fallback() -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "not_found", "no such endpoint")
 }
 
@@ -438,14 +437,4 @@ pub fn routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .merge(uploads)
         .merge(json)
-}
-
-/// The full router: the API, the dashboard, a JSON 404 for anything else, and the
-/// latency metrics of every matched route.
-pub fn router(state: AppState) -> Router {
-    let (api, _) = routes().split_for_parts();
-    api.merge(crate::dashboard::routes())
-        .fallback(fallback)
-        .route_layer(middleware::from_fn_with_state(state.clone(), observe))
-        .with_state(state)
 }

@@ -144,7 +144,7 @@ impl Modify for BearerScheme {
 }
 
 /// The document's frame: info, shared responses and schemas, the security scheme. The
-/// paths are added by the router (`api::router`).
+/// paths are added by the router (`api::routes`).
 #[derive(OpenApi)]
 #[openapi(
     info(

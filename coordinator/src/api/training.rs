@@ -10,8 +10,12 @@ use super::openapi::{
     RequestTimeout, Unauthorized, Unprocessable,
 };
 use super::{AdminToken, AnyToken, ApiError, ApiPath, AppState};
-use crate::store::TrainingRunRow;
-use crate::training::{MAX_CV_FOLDS, TrainingRequest, execute, valid_folds};
+use proto::training::{
+    CasePrediction, EpochRecord, MAX_CV_FOLDS, Prediction, TrainingRequest, TrainingRun,
+    TrainingRunCreated, TrainingStatus, valid_folds,
+};
+
+use crate::training::execute;
 
 /// Checks a training request; `at` prefixes the field names (`train_when_complete.`).
 ///
@@ -53,22 +57,6 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
         ));
     }
     Ok(())
-}
-
-/// `POST /v1/campaigns/{id}/training-runs` answer.
-#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
-pub struct TrainingRunCreated {
-    /// The run's id (also its model's id once done).
-    pub id: i64,
-}
-
-/// A prediction: the three lines' stiffness reductions.
-#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
-pub struct Prediction {
-    /// Reductions of lines 1–3 as fractions.
-    pub reductions: [f64; 3],
-    /// The same in percent, as the network outputs them.
-    pub percent: [f32; 3],
 }
 
 /// Start a training run on the campaign's dataset (body optional: paper defaults);
@@ -120,10 +108,9 @@ pub async fn start(
             "fewer than 3 done cases",
         ));
     }
-    let json = serde_json::to_value(&request).map_err(|e| ApiError::internal(&e))?;
     let id = state
         .store
-        .create_training_run(campaign, &json)
+        .create_training_run(campaign, &request)
         .await?
         .ok_or_else(|| {
             ApiError::new(
@@ -136,7 +123,7 @@ pub async fn start(
     Ok((StatusCode::CREATED, axum::Json(TrainingRunCreated { id })))
 }
 
-async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
+async fn run_of(state: &AppState, id: i64) -> Result<TrainingRun, ApiError> {
     state
         .store
         .training_run(id)
@@ -148,7 +135,7 @@ async fn run_of(state: &AppState, id: i64) -> Result<TrainingRunRow, ApiError> {
 #[utoipa::path(get, path = "/v1/campaigns/{id}/training-runs", tag = "training", security(("bearer" = [])),
     params(("id" = i64, Path, description = "Campaign id", example = 1)),
     responses(
-        (status = 200, description = "The runs", body = Vec<TrainingRunRow>),
+        (status = 200, description = "The runs", body = Vec<TrainingRun>),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
     ))]
@@ -156,7 +143,7 @@ pub async fn list(
     State(state): State<AppState>,
     _auth: AnyToken,
     ApiPath(campaign): ApiPath<i64>,
-) -> Result<axum::Json<Vec<TrainingRunRow>>, ApiError> {
+) -> Result<axum::Json<Vec<TrainingRun>>, ApiError> {
     let mut runs = Vec::new();
     for id in state.store.training_runs_of(campaign).await? {
         if let Some(r) = state.store.training_run(id).await? {
@@ -171,14 +158,14 @@ pub async fn list(
 #[utoipa::path(get, path = "/v1/training-runs/{id}", tag = "training", security(("bearer" = [])),
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
-        (status = 200, description = "The run", body = TrainingRunRow),
+        (status = 200, description = "The run", body = TrainingRun),
         ByIdErrors,
     ))]
 pub async fn show(
     State(state): State<AppState>,
     _auth: AnyToken,
     ApiPath(id): ApiPath<i64>,
-) -> Result<axum::Json<TrainingRunRow>, ApiError> {
+) -> Result<axum::Json<TrainingRun>, ApiError> {
     Ok(axum::Json(run_of(&state, id).await?))
 }
 
@@ -186,14 +173,14 @@ pub async fn show(
 #[utoipa::path(get, path = "/v1/training-runs/{id}/history", tag = "training", security(("bearer" = [])),
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
-        (status = 200, description = "One record per epoch", body = serde_json::Value),
+        (status = 200, description = "One record per epoch", body = Vec<EpochRecord>),
         ByIdErrors,
     ))]
 pub async fn history(
     State(state): State<AppState>,
     _auth: AnyToken,
     ApiPath(id): ApiPath<i64>,
-) -> Result<axum::Json<serde_json::Value>, ApiError> {
+) -> Result<axum::Json<Vec<EpochRecord>>, ApiError> {
     Ok(axum::Json(run_of(&state, id).await?.history))
 }
 
@@ -202,7 +189,7 @@ pub async fn history(
 #[utoipa::path(get, path = "/v1/training-runs/{id}/predictions", tag = "training", security(("bearer" = [])),
     params(("id" = i64, Path, description = "Training run id", example = 1)),
     responses(
-        (status = 200, description = "Predictions of the test cases", body = serde_json::Value),
+        (status = 200, description = "Predictions of the test cases", body = Vec<CasePrediction>),
         ByIdErrors,
         (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
     ))]
@@ -212,7 +199,7 @@ pub async fn predictions(
     ApiPath(id): ApiPath<i64>,
 ) -> Result<Response, ApiError> {
     let run = run_of(&state, id).await?;
-    if run.status != "done" {
+    if run.status != TrainingStatus::Done {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "not_done",
@@ -286,7 +273,7 @@ pub async fn predict(
     body: axum::body::Body,
 ) -> Result<axum::Json<Prediction>, ApiError> {
     let run = run_of(&state, id).await?;
-    if run.status != "done" {
+    if run.status != TrainingStatus::Done {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "not_done",

@@ -218,7 +218,7 @@ async fn report(State(state): State<AppState>, _v: Viewer, Path(id): Path<i64>) 
         Ok(None) => return not_found("training run"),
         Err(e) => return page_error(e),
     };
-    if run.status != "done" {
+    if run.status != proto::training::TrainingStatus::Done {
         return not_found("finished training run");
     }
     match crate::report::build(&state.store, run.campaign_id, id).await {

@@ -7,7 +7,7 @@ use proto::api::{CampaignInfo, CaseInfo, CasePage};
 
 use super::CaseQuery;
 use crate::report::doc::escape;
-use crate::store::TrainingRunRow;
+use proto::training::{CrossValidationState, Scores, TrainingRun, TrainingStatus};
 
 const CSS: &str = "body{font-family:system-ui,sans-serif;margin:0;color:#222}header{background:#12324a;color:#fff;padding:0.6em 1.2em}\
 header a{color:#fff;text-decoration:none;font-weight:bold}main{padding:1em 1.2em;max-width:1250px}\
@@ -88,7 +88,7 @@ pub fn campaign(
     info: &CampaignInfo,
     page: &CasePage,
     q: &CaseQuery,
-    runs: &[TrainingRunRow],
+    runs: &[TrainingRun],
 ) -> String {
     let c = &info.counts;
     let mut b = format!(
@@ -126,12 +126,13 @@ pub fn campaign(
     if !runs.is_empty() {
         b.push_str("<h3>Training runs</h3><table id=\"runs\"><tr><th>run</th><th class=\"l\">status</th><th>epoch</th><th>LHS R²</th><th class=\"l\">report</th></tr>");
         for r in runs {
-            let r2 = r
-                .metrics
-                .as_ref()
-                .and_then(|m| m["test_lhs"]["overall"]["r2"].as_f64())
-                .map_or_else(|| "—".into(), |v| format!("{v:.4}"));
-            let report = if r.status == "done" {
+            let r2 = fmt_score(
+                r.metrics
+                    .as_ref()
+                    .and_then(|m| m.run.test_lhs)
+                    .map(|t| t.overall.r2),
+            );
+            let report = if r.status == TrainingStatus::Done {
                 format!("<a href=\"/reports/{}\">report</a>", r.id)
             } else {
                 "—".into()
@@ -139,7 +140,7 @@ pub fn campaign(
             let _ = write!(
                 b,
                 "<tr><td><a href=\"/training-runs/{id}\">{id}</a></td><td class=\"l\">{}</td><td>{}</td><td>{r2}</td><td class=\"l\">{report}</td></tr>",
-                escape(&r.status),
+                r.status,
                 r.epoch,
                 id = r.id
             );
@@ -219,75 +220,76 @@ pub fn case(k: &CaseInfo) -> String {
     layout(&format!("case {}", k.id), &b)
 }
 
-/// One training run: live curves, metrics, predicted vs actual, predict form.
-/// One score (`mse`, `mae` or `r2`) of a metrics object, to four decimals; "—" where
-/// it is missing or not a number (JSON `null`: an R² of constant labels).
-fn score(scores: &serde_json::Value, key: &str) -> String {
-    scores[key]
-        .as_f64()
+/// A score to four decimals; "—" where it is missing or not a number (an R² of
+/// constant labels).
+fn fmt_score(x: Option<f64>) -> String {
+    x.filter(|x| x.is_finite())
         .map_or_else(|| "—".into(), |x| format!("{x:.4}"))
 }
 
-pub fn training_run(r: &TrainingRunRow) -> String {
+/// The MSE, MAE and R² cells of `scores` (dashes without them).
+fn score_cells(scores: Option<&Scores>) -> [String; 3] {
+    [
+        fmt_score(scores.map(|s| s.mse)),
+        fmt_score(scores.map(|s| s.mae)),
+        fmt_score(scores.map(|s| s.r2)),
+    ]
+}
+
+/// One training run: live curves, metrics, predicted vs actual, predict form.
+pub fn training_run(r: &TrainingRun) -> String {
     let mut b = format!(
         "<p><a href=\"/campaigns/{c}\">campaign {c}</a></p><div class=\"nums\"><span>status <b id=\"run-status\">{}</b></span>\
          <span>epoch <b id=\"run-epoch\">{}</b></span></div><canvas id=\"history\" width=\"760\" height=\"320\"></canvas>",
-        escape(&r.status),
+        r.status,
         r.epoch,
         c = r.campaign_id
     );
     if let Some(m) = &r.metrics {
         b.push_str("<h3>Metrics</h3><table id=\"metrics\"><tr><th class=\"l\">split</th><th class=\"l\">line</th><th>MSE [%²]</th><th>MAE [%]</th><th>R²</th></tr>");
-        for split in ["validation", "test_lhs"] {
-            let s = &m[split];
-            let mut rows: Vec<(String, &serde_json::Value)> = (0..3)
-                .map(|l| (format!("line {}", l + 1), &s["lines"][l]))
+        for (split, metrics) in [
+            ("validation", Some(&m.run.validation)),
+            ("test_lhs", m.run.test_lhs.as_ref()),
+        ] {
+            let mut rows: Vec<(String, Option<&Scores>)> = (0..3)
+                .map(|l| (format!("line {}", l + 1), metrics.map(|s| &s.lines[l])))
                 .collect();
-            rows.push(("overall".into(), &s["overall"]));
+            rows.push(("overall".into(), metrics.map(|s| &s.overall)));
             for (name, v) in rows {
+                let [mse, mae, r2] = score_cells(v);
                 let _ = write!(
                     b,
-                    "<tr><td class=\"l\">{split}</td><td class=\"l\">{name}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                    score(v, "mse"),
-                    score(v, "mae"),
-                    score(v, "r2")
+                    "<tr><td class=\"l\">{split}</td><td class=\"l\">{name}</td><td>{mse}</td><td>{mae}</td><td>{r2}</td></tr>",
                 );
             }
         }
         b.push_str("</table>");
-        let cv = m.get("cross_validation");
-        if let Some(cv) = cv.filter(|cv| cv.get("mean").is_none()) {
-            // Still running: the folds finished so far (a paper-scale CV takes hours).
-            let done = cv["folds"].as_array().map_or(&[][..], Vec::as_slice);
-            let _ = write!(
-                b,
-                "<p id=\"cv-progress\">Cross-validation: {} of {} folds done",
-                done.len(),
-                cv["folds_planned"].as_u64().unwrap_or(0)
-            );
-            for fold in done {
-                let overall = &fold["metrics"]["overall"];
+        match &m.cross_validation {
+            Some(cv @ CrossValidationState { mean: None, .. }) => {
+                // Still running: the folds finished so far (a paper-scale CV takes hours).
                 let _ = write!(
                     b,
-                    "; fold {}: MSE {}, MAE {}, R² {}",
-                    fold["fold"],
-                    score(overall, "mse"),
-                    score(overall, "mae"),
-                    score(overall, "r2")
+                    "<p id=\"cv-progress\">Cross-validation: {} of {} folds done",
+                    cv.folds.len(),
+                    cv.folds_planned.unwrap_or(0)
+                );
+                for fold in &cv.folds {
+                    let [mse, mae, r2] = score_cells(Some(&fold.metrics.overall));
+                    let _ = write!(b, "; fold {}: MSE {mse}, MAE {mae}, R² {r2}", fold.fold);
+                }
+                b.push_str(".</p>");
+            }
+            Some(CrossValidationState {
+                mean: Some(mean), ..
+            }) => {
+                let [mse, mae, r2] = score_cells(Some(&mean.overall));
+                let _ = write!(
+                    b,
+                    "<p>Cross-validation (mean of folds): MSE {mse}, MAE {mae}, R² {r2} — paper: 0.4635, 0.4788, 0.9994. <a href=\"/reports/{}\">Full report</a></p>",
+                    r.id
                 );
             }
-            b.push_str(".</p>");
-        } else if let Some(cv) = cv {
-            let mean = &cv["mean"]["overall"];
-            let f = |k: &str| score(mean, k);
-            let _ = write!(
-                b,
-                "<p>Cross-validation (mean of folds): MSE {}, MAE {}, R² {} — paper: 0.4635, 0.4788, 0.9994. <a href=\"/reports/{}\">Full report</a></p>",
-                f("mse"),
-                f("mae"),
-                f("r2"),
-                r.id
-            );
+            None => {}
         }
     }
     b.push_str("<h3>Predicted vs actual (LHS cases)</h3><div>");
@@ -298,7 +300,7 @@ pub fn training_run(r: &TrainingRunRow) -> String {
         );
     }
     b.push_str("</div>");
-    if r.status == "done" {
+    if r.status == TrainingStatus::Done {
         b.push_str(
             "<h3>Predict</h3><form id=\"predict-form\"><input type=\"file\" id=\"predict-file\"> \
              <button type=\"submit\">Predict the stiffness reductions</button></form><p id=\"predict-result\"></p>\
@@ -311,17 +313,19 @@ pub fn training_run(r: &TrainingRunRow) -> String {
 
 #[cfg(test)]
 mod tests {
+    use proto::training::{CrossValidation, FoldResult, Metrics, RunMetrics, TrainingMetrics};
+
     use super::*;
 
-    fn run(metrics: serde_json::Value) -> TrainingRunRow {
-        TrainingRunRow {
+    fn run(metrics: TrainingMetrics) -> TrainingRun {
+        TrainingRun {
             id: 7,
             campaign_id: 1,
-            status: "running".into(),
-            request: serde_json::json!({}),
+            status: TrainingStatus::Running,
+            request: proto::training::TrainingRequest::default(),
             epoch: 132,
             phase: "cross-validation fold 2/5, epoch 3".into(),
-            history: serde_json::json!([]),
+            history: Vec::new(),
             metrics: Some(metrics),
             error: None,
             restarts: 0,
@@ -334,14 +338,31 @@ mod tests {
 
     #[test]
     fn a_running_cross_validation_shows_its_finished_folds() {
-        let scores = serde_json::json!({"mse": 0.25, "mae": 0.5, "r2": 0.9995});
-        let fold = serde_json::json!({"fold": 1, "best_epoch": 90,
-            "metrics": {"lines": [scores, scores, scores], "overall": scores}});
-        let page = training_run(&run(serde_json::json!({
-            "validation": {"lines": [scores, scores, scores], "overall": scores},
-            "test_lhs": {"lines": [scores, scores, scores], "overall": scores},
-            "cross_validation": {"folds": [fold], "folds_planned": 5}
-        })));
+        let scores = Scores {
+            mse: 0.25,
+            mae: 0.5,
+            r2: 0.9995,
+        };
+        let metrics = Metrics {
+            lines: [scores; 3],
+            overall: scores,
+        };
+        let fold = FoldResult {
+            fold: 1,
+            best_epoch: 90,
+            metrics,
+        };
+        let main_fit = RunMetrics {
+            best_epoch: 90,
+            validation: metrics,
+            test_lhs: Some(metrics),
+        };
+        let mut partial = CrossValidationState::planned(5);
+        partial.add_fold(fold.clone());
+        let page = training_run(&run(TrainingMetrics {
+            run: main_fit.clone(),
+            cross_validation: Some(partial),
+        }));
         assert!(
             page.contains(
                 "Cross-validation: 1 of 5 folds done; fold 1: MSE 0.2500, MAE 0.5000, R² 0.9995."
@@ -349,12 +370,18 @@ mod tests {
             "{page}"
         );
         assert!(!page.contains("mean of folds"));
-        let finished = training_run(&run(serde_json::json!({
-            "cross_validation": {"folds": [fold], "mean": {"lines": [scores, scores, scores], "overall": scores}}
-        })));
+        let finished = training_run(&run(TrainingMetrics {
+            run: main_fit,
+            cross_validation: Some(CrossValidationState::finished(CrossValidation {
+                folds: vec![fold],
+                mean: metrics,
+            })),
+        }));
         assert!(
             finished.contains("(mean of folds): MSE 0.2500"),
             "{finished}"
         );
+        // A NaN score (constant labels) shows as a dash.
+        assert_eq!(fmt_score(Some(f64::NAN)), "—");
     }
 }

@@ -4,10 +4,10 @@
 
 use proto::Trace;
 use proto::trace::CHANNEL_NAMES;
+use proto::training::CasePrediction;
 use sim::plot::{Panel, PlotError, Series, Style, svg_string};
 use train::cv::CrossValidation;
 use train::fit::EpochRecord;
-use train::run::Prediction;
 
 /// Most points drawn per time series (the SVG stays small; 900 s at 0.05 s is 18,001).
 const MAX_POINTS: usize = 1_500;
@@ -75,7 +75,7 @@ pub fn history(history: &[EpochRecord]) -> Result<String, PlotError> {
 ///
 /// # Errors
 /// Layout failure.
-pub fn predictions(predictions: &[Prediction], r2: [f64; 3]) -> Result<String, PlotError> {
+pub fn predictions(predictions: &[CasePrediction], r2: [f64; 3]) -> Result<String, PlotError> {
     let panels: Vec<Panel> = (0..3)
         .map(|l| {
             let points: Vec<(f64, f64)> = predictions

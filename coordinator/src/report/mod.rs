@@ -14,13 +14,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use doc::Block;
 use proto::api::{CampaignInfo, CaseInfo, CaseStatus};
+use proto::training::{CasePrediction, CrossValidation, Metrics, TrainingRequest, TrainingRun};
 use proto::{CaseKind, Trace};
-use train::cv::{CrossValidation, PAPER_TABLE_3, PAPER_TABLE_3_OVERALL};
-use train::fit::EpochRecord;
-use train::metrics::Metrics;
-use train::run::Prediction;
+use train::cv::{PAPER_TABLE_3, PAPER_TABLE_3_OVERALL};
 
-use crate::store::{Store, TrainingRunRow};
+use crate::store::Store;
 
 /// Files of a run folder copied into the report's `model/`.
 const MODEL_FILES: [&str; 7] = [
@@ -176,7 +174,7 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
         .campaign(campaign)
         .await?
         .with_context(|| format!("campaign {campaign} not found"))?;
-    let run: TrainingRunRow = store
+    let run: TrainingRun = store
         .training_run(run)
         .await?
         .with_context(|| format!("training run {run} not found"))?;
@@ -336,10 +334,7 @@ async fn figure_5(
 }
 
 /// The training request in words.
-fn schedule_summary(request: &serde_json::Value) -> String {
-    let Ok(r) = serde_json::from_value::<crate::training::TrainingRequest>(request.clone()) else {
-        return request.to_string();
-    };
+fn schedule_summary(r: &TrainingRequest) -> String {
     let c = &r.config;
     let mut s = format!(
         "Adam lr {} (ε {:e}), batch {}, {} epochs at most, seed {}",
@@ -367,12 +362,12 @@ fn schedule_summary(request: &serde_json::Value) -> String {
     s
 }
 
-fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow::Result<()> {
+fn training(blocks: &mut Vec<Block>, run: &TrainingRun, dir: &Path) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Training (Fig. 6)".into()));
     blocks.push(Block::Table(
         vec!["".into(), "".into()],
         vec![
-            vec!["status".into(), run.status.clone()],
+            vec!["status".into(), run.status.to_string()],
             vec!["schedule".into(), schedule_summary(&run.request)],
             vec![
                 "wall time".into(),
@@ -383,7 +378,7 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow
             ],
         ],
     ));
-    let history: Vec<EpochRecord> = serde_json::from_value(run.history.clone()).unwrap_or_default();
+    let history = &run.history;
     if !history.is_empty() {
         blocks.push(Block::Figure(
             "fig6-history.svg".into(),
@@ -391,13 +386,10 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow
                 "Fig. 6 — training and validation loss per epoch ({} epochs).",
                 history.len()
             ),
-            figures::history(&history)?,
+            figures::history(history)?,
         ));
     }
-    let metrics: Option<train::run::RunMetrics> = run
-        .metrics
-        .clone()
-        .and_then(|m| serde_json::from_value(m).ok());
+    let metrics = run.metrics.as_ref().map(|m| &m.run);
     if let Some(m) = &metrics {
         blocks.push(Block::Para(format!(
             "Model kept: epoch {} (lowest validation loss). Validation split:",
@@ -408,7 +400,7 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow
             metrics_rows(&m.validation),
         ));
     }
-    let predictions: Vec<Prediction> =
+    let predictions: Vec<CasePrediction> =
         train::artifacts::read_json(&dir.join("predictions.json")).unwrap_or_default();
     if let (Some(test), false) = (
         metrics.as_ref().and_then(|m| m.test_lhs.as_ref()),
@@ -429,11 +421,12 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRunRow, dir: &Path) -> anyhow
             figures::predictions(&predictions, test.lines.map(|s| s.r2))?,
         ));
     }
+    // Only a finished cross-validation (a running one has no mean yet).
     let cv: Option<CrossValidation> = run
         .metrics
         .as_ref()
-        .and_then(|m| m.get("cross_validation"))
-        .and_then(|v| serde_json::from_value(v.clone()).ok());
+        .and_then(|m| m.cross_validation.as_ref())
+        .and_then(proto::training::CrossValidationState::complete);
     if let Some(cv) = cv {
         blocks.push(Block::Heading(
             2,
@@ -568,12 +561,11 @@ mod tests {
             cross_validation_folds: 5,
             ..crate::training::TrainingRequest::default()
         };
-        let json = |r: &crate::training::TrainingRequest| serde_json::to_value(r).unwrap();
-        let s = schedule_summary(&json(&request));
+        let s = schedule_summary(&request);
         assert!(s.contains("600 epochs at most"), "{s}");
         assert!(s.ends_with("; 5-fold CV"), "{s}");
         request.cross_validation_epochs = Some(40);
-        let s = schedule_summary(&json(&request));
+        let s = schedule_summary(&request);
         assert!(
             s.ends_with("; 5-fold CV, 40 epochs at most per fold"),
             "{s}"

@@ -41,7 +41,6 @@ pub use campaigns::CampaignMeta;
 pub use cases::CaseFilter;
 pub use leases::LeaseHolder;
 pub use traces::{DoneCase, StoredTrace, TraceRecord};
-pub use training::TrainingRunRow;
 
 /// How long a statement waits for a lock held by another process [s].
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);

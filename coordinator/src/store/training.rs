@@ -1,43 +1,12 @@
 //! Training runs: creation (one active per campaign), status, phase, progress and
 //! metrics as the runner reports them, and the requeue of runs a restart interrupted.
 
+use proto::training::{EpochRecord, TrainingMetrics, TrainingRequest, TrainingRun, TrainingStatus};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
 use super::{Store, StoreError};
 use crate::now_ms;
-
-/// A training run as stored.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
-pub struct TrainingRunRow {
-    /// Run id (also the model id of `POST /v1/models/{id}/predict`).
-    pub id: i64,
-    /// Campaign.
-    pub campaign_id: i64,
-    /// `queued`, `running`, `done`, `failed` or `cancelled`.
-    pub status: String,
-    /// The start request.
-    pub request: serde_json::Value,
-    /// Epochs finished (of the main training).
-    pub epoch: i64,
-    /// What the run is doing now (`training`, `testing`, `cross-validation fold 2/5,
-    /// epoch 13: train 0.412, selection 0.530 %²`, …).
-    pub phase: String,
-    /// Loss per epoch so far.
-    pub history: serde_json::Value,
-    /// Scores when done; while a cross-validation runs, the main fit's with the folds
-    /// finished so far (`cross_validation`: `folds`, `folds_planned`, no `mean` yet).
-    pub metrics: Option<serde_json::Value>,
-    /// Why it failed or was restarted.
-    pub error: Option<String>,
-    /// Times it was restarted after a coordinator restart.
-    pub restarts: i64,
-    /// Run folder relative to the data dir.
-    pub dir: String,
-    /// Created [Unix ms].
-    pub created_ms: i64,
-    /// Started [Unix ms].
-    pub started_ms: Option<i64>,
-    /// Finished [Unix ms].
-    pub finished_ms: Option<i64>,
-}
 
 /// A training run's columns.
 #[derive(sqlx::FromRow)]
@@ -58,9 +27,14 @@ struct RunRow {
     phase: String,
 }
 
-/// A stored JSON column.
-fn parse_json(s: &str) -> Result<serde_json::Value, StoreError> {
-    serde_json::from_str(s).map_err(|e| StoreError::Corrupt(e.to_string()))
+/// A JSON column read into its type.
+fn parse_json<T: DeserializeOwned>(column: &str, s: &str) -> Result<T, StoreError> {
+    serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("{column}: {e}")))
+}
+
+/// A value written into a JSON column.
+fn to_json(value: &impl Serialize) -> Result<String, StoreError> {
+    serde_json::to_string(value).map_err(|e| StoreError::Corrupt(e.to_string()))
 }
 
 impl Store {
@@ -71,8 +45,9 @@ impl Store {
     pub async fn create_training_run(
         &self,
         campaign_id: i64,
-        request: &serde_json::Value,
+        request: &TrainingRequest,
     ) -> Result<Option<i64>, StoreError> {
+        let request = to_json(request)?;
         let mut tx = self.write.begin().await?;
         let active: i64 = sqlx::query_scalar(
             "SELECT COUNT(*) FROM training_runs WHERE campaign_id = ? AND status IN ('queued', 'running')",
@@ -87,7 +62,7 @@ impl Store {
             "INSERT INTO training_runs (campaign_id, request_json, dir, created_ms) VALUES (?, ?, '', ?) RETURNING id",
         )
         .bind(campaign_id)
-        .bind(request.to_string())
+        .bind(&request)
         .bind(now_ms())
         .fetch_one(&mut *tx)
         .await?;
@@ -104,7 +79,7 @@ impl Store {
     ///
     /// # Errors
     /// SQL failure or corrupt JSON.
-    pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRunRow>, StoreError> {
+    pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRun>, StoreError> {
         let row: Option<RunRow> = sqlx::query_as(
             "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms, phase FROM training_runs WHERE id = ?",
         )
@@ -112,14 +87,19 @@ impl Store {
         .fetch_optional(&self.read)
         .await?;
         row.map(|r| {
-            Ok(TrainingRunRow {
+            Ok(TrainingRun {
                 id: r.id,
                 campaign_id: r.campaign_id,
-                status: r.status,
-                request: parse_json(&r.request_json)?,
+                status: TrainingStatus::parse(&r.status)
+                    .ok_or_else(|| StoreError::Corrupt(format!("training status {}", r.status)))?,
+                request: parse_json("request_json", &r.request_json)?,
                 epoch: r.epoch,
-                history: parse_json(&r.history_json)?,
-                metrics: r.metrics_json.as_deref().map(parse_json).transpose()?,
+                history: parse_json("history_json", &r.history_json)?,
+                metrics: r
+                    .metrics_json
+                    .as_deref()
+                    .map(|m| parse_json("metrics_json", m))
+                    .transpose()?,
                 error: r.error,
                 restarts: r.restarts,
                 dir: r.dir,
@@ -158,11 +138,12 @@ impl Store {
     pub async fn set_training_status(
         &self,
         id: i64,
-        status: &str,
+        status: TrainingStatus,
         error: Option<&str>,
-        metrics: Option<&serde_json::Value>,
+        metrics: Option<&TrainingMetrics>,
     ) -> Result<(), StoreError> {
         let now = now_ms();
+        let metrics = metrics.map(to_json).transpose()?;
         sqlx::query(
             "UPDATE training_runs SET status = ?1, \
              error = COALESCE(?2, error), metrics_json = COALESCE(?3, metrics_json), \
@@ -170,9 +151,9 @@ impl Store {
              finished_ms = CASE WHEN ?1 IN ('done', 'failed', 'cancelled') THEN ?4 ELSE finished_ms END \
              WHERE id = ?5",
         )
-        .bind(status)
+        .bind(status.as_str())
         .bind(error)
-        .bind(metrics.map(serde_json::Value::to_string))
+        .bind(metrics)
         .bind(now)
         .bind(id)
         .execute(&self.write)
@@ -188,10 +169,10 @@ impl Store {
     pub async fn training_metrics(
         &self,
         id: i64,
-        metrics: &serde_json::Value,
+        metrics: &TrainingMetrics,
     ) -> Result<(), StoreError> {
         sqlx::query("UPDATE training_runs SET metrics_json = ? WHERE id = ?")
-            .bind(metrics.to_string())
+            .bind(to_json(metrics)?)
             .bind(id)
             .execute(&self.write)
             .await?;
@@ -232,11 +213,11 @@ impl Store {
         &self,
         id: i64,
         epoch: usize,
-        history: &serde_json::Value,
+        history: &[EpochRecord],
     ) -> Result<(), StoreError> {
         sqlx::query("UPDATE training_runs SET epoch = ?, history_json = ? WHERE id = ?")
             .bind(epoch as i64)
-            .bind(history.to_string())
+            .bind(to_json(&history)?)
             .bind(id)
             .execute(&self.write)
             .await?;

@@ -9,9 +9,9 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use proto::training::{CrossValidationState, EpochRecord, TrainingMetrics};
 use serde::{Deserialize, Serialize};
 use train::dataset_dir::DatasetCase;
-use train::fit::EpochRecord;
 
 use super::{ActiveFolds, CV_DIR, CV_FILE, TrainingRequest};
 
@@ -43,7 +43,7 @@ pub enum Event {
         history: Vec<EpochRecord>,
     },
     /// The metrics so far: the main fit's, with the cross-validation's finished folds.
-    Metrics(serde_json::Value),
+    Metrics(Box<TrainingMetrics>),
 }
 
 /// How a run ended.
@@ -51,7 +51,7 @@ pub enum Event {
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// Finished: the metrics to record.
-    Done(serde_json::Value),
+    Done(Box<TrainingMetrics>),
     /// Cancelled after this epoch.
     Cancelled(usize),
     /// The coordinator is stopping: nothing to record, the run resumes at its next
@@ -92,7 +92,7 @@ impl Control {
 /// Runs `job` to its end, calling `emit` for every event (from the fold threads too).
 pub fn run(job: &Job, control: &Control, emit: &(dyn Fn(Event) + Sync)) -> Outcome {
     match run_inner(job, control, emit) {
-        Ok(metrics) => Outcome::Done(metrics),
+        Ok(metrics) => Outcome::Done(Box::new(metrics)),
         Err(outcome) => outcome,
     }
 }
@@ -101,7 +101,7 @@ fn run_inner(
     job: &Job,
     control: &Control,
     emit: &(dyn Fn(Event) + Sync),
-) -> Result<serde_json::Value, Outcome> {
+) -> Result<TrainingMetrics, Outcome> {
     let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
     let mut traces = Vec::with_capacity(cases.len());
@@ -135,14 +135,19 @@ fn run_inner(
         Err(train::fit::FitError::Cancelled(epoch)) => return Err(control.ended(epoch)),
         Err(e) => return Err(failed(&e)),
     };
-    let mut json = serde_json::to_value(&metrics).map_err(|e| failed(&e))?;
+    let mut scores = TrainingMetrics {
+        run: metrics,
+        cross_validation: None,
+    };
     let k = request.cross_validation_folds;
     if k >= 2 {
         // The main fit's scores are visible (API, dashboard) while the folds train,
         // and each fold's as it finishes: a paper-scale CV takes hours.
-        let mut partial = json.clone();
-        partial["cross_validation"] = serde_json::json!({"folds": [], "folds_planned": k});
-        emit(Event::Metrics(partial.clone()));
+        let mut partial = TrainingMetrics {
+            cross_validation: Some(CrossValidationState::planned(k)),
+            ..scores.clone()
+        };
+        emit(Event::Metrics(Box::new(partial.clone())));
         // Until its first epoch ends (a minute at paper scale), a resumed CV would
         // still read "training".
         emit(Event::Phase(format!("cross-validation ({k} folds)")));
@@ -169,16 +174,10 @@ fn run_inner(
                     r2 = f.metrics.overall.r2,
                     "fold done"
                 );
-                if let (Some(folds), Ok(v)) = (
-                    partial["cross_validation"]["folds"].as_array_mut(),
-                    serde_json::to_value(f),
-                ) {
-                    // In fold order, as the finished cross-validation lists them
-                    // (folds training at once finish in any order).
-                    folds.push(v);
-                    folds.sort_by_key(|f| f["fold"].as_u64());
+                if let Some(cv) = partial.cross_validation.as_mut() {
+                    cv.add_fold(f.clone());
                 }
-                emit(Event::Metrics(partial.clone()));
+                emit(Event::Metrics(Box::new(partial.clone())));
             },
         )
         .map_err(|e| match e {
@@ -186,8 +185,8 @@ fn run_inner(
             e => Outcome::Failed(format!("cross-validation: {e}")),
         })?;
         train::artifacts::write_json(&out.join(CV_FILE), &cv).map_err(|e| failed(&e))?;
-        json["cross_validation"] = serde_json::to_value(&cv).map_err(|e| failed(&e))?;
+        scores.cross_validation = Some(CrossValidationState::finished(cv));
     }
     emit(Event::Phase("done".into()));
-    Ok(json)
+    Ok(scores)
 }

@@ -14,10 +14,13 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use serde::{Deserialize, Serialize};
+pub use proto::training::{
+    DEFAULT_VALIDATION_FRACTION, MAX_CV_FOLDS, TrainingRequest, TrainingStatus, valid_folds,
+};
+use proto::training::{EpochRecord, TrainingMetrics};
 use tokio::sync::Semaphore;
 use train::dataset_dir::DatasetCase;
-use train::fit::{EpochRecord, TrainConfig, Trained};
+use train::fit::Trained;
 
 use self::job::{Control, Event, Job, Outcome};
 use crate::store::Store;
@@ -27,76 +30,6 @@ pub const CV_FILE: &str = "cv.json";
 /// The folder of the cross-validation's folds (checkpoints, models, results) in a run
 /// folder.
 pub const CV_DIR: &str = "cv";
-
-/// Default share of the grid cases held out for validation (paper: 200 of 1,000).
-pub const DEFAULT_VALIDATION_FRACTION: f64 = 0.2;
-
-/// Most cross-validation folds a request may ask for.
-pub const MAX_CV_FOLDS: usize = 20;
-
-/// Whether `k` is a valid number of cross-validation folds: 0 (none) or 2 to
-/// [`MAX_CV_FOLDS`].
-pub fn valid_folds(k: usize) -> bool {
-    k == 0 || (2..=MAX_CV_FOLDS).contains(&k)
-}
-
-/// `POST /v1/campaigns/{id}/training-runs` body.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(default, deny_unknown_fields)]
-#[schema(example = json!({
-    "config": {"learning_rate": 0.001, "batch_size": 8, "epochs": 2},
-    "allow_incomplete": true
-}))]
-pub struct TrainingRequest {
-    /// Hyper-parameters (paper defaults).
-    pub config: TrainConfig,
-    /// Share of the grid cases held out for validation.
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1.0)]
-    pub validation_fraction: f64,
-    /// Train although cases are still queued, leased or failed.
-    pub allow_incomplete: bool,
-    /// After the main run, k-fold cross-validation over the grid cases (the paper's
-    /// Table 3: 5); 0 skips it, else 2–20.
-    #[schema(maximum = 20)]
-    pub cross_validation_folds: usize,
-    /// Folds trained at once (default: [`train::cv::concurrency`]'s, one per core on the
-    /// CPU backend, one on a GPU; ≈ 2 GB of memory each at paper scale). The results do
-    /// not depend on it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1)]
-    pub concurrent_folds: Option<usize>,
-    /// Epochs each cross-validation fold trains at most (default: the main fit's
-    /// `config.epochs`; early stopping may end a fold sooner). A budget for the folds
-    /// on a CPU, where each fold costs as much as the main fit.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1, maximum = 100_000)]
-    pub cross_validation_epochs: Option<usize>,
-}
-
-impl Default for TrainingRequest {
-    fn default() -> Self {
-        Self {
-            config: TrainConfig::default(),
-            validation_fraction: DEFAULT_VALIDATION_FRACTION,
-            allow_incomplete: false,
-            cross_validation_folds: 0,
-            concurrent_folds: None,
-            cross_validation_epochs: None,
-        }
-    }
-}
-
-impl TrainingRequest {
-    /// The hyper-parameters each cross-validation fold trains with: the main fit's,
-    /// with [`Self::cross_validation_epochs`] epochs where it is set.
-    pub fn fold_config(&self) -> TrainConfig {
-        let mut config = self.config.clone();
-        if let Some(epochs) = self.cross_validation_epochs {
-            config.epochs = epochs;
-        }
-        config
-    }
-}
 
 /// Shared state of the training runner.
 #[derive(Debug)]
@@ -176,13 +109,11 @@ pub async fn auto_start(
         if !store.training_runs_of(c.id).await?.is_empty() {
             continue;
         }
-        let Ok(mut request) = serde_json::from_value::<TrainingRequest>(wanted.clone()) else {
-            tracing::error!(campaign = c.id, "train_when_complete no longer parses");
-            continue;
+        let request = TrainingRequest {
+            allow_incomplete: true,
+            ..wanted.clone()
         };
-        request.allow_incomplete = true;
-        let json = serde_json::to_value(&request).unwrap_or_default();
-        if let Some(id) = store.create_training_run(c.id, &json).await? {
+        if let Some(id) = store.create_training_run(c.id, &request).await? {
             tracing::info!(
                 campaign = c.id,
                 run = id,
@@ -225,14 +156,14 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
         }
         Ok(metrics) => {
             store
-                .set_training_status(id, "done", None, Some(&metrics))
+                .set_training_status(id, TrainingStatus::Done, None, Some(&metrics))
                 .await
         }
         Err(Failure::Cancelled(epoch)) => {
             store
                 .set_training_status(
                     id,
-                    "cancelled",
+                    TrainingStatus::Cancelled,
                     Some(&format!("cancelled after epoch {epoch}")),
                     None,
                 )
@@ -241,7 +172,7 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
         Err(Failure::Other(e)) => {
             tracing::error!(run = id, error = %e, "training run failed");
             store
-                .set_training_status(id, "failed", Some(&e), None)
+                .set_training_status(id, TrainingStatus::Failed, Some(&e), None)
                 .await
         }
     };
@@ -306,17 +237,16 @@ async fn execute_inner(
     runner: &Runner,
     id: i64,
     control: Control,
-) -> Result<serde_json::Value, Failure> {
+) -> Result<TrainingMetrics, Failure> {
     let other = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
     let run = store
         .training_run(id)
         .await
         .map_err(|e| other(&e))?
         .ok_or_else(|| Failure::Other("run vanished".into()))?;
-    let request: TrainingRequest =
-        serde_json::from_value(run.request.clone()).map_err(|e| other(&e))?;
+    let request = run.request.clone();
     store
-        .set_training_status(id, "running", None, None)
+        .set_training_status(id, TrainingStatus::Running, None, None)
         .await
         .map_err(|e| other(&e))?;
     let cases = store
@@ -360,7 +290,7 @@ async fn execute_inner(
         }
     };
     match outcome {
-        Outcome::Done(metrics) => Ok(metrics),
+        Outcome::Done(metrics) => Ok(*metrics),
         Outcome::Cancelled(epoch) => Err(Failure::Cancelled(epoch)),
         Outcome::Stopped => Err(Failure::Stopped),
         Outcome::Failed(e) => Err(Failure::Other(e)),
@@ -375,10 +305,10 @@ async fn record(store: &Store, id: i64, control: &Control, event: Event) {
     }
     let (what, result) = match event {
         Event::Phase(phase) => ("phase", store.training_phase(id, &phase).await),
-        Event::Epoch { epoch, history } => {
-            let json = serde_json::to_value(&history).unwrap_or_default();
-            ("progress", store.training_progress(id, epoch, &json).await)
-        }
+        Event::Epoch { epoch, history } => (
+            "progress",
+            store.training_progress(id, epoch, &history).await,
+        ),
         Event::Metrics(metrics) => ("metrics", store.training_metrics(id, &metrics).await),
     };
     if let Err(e) = result {

@@ -165,13 +165,33 @@ pub fn child_main() -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
+    /// A main fit's scores with a cross-validation under way.
+    fn metrics() -> proto::training::TrainingMetrics {
+        let s = proto::training::Scores {
+            mse: 0.25,
+            mae: 0.5,
+            r2: 0.99,
+        };
+        let m = proto::training::Metrics {
+            lines: [s; 3],
+            overall: s,
+        };
+        proto::training::TrainingMetrics {
+            run: proto::training::RunMetrics {
+                best_epoch: 3,
+                validation: m,
+                test_lhs: Some(m),
+            },
+            cross_validation: Some(proto::training::CrossValidationState::planned(5)),
+        }
+    }
+
     #[test]
     fn messages_round_trip_and_other_lines_are_passed_over() {
         let messages = [
             Message::Event(Event::Phase("cross-validation (5 folds)".into())),
-            Message::Event(Event::Metrics(
-                serde_json::json!({"test_lhs": {"r2": 0.99}}),
-            )),
+            Message::Event(Event::Metrics(Box::new(metrics()))),
+            Message::End(Outcome::Done(Box::new(metrics()))),
             Message::End(Outcome::Cancelled(7)),
             Message::End(Outcome::Stopped),
             Message::End(Outcome::Failed("out of memory".into())),

@@ -2,8 +2,12 @@
 //! OC4 Phase II definition report NREL/TP-5000-60601 and the OpenFAST r-test MoorDyn
 //! input of `5MW_OC4Semi_WSt_WavesWN`).
 
+use proto::Reductions;
+
+use crate::environment::Environment;
 use crate::math::Vec3;
-use crate::mooring::system::LineLayout;
+use crate::mooring::LineProperties;
+use crate::mooring::system::{LineLayout, MooringSystem};
 
 /// Unstretched line length of the OC4 report and the paper's Table 1 [m].
 pub const OC4_LINE_LENGTH_M: f64 = 835.5;
@@ -31,4 +35,21 @@ pub fn oc4_layout(length_m: f64) -> [LineLayout; 3] {
         fairlead_body_m: Vec3::from(OC4_FAIRLEADS_M[i]),
         unstretched_length_m: length_m,
     })
+}
+
+impl MooringSystem {
+    /// The OC4 system of docs/oc4.md with line length `length_m` and damage `reductions`.
+    pub fn oc4(length_m: f64, reductions: &Reductions) -> Self {
+        Self {
+            env: Environment::default(),
+            props: LineProperties::oc4(),
+            lines: oc4_layout(length_m).to_vec(),
+            stiffness_factors: reductions.stiffness_factors().to_vec(),
+        }
+    }
+
+    /// The intact OC4 system with the paper's line length.
+    pub fn oc4_intact() -> Self {
+        Self::oc4(OC4_LINE_LENGTH_M, &Reductions::INTACT)
+    }
 }

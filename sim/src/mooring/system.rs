@@ -10,12 +10,9 @@
 //! centreline at zero displacement). Stiffness is `K = −∂F/∂x` in the DOF order
 //! surge, sway, heave, roll, pitch, yaw.
 
-use proto::Reductions;
-
 use crate::environment::Environment;
 use crate::math::{Mat6, Vec3, Vec6};
 use crate::mooring::lumped::catenary_between;
-use crate::mooring::oc4::{OC4_LINE_LENGTH_M, oc4_layout};
 use crate::mooring::{LineProperties, LumpedLine, LumpedLineParams, MooringError};
 use crate::pose::{BodyMotion, Pose};
 
@@ -70,21 +67,6 @@ pub struct MooringSystem {
 }
 
 impl MooringSystem {
-    /// The OC4 system of docs/oc4.md with line length `length_m` and damage `reductions`.
-    pub fn oc4(length_m: f64, reductions: &Reductions) -> Self {
-        Self {
-            env: Environment::default(),
-            props: LineProperties::oc4(),
-            lines: oc4_layout(length_m).to_vec(),
-            stiffness_factors: reductions.stiffness_factors().to_vec(),
-        }
-    }
-
-    /// The intact OC4 system with the paper's line length.
-    pub fn oc4_intact() -> Self {
-        Self::oc4(OC4_LINE_LENGTH_M, &Reductions::INTACT)
-    }
-
     /// Checks the line type and every layout.
     ///
     /// # Errors

@@ -4,9 +4,8 @@ use std::sync::OnceLock;
 
 use proto::Reductions;
 use sim::bem::database::{Oc4HydroKey, SOLVER_VERSION, oc4_database_cached};
-use sim::platform::simulate::{
-    CaseModel, IntegrationParameters, SeaInput, SimError, oc4_model, simulate,
-};
+use sim::model::oc4_model;
+use sim::platform::simulate::{CaseModel, IntegrationParameters, SeaInput, SimError, simulate};
 
 /// Calm water must hold the equilibrium: the issue allows 1 mm in 100 s.
 const CALM_DRIFT_M: f64 = 1e-3;

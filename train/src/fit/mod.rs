@@ -1,45 +1,26 @@
-//! Training and prediction: the hyper-parameters ([`config`]), the learning-rate
-//! schedule ([`schedule`]), checkpoints and resume ([`checkpoint`]), the loop itself
+//! Training and prediction: the hyper-parameters and epoch records (the training
+//! contract's, `proto::training`, re-exported here), the learning-rate schedule
+//! ([`schedule`]), checkpoints and resume ([`checkpoint`]), the loop itself
 //! ([`train_loop`]) and the predictions of a trained network ([`predict`]).
 
 use std::path::Path;
 
 use crate::artifacts::ArtifactError;
-use crate::data::{Dataset, Normalisation};
-use crate::infer::CpuCnn;
-use crate::model::Cnn;
+use crate::data::Dataset;
 
 mod checkpoint;
-mod config;
 mod predict;
 mod schedule;
 mod train_loop;
 
+pub use crate::trained::Trained;
 pub use checkpoint::{checkpoint_history, remove_checkpoint};
-pub use config::{
+pub use predict::{predict, predict_cases, score};
+pub use proto::training::{
     CPU_LEARNING_RATE, DEFAULT_PLATEAU_FACTOR, EpochRecord, MAX_BATCH_SIZE, MAX_EPOCHS,
     PAPER_BATCH_SIZE, PAPER_EPOCHS, PAPER_LEARNING_RATE, PYTORCH_ADAM_EPSILON, TrainConfig,
 };
-pub use predict::{predict, predict_cases, score};
 pub use schedule::{Schedule, ScheduleStep};
-
-/// A trained network with what it needs to predict.
-#[derive(Debug, Clone)]
-pub struct Trained {
-    /// The best-on-validation network (inference mode).
-    pub model: Cnn,
-    /// Input standardisation (training split only).
-    pub normalisation: Normalisation,
-    /// Samples per channel it was trained on.
-    pub samples: usize,
-    /// Epoch of the kept model.
-    pub best_epoch: usize,
-    /// Loss per epoch.
-    pub history: Vec<EpochRecord>,
-    /// `model` laid out for [`crate::infer`], made at the first CPU prediction (a
-    /// served model predicts many traces).
-    pub(crate) cpu: std::sync::OnceLock<Option<CpuCnn>>,
-}
 
 /// Training errors.
 #[derive(Debug, thiserror::Error)]

@@ -49,7 +49,9 @@ pub(super) fn fit_from(
             "training needs cases in both splits".into(),
         ));
     }
-    config.validate()?;
+    config
+        .validate()
+        .map_err(|e| FitError::Invalid(e.to_string()))?;
     let _heap = crate::alloc::TrainingHeap::enter();
     let device = crate::device::training()?;
     device.seed(config.seed);

@@ -43,7 +43,7 @@ pub fn oc4_case_model(
     let key = sim::bem::database::Oc4HydroKey::standard(panel_size_m, depth_m, heading_rad);
     let (hydro, volume) =
         sim::bem::database::oc4_database_cached(&key, Some(cache_dir)).context("BEM database")?;
-    Ok(sim::platform::simulate::oc4_model(
+    Ok(sim::model::oc4_model(
         hydro, volume, depth_m, segments, true,
     ))
 }

@@ -75,23 +75,3 @@ pub(super) fn damaged_mooring(model: &CaseModel, reductions: &proto::Reductions)
         .collect();
     mooring
 }
-
-/// Builds the OC4 case model of docs/oc4.md ([`crate::model::ModelSpec::oc4`], or
-/// its platform-only variant) from a hydrodynamic database of the
-/// `oc4_hull(panel_size)` mesh in depth `depth_m`.
-pub fn oc4_model(
-    hydro: HydroDatabase,
-    hull_volume_m3: f64,
-    depth_m: f64,
-    segments: usize,
-    with_turbine: bool,
-) -> CaseModel {
-    let spec = if with_turbine {
-        crate::model::ModelSpec::oc4()
-    } else {
-        crate::model::ModelSpec::oc4_platform_only()
-    };
-    let mut model = spec.assemble(hydro, hull_volume_m3, segments);
-    model.depth_m = depth_m;
-    model
-}

@@ -59,7 +59,7 @@ mod recorder;
 mod sea;
 
 pub use analysis::{decay_period_and_damping, harmonic_amplitude};
-pub use case_model::{CaseModel, oc4_model};
+pub use case_model::CaseModel;
 pub use equilibrium::{CURRENT_SETTLE_S, static_equilibrium, static_equilibrium_in};
 pub use frequency::{frequency_domain_rao, mean_drift_coefficients};
 pub use sea::{Forcing, RAMP_PERIODS, SeaInput, WAVE_COMPONENTS, heading_index};
