@@ -149,12 +149,15 @@ pub struct EpochRecord {
 pub struct Scores {
     /// Mean squared error [%²].
     #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
     pub mse: f64,
     /// Mean absolute error [%].
     #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
     pub mae: f64,
-    /// Coefficient of determination [-].
+    /// Coefficient of determination [-]; `null` when the actual values are all equal.
     #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
     pub r2: f64,
 }
 
