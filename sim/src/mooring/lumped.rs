@@ -510,55 +510,8 @@ fn stable_step(ea: f64, m: f64, l0: f64, props: &LineProperties, ba: f64) -> f64
     // Seabed contact of one node: stiffness k_b d l₀, damping c_b d l₀, mass m l₀.
     let seabed_omega2 = props.seabed_stiffness_pa_m * props.diameter_m / m;
     let seabed_gamma = props.seabed_damping_pa_s_m * props.diameter_m / m;
-    limit(axial_omega2, axial_gamma).min(limit(seabed_omega2, seabed_gamma))
-}
-
-/// Spectral radius of one leapfrog step with the damping-velocity estimate applied to
-/// `ẍ = −Ω²x − γẋ`, state `(x_n, v_{n−½}, v_{n−3/2})`: the roots of
-/// `z³ + (h²Ω² + 1.5γh − 2) z² + (1 − 2γh) z + 0.5γh`.
-fn spectral_radius(omega2: f64, gamma: f64, h: f64) -> f64 {
-    let (a, b, c) = (
-        h * h * omega2 + 1.5 * gamma * h - 2.0,
-        1.0 - 2.0 * gamma * h,
-        0.5 * gamma * h,
-    );
-    let companion = Mat3::new(-a, -b, -c, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-    companion
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
-}
-
-/// Bisection steps for the stability limit (relative precision 2⁻⁶⁰).
-const STABILITY_BISECTIONS: usize = 60;
-/// Spectral radius accepted as stable: 1 plus round-off of the eigenvalue solve.
-const STABLE_RADIUS: f64 = 1.0 + 1e-9;
-
-/// Largest stable step `h` [s] of the line integrator for `ẍ = −Ω²x − γẋ`.
-fn limit(omega2: f64, gamma: f64) -> f64 {
-    if omega2 <= 0.0 && gamma <= 0.0 {
-        return f64::INFINITY;
-    }
-    // The undamped limit is Ωh = 2 and damping only lowers it; γh = 1 bounds the
-    // pure-damping case. Start above both and bisect.
-    let mut hi = if omega2 > 0.0 {
-        2.0 / omega2.sqrt()
-    } else {
-        0.0
-    }
-    .max(if gamma > 0.0 { 1.0 / gamma } else { 0.0 })
-        * 1.01;
-    let mut lo = 0.0;
-    for _ in 0..STABILITY_BISECTIONS {
-        let mid = 0.5 * (lo + hi);
-        if spectral_radius(omega2, gamma, mid) <= STABLE_RADIUS {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    super::stability::limit(axial_omega2, axial_gamma)
+        .min(super::stability::limit(seabed_omega2, seabed_gamma))
 }
 
 /// The quasi-static catenary between an anchor and a fairlead in earth coordinates.
@@ -581,23 +534,4 @@ pub(crate) fn catenary_between(
         seabed_friction: friction,
     }
     .solve()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn step_limit_matches_the_analytic_bounds() {
-        // Undamped leapfrog: Ωh < 2 exactly.
-        assert!((limit(4.0, 0.0) - 1.0).abs() < 1e-6);
-        // Critically damped (γ = 2Ω) with the velocity estimate: Ωh < 0.4722
-        // (independent evaluation of the cubic's roots with numpy).
-        let omega = 10.0_f64;
-        let h = limit(omega * omega, 2.0 * omega);
-        assert!((omega * h - 0.4722).abs() < 2e-3, "{}", omega * h);
-        // Just inside the limit the radius is ≤ 1, just outside it is > 1.
-        assert!(spectral_radius(omega * omega, 2.0 * omega, 0.99 * h) <= 1.0 + 1e-9);
-        assert!(spectral_radius(omega * omega, 2.0 * omega, 1.05 * h) > 1.0);
-    }
 }

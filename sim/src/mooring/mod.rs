@@ -4,6 +4,7 @@
 //! - [`catenary`]: the quasi-static elastic catenary with seabed contact (and optional
 //!   seabed friction), solved for the fairlead force by Newton's method.
 //! - [`lumped`]: one lumped-mass dynamic line (MoorDyn's formulation).
+//! - `stability`: the largest stable step of its integrator.
 //! - [`equilibrium`]: the discrete static equilibrium of a lumped-mass line (Newton on
 //!   a block-tridiagonal system), the dynamic line's starting state.
 //! - [`system`]: the platform's set of lines — body pose in, 6-DOF load out — both
@@ -17,6 +18,7 @@ pub mod error;
 pub mod lumped;
 pub mod oc4;
 pub mod properties;
+mod stability;
 pub mod system;
 
 pub use catenary::{CatenaryProblem, CatenarySolution};

@@ -14,6 +14,9 @@
 //! hydrodynamic database is solved once and cached on disk under a hash of every input
 //! that changes it (hull, environment, frequencies, heading, solver version).
 //!
+//! Here: the spec's types, their defaults, the TOML round trip and the validation;
+//! `build` assembles a case model and its database.
+//!
 //! Positions are `[x, y, z]` in metres in the body frame (origin at the still-water
 //! line on the centreline, z up) unless named `anchor` (earth frame).
 
@@ -22,17 +25,17 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::bem::database::{HydroDatabase, Oc4HydroKey, SOLVER_VERSION, fnv1a};
-use crate::bem::hydrostatics::Hydrostatics;
-use crate::bem::mesh::Mesh;
+mod build;
+#[cfg(test)]
+mod tests;
+
+pub use build::oc4_model;
+
 use crate::environment::Environment;
-use crate::math::{Mat3, Vec3};
+use crate::math::Vec3;
+use crate::mooring::MooringSystem;
 use crate::mooring::properties::LineProperties;
 use crate::mooring::system::LineLayout;
-use crate::mooring::{LumpedLineParams, MooringSystem};
-use crate::platform::mass::{RigidPart, assemble};
-use crate::platform::members::{AxialPlate, Member, strips};
-use crate::platform::simulate::CaseModel;
 
 /// Members thinner than this [m] are not in a BEM mesh of the hull: their buoyancy is
 /// added as a point buoyancy (the OC4 pontoons and braces, D = 1.6 m).
@@ -470,295 +473,5 @@ impl ModelSpec {
                 .collect(),
             stiffness_factors: vec![1.0; self.mooring.lines.len()],
         }
-    }
-
-    /// Builds the case model for waves travelling towards `heading_rad` with
-    /// `segments` lumped-mass segments per line; the database comes from `cache_dir`
-    /// when it holds one for the same inputs, else it is made and stored there.
-    ///
-    /// # Errors
-    /// Invalid spec, unreadable hull files, a failed BEM solve.
-    pub fn build(
-        &self,
-        heading_rad: f64,
-        segments: usize,
-        cache_dir: Option<&Path>,
-    ) -> Result<CaseModel, ModelError> {
-        self.validate()?;
-        let (hydro, hull_volume_m3) = self.database(heading_rad, cache_dir)?;
-        Ok(self.assemble(hydro, hull_volume_m3, segments))
-    }
-
-    /// The case model around an existing database (of this spec's hull).
-    pub fn assemble(
-        &self,
-        hydro: HydroDatabase,
-        hull_volume_m3: f64,
-        segments: usize,
-    ) -> CaseModel {
-        let env = self.environment;
-        let rho = env.water_density_kg_m3;
-        let members: Vec<Member> = self
-            .members
-            .iter()
-            .map(|m| Member {
-                a_m: v3(m.a_m),
-                b_m: v3(m.b_m),
-                diameter_m: m.diameter_m,
-                cd: m.cd,
-            })
-            .collect();
-        // Buoyancy of the slender members (not in the BEM mesh): their submerged volume.
-        let slender: Vec<(f64, f64)> = members
-            .iter()
-            .filter(|m| m.diameter_m < self.slender_diameter_m)
-            .flat_map(|m| {
-                let area = std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0;
-                strips(std::slice::from_ref(m), rho)
-                    .into_iter()
-                    .map(move |s| (area * s.length_m, s.point_m.z))
-            })
-            .collect();
-        let member_volume_m3: f64 = slender.iter().map(|(v, _)| v).sum();
-        let member_volume_z_m = if member_volume_m3 > 0.0 {
-            slender.iter().map(|(v, z)| v * z).sum::<f64>() / member_volume_m3
-        } else {
-            0.0
-        };
-        let parts: Vec<RigidPart> = self
-            .parts
-            .iter()
-            .map(|p| RigidPart {
-                mass_kg: p.mass_kg,
-                cm_m: v3(p.cm_m),
-                inertia_cm: Mat3::from_diagonal(&v3(p.inertia_kg_m2)),
-            })
-            .collect();
-        let plates = self
-            .heave_plates
-            .iter()
-            .map(|p| AxialPlate {
-                point_m: v3(p.point_m),
-                axis: v3(p.axis).normalize(),
-                drag_factor: 0.5 * rho * p.cd * p.area_m2,
-            })
-            .collect();
-        let include_drift = self.second_order_drift;
-        CaseModel {
-            env,
-            depth_m: env.water_depth_m,
-            hydro,
-            hull_volume_m3,
-            mass: assemble(&parts),
-            member_volume_m3,
-            member_volume_z_m,
-            strips: strips(&members, rho),
-            plates,
-            mooring: self.mooring_system(),
-            line_params: LumpedLineParams {
-                segments,
-                ..LumpedLineParams::default()
-            },
-            include_drift,
-        }
-    }
-
-    /// The hull's hydrodynamic database for one heading and its displaced volume [m³].
-    ///
-    /// # Errors
-    /// Unreadable files or a failed solve.
-    pub fn database(
-        &self,
-        heading_rad: f64,
-        cache_dir: Option<&Path>,
-    ) -> Result<(HydroDatabase, f64), ModelError> {
-        let env = self.environment;
-        let hydro_err = |e: &dyn std::fmt::Display| ModelError::Hydro(e.to_string());
-        match &self.hull {
-            HullSpec::Oc4 { panel_size_m } => {
-                let key = Oc4HydroKey {
-                    omegas: self.omegas(),
-                    ..Oc4HydroKey::standard(*panel_size_m, env.water_depth_m, heading_rad)
-                };
-                if env != Environment::default() {
-                    let hull = crate::bem::oc4::oc4_hull(*panel_size_m);
-                    let lid = crate::bem::oc4::oc4_lid(*panel_size_m);
-                    return self.solve_cached(&hull, Some(&lid), heading_rad, cache_dir);
-                }
-                crate::bem::database::oc4_database_cached(&key, cache_dir)
-                    .map_err(|e| hydro_err(&e))
-            }
-            HullSpec::Gdf { mesh, lid } => {
-                let hull = crate::bem::gdf::read_gdf(mesh).map_err(|e| hydro_err(&e))?;
-                let lid = lid
-                    .as_ref()
-                    .map(|p| crate::bem::gdf::read_gdf(p))
-                    .transpose()
-                    .map_err(|e| hydro_err(&e))?;
-                self.solve_cached(&hull, lid.as_ref(), heading_rad, cache_dir)
-            }
-            HullSpec::Wamit {
-                dir,
-                stem,
-                displaced_volume_m3,
-            } => {
-                let db =
-                    crate::bem::wamit::read(dir, stem, env.water_density_kg_m3, env.gravity_m_s2)
-                        .map_err(|e| hydro_err(&e))?;
-                Ok((db, *displaced_volume_m3))
-            }
-        }
-    }
-
-    /// Solves `hull` (and `lid`) at this spec's frequencies, cached under a hash of the
-    /// panels, environment, frequencies, heading and solver version.
-    fn solve_cached(
-        &self,
-        hull: &Mesh,
-        lid: Option<&Mesh>,
-        heading_rad: f64,
-        cache_dir: Option<&Path>,
-    ) -> Result<(HydroDatabase, f64), ModelError> {
-        let env = self.environment;
-        let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;
-        let mut bytes = Vec::new();
-        for mesh in std::iter::once(hull).chain(lid) {
-            for p in &mesh.panels {
-                for v in &p.vertices {
-                    for c in v.iter() {
-                        bytes.extend_from_slice(&c.to_le_bytes());
-                    }
-                }
-            }
-            bytes.push(0xff);
-        }
-        for x in [
-            env.gravity_m_s2,
-            env.water_density_kg_m3,
-            env.water_depth_m,
-            heading_rad,
-        ]
-        .iter()
-        .chain(&self.omegas())
-        {
-            bytes.extend_from_slice(&x.to_le_bytes());
-        }
-        bytes.extend_from_slice(&SOLVER_VERSION.to_le_bytes());
-        let path = cache_dir.map(|d| d.join(format!("hydro-{:016x}.json", fnv1a(&bytes))));
-        if let Some(db) = path.as_deref().and_then(crate::bem::database::read_cache) {
-            return Ok((db, volume));
-        }
-        let db = HydroDatabase::compute(
-            hull,
-            lid,
-            &env,
-            env.water_depth_m,
-            &self.omegas(),
-            &[heading_rad],
-        )
-        .map_err(|e| ModelError::Hydro(e.to_string()))?;
-        if let Some(p) = &path {
-            crate::bem::database::write_cache(p, &db);
-        }
-        Ok((db, volume))
-    }
-}
-
-/// Builds the OC4 case model of docs/oc4.md ([`ModelSpec::oc4`], or
-/// its platform-only variant) from a hydrodynamic database of the
-/// `oc4_hull(panel_size)` mesh in depth `depth_m`.
-pub fn oc4_model(
-    hydro: HydroDatabase,
-    hull_volume_m3: f64,
-    depth_m: f64,
-    segments: usize,
-    with_turbine: bool,
-) -> CaseModel {
-    let spec = if with_turbine {
-        ModelSpec::oc4()
-    } else {
-        ModelSpec::oc4_platform_only()
-    };
-    let mut model = spec.assemble(hydro, hull_volume_m3, segments);
-    model.depth_m = depth_m;
-    model
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn oc4_spec_round_trips_through_toml() {
-        let spec = ModelSpec::oc4();
-        let text = spec.to_toml().unwrap();
-        assert_eq!(ModelSpec::from_toml(&text).unwrap(), spec);
-    }
-
-    #[test]
-    fn oc4_spec_reproduces_the_built_in_model() {
-        use crate::platform::mass::oc4_mass;
-        use crate::platform::members::{oc4_heave_plates, oc4_members};
-        let spec = ModelSpec::oc4();
-        let db = HydroDatabase {
-            water_density_kg_m3: 1025.0,
-            gravity_m_s2: 9.80665,
-            water_depth_m: 200.0,
-            omegas: vec![0.1, 0.2],
-            headings_rad: vec![0.0],
-            added_mass: vec![Default::default(); 2],
-            damping: vec![Default::default(); 2],
-            excitation: vec![vec![[Default::default(); 6]]; 2],
-            added_mass_inf: Default::default(),
-            added_mass_zero: Default::default(),
-            restoring: Default::default(),
-            kochin_radiation: Vec::new(),
-            kochin_diffraction: Vec::new(),
-            mean_drift: Vec::new(),
-        };
-        let built = spec.assemble(db.clone(), 13_556.8, 20);
-        assert!((built.mass.matrix - oc4_mass(true).matrix).amax() < 1e-6);
-        assert_eq!(
-            built.strips,
-            crate::platform::members::strips(&oc4_members(), 1025.0)
-        );
-        assert_eq!(built.plates.len(), oc4_heave_plates(1025.0).len());
-        for (a, b) in built.plates.iter().zip(&oc4_heave_plates(1025.0)) {
-            assert!((a.drag_factor / b.drag_factor - 1.0).abs() < 1e-12);
-        }
-        assert_eq!(built.mooring, MooringSystem::oc4_intact());
-        // docs/bem.md §4: the pontoons and braces displace ≈ 360 m³.
-        assert!(
-            (built.member_volume_m3 - 362.6).abs() < 1.0,
-            "{}",
-            built.member_volume_m3
-        );
-        // Platform only: three parts fewer in mass.
-        let alone = ModelSpec::oc4_platform_only().assemble(built.hydro.clone(), 13_556.8, 20);
-        assert!((alone.mass.mass_kg - crate::platform::mass::PLATFORM_MASS_KG).abs() < 1e-6);
-    }
-
-    #[test]
-    fn bad_values_name_the_field() {
-        let mut spec = ModelSpec::oc4();
-        spec.parts[0].mass_kg = -1.0;
-        let err = spec.validate().unwrap_err().to_string();
-        assert!(err.contains("parts[0].mass_kg"), "{err}");
-        let mut spec = ModelSpec::oc4();
-        spec.mooring.lines[1].length_m = f64::NAN;
-        assert!(
-            spec.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("lines[1]")
-        );
-        assert!(
-            ModelSpec::from_toml("name = 1")
-                .unwrap_err()
-                .to_string()
-                .contains("model file")
-        );
-        let text = ModelSpec::oc4().to_toml().unwrap() + "\nunknown_key = 3\n";
-        assert!(ModelSpec::from_toml(&text).is_err());
     }
 }

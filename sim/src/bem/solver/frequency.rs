@@ -1,0 +1,261 @@
+//! Solving one frequency: the LU (halved by the mirror symmetry), the radiation and
+//! diffraction problems, the forces, the Haskind check and the Kochin functions; the
+//! zero- and infinite-frequency limits; many frequencies in parallel.
+
+use std::f64::consts::PI;
+
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+use super::{BemError, FrequencyResult, Prepared, kochin_angles};
+use crate::bem::green::finite::wavenumber;
+use crate::math::Mat6;
+
+impl Prepared {
+    /// Solves `D Φ = S U` for the columns of `u` from the assembled rows of `S` and `D`.
+    ///
+    /// With mirror symmetry (rows `A` = panels with y > 0, `B` their images) the system
+    /// is `[[P, Q], [Q, P]]` with `P = D[A, A]`, `Q = D[A, B]`, and the right-hand side of
+    /// the B rows is `S[A, :]` applied to the mirrored boundary data; it splits into
+    /// `(P + Q) Φ₊ = (r_A + r_B)/2`, `(P − Q) Φ₋ = (r_A − r_B)/2`, `Φ_A = Φ₊ + Φ₋`,
+    /// `Φ_B = Φ₊ − Φ₋`: two LUs of half size, a quarter of the work.
+    fn solve(
+        &self,
+        s: &Mat<Complex64>,
+        d: &Mat<Complex64>,
+        u: &Mat<Complex64>,
+        omega: f64,
+    ) -> Result<Mat<Complex64>, BemError> {
+        let phi = match &self.mirror {
+            None => d.partial_piv_lu().solve(s * u),
+            Some(mirror) => {
+                let n = self.len();
+                let m = self.rows.len();
+                let u_mirrored = Mat::from_fn(n, u.ncols(), |j, c| u[(mirror[j], c)]);
+                let r_a = s * u;
+                let r_b = s * &u_mirrored;
+                let plus = Mat::from_fn(m, m, |r, c| {
+                    d[(r, self.rows[c])] + d[(r, mirror[self.rows[c]])]
+                });
+                let minus = Mat::from_fn(m, m, |r, c| {
+                    d[(r, self.rows[c])] - d[(r, mirror[self.rows[c]])]
+                });
+                let half = Complex64::new(0.5, 0.0);
+                let rhs_plus =
+                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] + r_b[(r, c)]) * half);
+                let rhs_minus =
+                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] - r_b[(r, c)]) * half);
+                let x_plus = plus.partial_piv_lu().solve(&rhs_plus);
+                let x_minus = minus.partial_piv_lu().solve(&rhs_minus);
+                let mut phi = Mat::<Complex64>::zeros(n, u.ncols());
+                for (r, &i) in self.rows.iter().enumerate() {
+                    for c in 0..u.ncols() {
+                        phi[(i, c)] = x_plus[(r, c)] + x_minus[(r, c)];
+                        phi[(mirror[i], c)] = x_plus[(r, c)] - x_minus[(r, c)];
+                    }
+                }
+                phi
+            }
+        };
+        if phi
+            .col_iter()
+            .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+            .any(|z| !z.re.is_finite() || !z.im.is_finite())
+        {
+            return Err(BemError::Singular { omega });
+        }
+        Ok(phi)
+    }
+
+    /// Whether the solve exploits the mirror symmetry y = 0.
+    pub fn uses_mirror_symmetry(&self) -> bool {
+        self.mirror.is_some()
+    }
+
+    /// `−ρ ∫ φ̃_k n_j dS` for the six unit-velocity potentials (columns 0..6 of `phi`).
+    fn radiation_integrals(&self, phi: &Mat<Complex64>) -> [[Complex64; 6]; 6] {
+        let rho = self.env.water_density_kg_m3;
+        let mut out = [[Complex64::new(0.0, 0.0); 6]; 6];
+        for (p, panel) in self.panels[..self.n_hull].iter().enumerate() {
+            let nj = &self.normals[p];
+            for (j, row) in out.iter_mut().enumerate() {
+                for (k, cell) in row.iter_mut().enumerate() {
+                    *cell -= phi[(p, k)] * (rho * nj[j] * panel.area);
+                }
+            }
+        }
+        out
+    }
+
+    /// The generalised-normal radiation boundary data: column k holds `n_k`.
+    fn radiation_rhs(&self) -> Mat<Complex64> {
+        Mat::from_fn(self.len(), 6, |p, k| {
+            Complex64::new(self.normals[p][k], 0.0)
+        })
+    }
+
+    /// Infinite-frequency (`image_sign = −1`) or zero-frequency (`+1`) added mass.
+    ///
+    /// # Errors
+    /// [`BemError::Singular`] for a degenerate mesh.
+    pub fn limit_added_mass(&self, image_sign: f64) -> Result<Mat6, BemError> {
+        let (s, d) = self.rankine_matrices(image_sign);
+        let phi = self.solve(&s, &d, &self.radiation_rhs(), 0.0)?;
+        let f = self.radiation_integrals(&phi);
+        Ok(Mat6::from_fn(|j, k| f[j][k].re))
+    }
+
+    /// Solves one frequency for the given wave headings [rad].
+    ///
+    /// # Errors
+    /// [`BemError::InvalidFrequency`] or [`BemError::Singular`].
+    pub fn solve_frequency(
+        &self,
+        omega: f64,
+        headings: &[f64],
+    ) -> Result<FrequencyResult, BemError> {
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(BemError::InvalidFrequency(omega));
+        }
+        let (g, rho) = (self.env.gravity_m_s2, self.env.water_density_kg_m3);
+        let k = wavenumber(omega, g, self.depth_m);
+        let finite = self.uses_finite_depth(k);
+        let (s, d) = self.wave_matrices(omega, k);
+        let h = self.depth_m;
+        // Vertical profile of the incident wave and of its z-derivative / k:
+        // deep water e^{kz}; finite depth cosh k(z+h)/cosh kh, sinh k(z+h)/cosh kh.
+        let profile = |z: f64| {
+            if finite {
+                let ch = (k * h).cosh();
+                ((k * (z + h)).cosh() / ch, (k * (z + h)).sinh() / ch)
+            } else {
+                let e = (k * z).exp();
+                (e, e)
+            }
+        };
+        let n = self.len();
+        let nh = headings.len();
+        // Incident wave at each panel: Φ₀ = −i(g/ω) e^{kz} e^{ik(x cos β + y sin β)}.
+        let incident = |p: usize, beta: f64| {
+            let c = self.panels[p].centroid;
+            let phase = k * (c.x * beta.cos() + c.y * beta.sin());
+            let (vertical, vertical_dz) = profile(c.z);
+            let wave = Complex64::new(phase.cos(), phase.sin());
+            let e = wave * vertical;
+            let phi0 = Complex64::new(0.0, -g / omega) * e;
+            let grad = [
+                phi0 * Complex64::new(0.0, k * beta.cos()),
+                phi0 * Complex64::new(0.0, k * beta.sin()),
+                Complex64::new(0.0, -g / omega) * wave * (k * vertical_dz),
+            ];
+            let nrm = self.panels[p].normal;
+            let dphi0_dn = grad[0] * nrm.x + grad[1] * nrm.y + grad[2] * nrm.z;
+            (phi0, dphi0_dn, e * (rho * g))
+        };
+        let mut u = Mat::<Complex64>::zeros(n, 6 + nh);
+        for p in 0..n {
+            for kk in 0..6 {
+                u[(p, kk)] = Complex64::new(self.normals[p][kk], 0.0);
+            }
+            if p < self.n_hull {
+                for (h, &beta) in headings.iter().enumerate() {
+                    u[(p, 6 + h)] = -incident(p, beta).1;
+                }
+            }
+        }
+        let phi = self.solve(&s, &d, &u, omega)?;
+        let f = self.radiation_integrals(&phi);
+        let added_mass = Mat6::from_fn(|j, kk| f[j][kk].re);
+        let damping = Mat6::from_fn(|j, kk| omega * f[j][kk].im);
+        let mut excitation = Vec::with_capacity(nh);
+        let mut haskind = Vec::with_capacity(nh);
+        let mut fk_all = Vec::with_capacity(nh);
+        let minus_i_omega_rho = Complex64::new(0.0, -omega * rho);
+        for (h, &beta) in headings.iter().enumerate() {
+            let mut x = [Complex64::new(0.0, 0.0); 6];
+            let mut xh = [Complex64::new(0.0, 0.0); 6];
+            let mut fk = [Complex64::new(0.0, 0.0); 6];
+            for p in 0..self.n_hull {
+                let (phi0, dphi0_dn, p0) = incident(p, beta);
+                let area = self.panels[p].area;
+                let nj = &self.normals[p];
+                for j in 0..6 {
+                    let froude = -p0 * (nj[j] * area);
+                    fk[j] += froude;
+                    x[j] += froude + minus_i_omega_rho * phi[(p, 6 + h)] * (nj[j] * area);
+                    xh[j] += minus_i_omega_rho * (phi0 * nj[j] - phi[(p, j)] * dphi0_dn) * area;
+                }
+            }
+            excitation.push(x);
+            haskind.push(xh);
+            fk_all.push(fk);
+        }
+        // Kochin functions H(θ) = (1/4π) ∫ (∂Φ/∂n − Φ ∂/∂n_ξ) e^{kζ − ik(ξ₁cosθ + ξ₂sinθ)} dS
+        // over the hull (Green's identity in the far field; the lid carries Φ = 0).
+        // In finite depth the vertical factor is the incident wave's
+        // cosh k(ζ+h)/cosh kh (see crate::bem::drift for the normalisation).
+        let angles = kochin_angles();
+        let mut kochin_radiation = Vec::with_capacity(angles.len());
+        let mut kochin_diffraction = vec![Vec::with_capacity(angles.len()); nh];
+        for &theta in &angles {
+            let (ct, st) = (theta.cos(), theta.sin());
+            let mut hr = [Complex64::new(0.0, 0.0); 6];
+            let mut hd = vec![Complex64::new(0.0, 0.0); nh];
+            for p in 0..self.n_hull {
+                let panel = &self.panels[p];
+                let c = panel.centroid;
+                let phase = -k * (c.x * ct + c.y * st);
+                let wave = Complex64::new(phase.cos(), phase.sin()) * panel.area;
+                // E = f(ζ) e^{−ik(ξ·e_θ)} with the incident wave's vertical profile f.
+                let (vertical, vertical_dz) = profile(c.z);
+                let e = wave * vertical;
+                let n = panel.normal;
+                // n·∇_ξ E
+                let dn_e = wave
+                    * Complex64::new(n.z * k * vertical_dz, -k * (n.x * ct + n.y * st) * vertical);
+                for kk in 0..6 {
+                    hr[kk] += u[(p, kk)] * e - phi[(p, kk)] * dn_e;
+                }
+                for (h, value) in hd.iter_mut().enumerate() {
+                    *value += u[(p, 6 + h)] * e - phi[(p, 6 + h)] * dn_e;
+                }
+            }
+            let scale = 1.0 / (4.0 * PI);
+            kochin_radiation.push(hr.map(|v| v * scale));
+            for (h, value) in hd.into_iter().enumerate() {
+                kochin_diffraction[h].push(value * scale);
+            }
+        }
+        Ok(FrequencyResult {
+            omega,
+            added_mass,
+            damping,
+            excitation,
+            excitation_haskind: haskind,
+            froude_krylov: fk_all,
+            kochin_radiation,
+            kochin_diffraction,
+        })
+    }
+
+    /// Solves many frequencies in parallel (each with a single-threaded LU).
+    ///
+    /// # Errors
+    /// The first frequency's error.
+    pub fn solve_frequencies(
+        &self,
+        omegas: &[f64],
+        headings: &[f64],
+    ) -> Result<Vec<FrequencyResult>, BemError> {
+        let previous = faer::get_global_parallelism();
+        faer::set_global_parallelism(faer::Par::Seq);
+        let out = omegas
+            .par_iter()
+            .map(|&w| self.solve_frequency(w, headings))
+            .collect();
+        faer::set_global_parallelism(previous);
+        out
+    }
+}

@@ -1,0 +1,230 @@
+//! From a model spec to the case model the simulation runs: the hull's hydrodynamic
+//! database (the built-in BEM, cached on disk under a hash of its inputs, or WAMIT
+//! files), the mass of the rigid parts, the Morison strips and plates, the mooring.
+
+use std::path::Path;
+
+use crate::bem::database::{HydroDatabase, Oc4HydroKey, SOLVER_VERSION, fnv1a};
+use crate::bem::hydrostatics::Hydrostatics;
+use crate::bem::mesh::Mesh;
+use crate::environment::Environment;
+use crate::math::{Mat3, Vec3};
+use crate::mooring::LumpedLineParams;
+use crate::platform::mass::{RigidPart, assemble};
+use crate::platform::members::{AxialPlate, Member, strips};
+use crate::platform::simulate::CaseModel;
+
+use super::{HullSpec, ModelError, ModelSpec, v3};
+
+impl ModelSpec {
+    /// Builds the case model for waves travelling towards `heading_rad` with
+    /// `segments` lumped-mass segments per line; the database comes from `cache_dir`
+    /// when it holds one for the same inputs, else it is made and stored there.
+    ///
+    /// # Errors
+    /// Invalid spec, unreadable hull files, a failed BEM solve.
+    pub fn build(
+        &self,
+        heading_rad: f64,
+        segments: usize,
+        cache_dir: Option<&Path>,
+    ) -> Result<CaseModel, ModelError> {
+        self.validate()?;
+        let (hydro, hull_volume_m3) = self.database(heading_rad, cache_dir)?;
+        Ok(self.assemble(hydro, hull_volume_m3, segments))
+    }
+
+    /// The case model around an existing database (of this spec's hull).
+    pub fn assemble(
+        &self,
+        hydro: HydroDatabase,
+        hull_volume_m3: f64,
+        segments: usize,
+    ) -> CaseModel {
+        let env = self.environment;
+        let rho = env.water_density_kg_m3;
+        let members: Vec<Member> = self
+            .members
+            .iter()
+            .map(|m| Member {
+                a_m: v3(m.a_m),
+                b_m: v3(m.b_m),
+                diameter_m: m.diameter_m,
+                cd: m.cd,
+            })
+            .collect();
+        // Buoyancy of the slender members (not in the BEM mesh): their submerged volume.
+        let slender: Vec<(f64, f64)> = members
+            .iter()
+            .filter(|m| m.diameter_m < self.slender_diameter_m)
+            .flat_map(|m| {
+                let area = std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0;
+                strips(std::slice::from_ref(m), rho)
+                    .into_iter()
+                    .map(move |s| (area * s.length_m, s.point_m.z))
+            })
+            .collect();
+        let member_volume_m3: f64 = slender.iter().map(|(v, _)| v).sum();
+        let member_volume_z_m = if member_volume_m3 > 0.0 {
+            slender.iter().map(|(v, z)| v * z).sum::<f64>() / member_volume_m3
+        } else {
+            0.0
+        };
+        let parts: Vec<RigidPart> = self
+            .parts
+            .iter()
+            .map(|p| RigidPart {
+                mass_kg: p.mass_kg,
+                cm_m: v3(p.cm_m),
+                inertia_cm: Mat3::from_diagonal(&v3(p.inertia_kg_m2)),
+            })
+            .collect();
+        let plates = self
+            .heave_plates
+            .iter()
+            .map(|p| AxialPlate {
+                point_m: v3(p.point_m),
+                axis: v3(p.axis).normalize(),
+                drag_factor: 0.5 * rho * p.cd * p.area_m2,
+            })
+            .collect();
+        let include_drift = self.second_order_drift;
+        CaseModel {
+            env,
+            depth_m: env.water_depth_m,
+            hydro,
+            hull_volume_m3,
+            mass: assemble(&parts),
+            member_volume_m3,
+            member_volume_z_m,
+            strips: strips(&members, rho),
+            plates,
+            mooring: self.mooring_system(),
+            line_params: LumpedLineParams {
+                segments,
+                ..LumpedLineParams::default()
+            },
+            include_drift,
+        }
+    }
+
+    /// The hull's hydrodynamic database for one heading and its displaced volume [m³].
+    ///
+    /// # Errors
+    /// Unreadable files or a failed solve.
+    pub fn database(
+        &self,
+        heading_rad: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<(HydroDatabase, f64), ModelError> {
+        let env = self.environment;
+        let hydro_err = |e: &dyn std::fmt::Display| ModelError::Hydro(e.to_string());
+        match &self.hull {
+            HullSpec::Oc4 { panel_size_m } => {
+                let key = Oc4HydroKey {
+                    omegas: self.omegas(),
+                    ..Oc4HydroKey::standard(*panel_size_m, env.water_depth_m, heading_rad)
+                };
+                if env != Environment::default() {
+                    let hull = crate::bem::oc4::oc4_hull(*panel_size_m);
+                    let lid = crate::bem::oc4::oc4_lid(*panel_size_m);
+                    return self.solve_cached(&hull, Some(&lid), heading_rad, cache_dir);
+                }
+                crate::bem::database::oc4_database_cached(&key, cache_dir)
+                    .map_err(|e| hydro_err(&e))
+            }
+            HullSpec::Gdf { mesh, lid } => {
+                let hull = crate::bem::gdf::read_gdf(mesh).map_err(|e| hydro_err(&e))?;
+                let lid = lid
+                    .as_ref()
+                    .map(|p| crate::bem::gdf::read_gdf(p))
+                    .transpose()
+                    .map_err(|e| hydro_err(&e))?;
+                self.solve_cached(&hull, lid.as_ref(), heading_rad, cache_dir)
+            }
+            HullSpec::Wamit {
+                dir,
+                stem,
+                displaced_volume_m3,
+            } => {
+                let db =
+                    crate::bem::wamit::read(dir, stem, env.water_density_kg_m3, env.gravity_m_s2)
+                        .map_err(|e| hydro_err(&e))?;
+                Ok((db, *displaced_volume_m3))
+            }
+        }
+    }
+
+    /// Solves `hull` (and `lid`) at this spec's frequencies, cached under a hash of the
+    /// panels, environment, frequencies, heading and solver version.
+    fn solve_cached(
+        &self,
+        hull: &Mesh,
+        lid: Option<&Mesh>,
+        heading_rad: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<(HydroDatabase, f64), ModelError> {
+        let env = self.environment;
+        let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;
+        let mut bytes = Vec::new();
+        for mesh in std::iter::once(hull).chain(lid) {
+            for p in &mesh.panels {
+                for v in &p.vertices {
+                    for c in v.iter() {
+                        bytes.extend_from_slice(&c.to_le_bytes());
+                    }
+                }
+            }
+            bytes.push(0xff);
+        }
+        for x in [
+            env.gravity_m_s2,
+            env.water_density_kg_m3,
+            env.water_depth_m,
+            heading_rad,
+        ]
+        .iter()
+        .chain(&self.omegas())
+        {
+            bytes.extend_from_slice(&x.to_le_bytes());
+        }
+        bytes.extend_from_slice(&SOLVER_VERSION.to_le_bytes());
+        let path = cache_dir.map(|d| d.join(format!("hydro-{:016x}.json", fnv1a(&bytes))));
+        if let Some(db) = path.as_deref().and_then(crate::bem::database::read_cache) {
+            return Ok((db, volume));
+        }
+        let db = HydroDatabase::compute(
+            hull,
+            lid,
+            &env,
+            env.water_depth_m,
+            &self.omegas(),
+            &[heading_rad],
+        )
+        .map_err(|e| ModelError::Hydro(e.to_string()))?;
+        if let Some(p) = &path {
+            crate::bem::database::write_cache(p, &db);
+        }
+        Ok((db, volume))
+    }
+}
+
+/// Builds the OC4 case model of docs/oc4.md ([`ModelSpec::oc4`], or
+/// its platform-only variant) from a hydrodynamic database of the
+/// `oc4_hull(panel_size)` mesh in depth `depth_m`.
+pub fn oc4_model(
+    hydro: HydroDatabase,
+    hull_volume_m3: f64,
+    depth_m: f64,
+    segments: usize,
+    with_turbine: bool,
+) -> CaseModel {
+    let spec = if with_turbine {
+        ModelSpec::oc4()
+    } else {
+        ModelSpec::oc4_platform_only()
+    };
+    let mut model = spec.assemble(hydro, hull_volume_m3, segments);
+    model.depth_m = depth_m;
+    model
+}
