@@ -91,7 +91,7 @@ function mfLiveCampaign(id) {
       const v = { done: c.counts.done, failed: c.counts.failed, queued: c.counts.queued,
         leased: c.counts.leased, total: c.counts.done + c.counts.failed + c.counts.queued + c.counts.leased,
         throughput: c.throughput_cases_per_s.toFixed(2), eta: c.eta_s == null ? "—" : c.eta_s.toFixed(0) + " s",
-        hydro: c.hydro };
+        hydro: c.hydro_error ? c.hydro + ": " + c.hydro_error : c.hydro };
       for (const el of document.querySelectorAll("[data-field]")) {
         if (el.dataset.field in v) el.textContent = v[el.dataset.field];
       }

@@ -30,7 +30,7 @@ async fn main() -> anyhow::Result<()> {
     let done = store.done_cases(campaign).await?;
     let mut traces = Vec::with_capacity(done.len());
     for c in &done {
-        traces.push(proto::trace_file::read(&c.path)?);
+        traces.push(proto::trace_file::read(std::path::Path::new(&c.trace))?);
     }
     let labels: Vec<[f64; 3]> = done.iter().map(|c| c.reductions).collect();
     let data = train::data::Dataset::from_traces(&traces, &labels)?;

@@ -261,6 +261,46 @@ impl StatusCounts {
     }
 }
 
+/// Where a campaign's hydrodynamic database is. Its cases are leased once it is
+/// `ready`; when it `failed`, so do its queued cases (with the reason).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum HydroStatus {
+    /// Not solved yet (queued or solving).
+    Pending,
+    /// Solved: the cases are leased.
+    Ready,
+    /// The solve failed.
+    Failed,
+}
+
+impl HydroStatus {
+    /// Every status.
+    pub const ALL: [Self; 3] = [Self::Pending, Self::Ready, Self::Failed];
+
+    /// The wire and database spelling.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Pending => "pending",
+            Self::Ready => "ready",
+            Self::Failed => "failed",
+        }
+    }
+
+    /// The status spelled `s`, if any.
+    #[must_use]
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|h| h.as_str() == s)
+    }
+}
+
+impl std::fmt::Display for HydroStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A campaign with its progress.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CampaignInfo {
@@ -272,14 +312,28 @@ pub struct CampaignInfo {
     pub created_ms: i64,
     /// The spec it was created with (model filled in).
     pub spec: CampaignSpec,
-    /// Hydrodynamic database: `pending`, `solving`, `ready` or `failed: reason`.
-    pub hydro: String,
+    /// Where its hydrodynamic database is.
+    pub hydro: HydroStatus,
+    /// Why the database failed (with `hydro: failed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hydro_error: Option<String>,
     /// Cases by status.
     pub counts: StatusCounts,
     /// Cases finished per second over the last minutes.
     pub throughput_cases_per_s: f64,
     /// Estimated seconds to completion at that throughput.
     pub eta_s: Option<f64>,
+}
+
+impl CampaignInfo {
+    /// The database's status in words: `pending`, `ready` or `failed: reason`.
+    #[must_use]
+    pub fn hydro_summary(&self) -> String {
+        match &self.hydro_error {
+            Some(e) if self.hydro == HydroStatus::Failed => format!("failed: {e}"),
+            _ => self.hydro.to_string(),
+        }
+    }
 }
 
 /// One case as the API shows it.

@@ -41,3 +41,23 @@ impl Case {
         format!("{}-{:04}", self.kind.as_str(), self.index)
     }
 }
+
+/// A case of a campaign with its trace, as a dataset lists it: the `cases.json` of a
+/// dataset folder (`coordinator export --format dir`, read by the `train` CLI), the
+/// cases a training run trains on, the store's done cases.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseRecord {
+    /// Case id (the coordinator's).
+    pub id: i64,
+    /// Grid (train/validation) or LHS (test).
+    pub kind: CaseKind,
+    /// Index within its design.
+    pub index: u32,
+    /// Reductions of lines 1–3 (fractions).
+    pub reductions: [f64; crate::LINE_COUNT],
+    /// Seed of the wave train the case was simulated in, where known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wave_seed: Option<u64>,
+    /// Trace file: relative to a dataset folder, or a path the reader can open.
+    pub trace: String,
+}

@@ -54,7 +54,7 @@ pub mod trace_file;
 pub mod trace_layout;
 pub mod training;
 
-pub use case::{Case, CaseKind};
+pub use case::{Case, CaseKind, CaseRecord};
 pub use error::ProtoError;
 pub use reduction::{LINE_COUNT, Reductions, StiffnessReduction};
 pub use sea_state::{SeaState, WaveSeeds};

@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, bail};
-use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec};
+use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec, HydroStatus};
 
 use coordinator::config::Config;
 pub use preset::Preset;
@@ -408,10 +408,13 @@ async fn simulate(
     let mut announced = false;
     loop {
         info = api.get(&path).await?;
-        if info.hydro.starts_with("failed") {
-            bail!("campaign {campaign}: hydrodynamic database {}", info.hydro);
+        if info.hydro == HydroStatus::Failed {
+            bail!(
+                "campaign {campaign}: hydrodynamic database {}",
+                info.hydro_summary()
+            );
         }
-        if info.hydro != "ready" && !announced {
+        if info.hydro != HydroStatus::Ready && !announced {
             progress.say("solving the campaign's hydrodynamic database (once; cached by hash)");
             announced = true;
         }

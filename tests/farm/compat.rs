@@ -51,7 +51,7 @@ async fn a_campaign_database_its_traces_and_its_model_from_before_the_typed_cont
     // The campaign and every case, typed.
     let campaign = store.campaign(1).await.unwrap().expect("campaign 1");
     assert_eq!(campaign.counts.done, 31, "{:?}", campaign.counts);
-    assert_eq!(campaign.hydro, "ready");
+    assert_eq!(campaign.hydro, proto::api::HydroStatus::Ready);
     assert!(campaign.spec.model.is_some(), "the stored model spec");
     let cases = store.all_cases(1, Some(CaseStatus::Done)).await.unwrap();
     assert_eq!(cases.len(), 31);
@@ -66,7 +66,7 @@ async fn a_campaign_database_its_traces_and_its_model_from_before_the_typed_cont
         audit.orphans_deleted
     );
     let done = store.done_cases(1).await.unwrap();
-    let trace = proto::trace_file::read(&done[0].path).unwrap();
+    let trace = proto::trace_file::read(Path::new(&done[0].trace)).unwrap();
     assert_eq!(trace.channels.len(), proto::trace::CHANNELS);
     assert_eq!(trace.len(), campaign.spec.settings.sample_count());
 
@@ -101,7 +101,7 @@ async fn a_campaign_database_its_traces_and_its_model_from_before_the_typed_cont
             .iter()
             .find(|c| c.id == p.id)
             .expect("the case's trace");
-        let trace = proto::trace_file::read(&case.path).unwrap();
+        let trace = proto::trace_file::read(Path::new(&case.trace)).unwrap();
         let now = train::fit::predict(&trained, &trace).unwrap();
         for (a, b) in now.iter().zip(&p.predicted_percent) {
             assert!(

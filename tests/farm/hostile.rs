@@ -436,15 +436,12 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         .as_i64()
         .unwrap();
     let info = wait_for(&url, id, Duration::from_secs(60), |i| {
-        i.hydro.starts_with("failed")
+        i.hydro == proto::api::HydroStatus::Failed
     })
     .await;
-    assert!(info.hydro.contains("bad.gdf"), "{}", info.hydro);
-    assert!(
-        !info.hydro.contains(&*models.to_string_lossy()),
-        "{}",
-        info.hydro
-    );
+    let why = info.hydro_error.clone().unwrap_or_default();
+    assert!(why.contains("bad.gdf"), "{why}");
+    assert!(!why.contains(&*models.to_string_lossy()), "{why}");
     // A mesh inside the folder is solved and served; the same name with other
     // contents is another database, the same contents the same one.
     let write_mesh = |panel_m: f64| {
@@ -462,8 +459,11 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         let id = r.json::<serde_json::Value>().await.unwrap()["id"]
             .as_i64()
             .unwrap();
-        let info = wait_for(&url, id, Duration::from_secs(120), |i| i.hydro != "pending").await;
-        assert_eq!(info.hydro, "ready");
+        let info = wait_for(&url, id, Duration::from_secs(120), |i| {
+            i.hydro != proto::api::HydroStatus::Pending
+        })
+        .await;
+        assert_eq!(info.hydro, proto::api::HydroStatus::Ready);
         assert_eq!(
             info.spec.model.unwrap()["hull"]["mesh"],
             "hull.gdf",

@@ -326,7 +326,7 @@ pub async fn wait_for(
             start.elapsed() < timeout,
             "timed out waiting; campaign {:?}, hydro {}",
             info.counts,
-            info.hydro
+            info.hydro_summary()
         );
         tokio::time::sleep(Duration::from_millis(200)).await;
     }

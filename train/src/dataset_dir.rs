@@ -9,29 +9,13 @@
 
 use std::path::Path;
 
-use proto::{CaseKind, Trace};
-use serde::{Deserialize, Serialize};
+use proto::Trace;
 
 use crate::artifacts::{ArtifactError, read_json, write_json};
 use crate::data::Dataset;
 
-/// One case of a dataset folder.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DatasetCase {
-    /// Case id (the coordinator's).
-    pub id: i64,
-    /// Grid (train/validation) or LHS (test).
-    pub kind: CaseKind,
-    /// Index within its design.
-    pub index: u32,
-    /// Reductions of lines 1–3 (fractions).
-    pub reductions: [f64; 3],
-    /// Seed of the wave train the case was simulated in, where known.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wave_seed: Option<u64>,
-    /// Trace file, relative to the folder.
-    pub trace: String,
-}
+/// One case of a dataset folder: the contract's case record.
+pub use proto::CaseRecord as DatasetCase;
 
 /// Writes `cases` with their traces into `dir`.
 ///

@@ -60,7 +60,7 @@ pub fn campaigns(list: &[CampaignInfo]) -> String {
             c.counts.queued,
             c.counts.leased,
             c.counts.total(),
-            escape(&c.hydro),
+            escape(&c.hydro_summary()),
             c.throughput_cases_per_s,
             id = c.id,
             name = escape(&c.name),
@@ -104,7 +104,7 @@ pub fn campaign(
         info.throughput_cases_per_s,
         info.eta_s
             .map_or_else(|| "—".into(), |s| format!("{s:.0} s")),
-        escape(&info.hydro),
+        escape(&info.hydro_summary()),
         name = escape(&info.name),
         total = c.total(),
         finished = c.done + c.failed,

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use proto::api::{CampaignInfo, CampaignSpec, CaseStatus, StatusCounts};
+use proto::api::{CampaignInfo, CampaignSpec, CaseStatus, HydroStatus, StatusCounts};
 
 use super::{Store, StoreError, status_of};
 use crate::now_ms;
@@ -195,10 +195,11 @@ impl Store {
             name: row.name,
             created_ms: row.created_ms,
             spec: meta.spec.clone(),
-            hydro: match row.hydro_error {
-                Some(e) if row.hydro_status == "failed" => format!("failed: {e}"),
-                _ => row.hydro_status,
-            },
+            hydro: HydroStatus::parse(&row.hydro_status)
+                .ok_or_else(|| StoreError::Corrupt(format!("hydro status {}", row.hydro_status)))?,
+            hydro_error: row
+                .hydro_error
+                .filter(|_| row.hydro_status == HydroStatus::Failed.as_str()),
             counts,
             throughput_cases_per_s: throughput,
             eta_s,

@@ -4,7 +4,7 @@
 use proto::CaseKind;
 use proto::api::{CaseInfo, CasePage, CaseStatus};
 
-use super::{Store, StoreError, index_of, kind_of, status_of};
+use super::{CaseKeyRow, Store, StoreError, index_of, kind_of, status_of};
 
 /// Largest page of the case listing.
 const MAX_PAGE: u32 = 1000;
@@ -27,13 +27,8 @@ pub struct CaseFilter {
 /// The listing columns of a case.
 #[derive(sqlx::FromRow)]
 struct CaseRow {
-    id: i64,
-    campaign_id: i64,
-    kind: String,
-    idx: i64,
-    r1: f64,
-    r2: f64,
-    r3: f64,
+    #[sqlx(flatten)]
+    key: CaseKeyRow,
     status: String,
     attempts: i64,
     worker_id: Option<String>,
@@ -126,23 +121,29 @@ impl Store {
     async fn case_info(&self, r: CaseRow) -> Result<CaseInfo, StoreError> {
         let failures: Vec<String> = if r.attempts > 0 {
             sqlx::query_scalar("SELECT reason FROM case_failures WHERE case_id = ? ORDER BY id")
-                .bind(r.id)
+                .bind(r.key.id)
                 .fetch_all(&self.read)
                 .await?
         } else {
             Vec::new()
         };
-        let kind = kind_of(&r.kind)?;
-        let index = index_of(r.idx)?;
-        let meta = self.campaign_meta(r.campaign_id).await?.ok_or_else(|| {
-            StoreError::Corrupt(format!("case {}: no campaign {}", r.id, r.campaign_id))
-        })?;
+        let kind = kind_of(&r.key.kind)?;
+        let index = index_of(r.key.idx)?;
+        let meta = self
+            .campaign_meta(r.key.campaign_id)
+            .await?
+            .ok_or_else(|| {
+                StoreError::Corrupt(format!(
+                    "case {}: no campaign {}",
+                    r.key.id, r.key.campaign_id
+                ))
+            })?;
         Ok(CaseInfo {
-            id: r.id,
-            campaign_id: r.campaign_id,
+            id: r.key.id,
+            campaign_id: r.key.campaign_id,
             kind,
             index,
-            reductions: [r.r1, r.r2, r.r3],
+            reductions: [r.key.r1, r.key.r2, r.key.r3],
             wave_seed: meta.spec.sea_state.for_case(kind, index).seed,
             status: status_of(&r.status)?,
             attempts: u32::try_from(r.attempts).unwrap_or(0),

@@ -10,8 +10,17 @@ use std::time::Duration;
 use proto::api::{CaseStatus, LeaseGrant};
 use proto::{Case, Reductions};
 
-use super::{Store, StoreError, expiry_after, index_of, kind_of, random_hex, status_of};
+use super::{
+    CaseKeyRow, Store, StoreError, expiry_after, index_of, kind_of, random_hex, status_of,
+};
 use crate::now_ms;
+
+/// Ends the attempt of a lease without a trace (`?1` = the most attempts, `?2` = now
+/// [Unix ms]): the case is queued again, or failed once it has had its attempts; the
+/// lease is gone. The caller adds which leases (`WHERE …`).
+const END_ATTEMPT: &str = "UPDATE cases SET status = CASE WHEN attempts >= ?1 THEN 'failed' ELSE 'queued' END, \
+     finished_ms = CASE WHEN attempts >= ?1 THEN ?2 ELSE NULL END, \
+     lease_token = NULL, lease_expires_ms = NULL";
 
 /// What the lease lookup of an upload found.
 #[derive(Debug, Clone)]
@@ -24,18 +33,6 @@ pub struct LeaseHolder {
     pub status: CaseStatus,
     /// Expiry [Unix ms].
     pub expires_ms: Option<i64>,
-}
-
-/// The case a claim took.
-#[derive(sqlx::FromRow)]
-struct ClaimedRow {
-    id: i64,
-    campaign_id: i64,
-    kind: String,
-    idx: i64,
-    r1: f64,
-    r2: f64,
-    r3: f64,
 }
 
 /// The lease columns of a case.
@@ -76,7 +73,7 @@ impl Store {
         let token = random_hex(16);
         let now = now_ms();
         let expires = expiry_after(now, ttl);
-        let row: Option<ClaimedRow> = sqlx::query_as(
+        let row: Option<CaseKeyRow> = sqlx::query_as(
             "UPDATE cases SET status = 'leased', attempts = attempts + 1, lease_token = ?1, \
              lease_expires_ms = ?2, worker_id = ?3, leased_ms = ?4 \
              WHERE id = (SELECT c.id FROM cases c JOIN campaigns p ON p.id = c.campaign_id \
@@ -171,13 +168,10 @@ impl Store {
     ) -> Result<Option<CaseStatus>, StoreError> {
         let now = now_ms();
         let mut tx = self.write.begin().await?;
-        let row: Option<ReportedRow> = sqlx::query_as(
-            "UPDATE cases SET status = CASE WHEN attempts >= ?1 THEN 'failed' ELSE 'queued' END, \
-             finished_ms = CASE WHEN attempts >= ?1 THEN ?2 ELSE NULL END, \
-             lease_token = NULL, lease_expires_ms = NULL \
-             WHERE lease_token = ?3 AND status = 'leased' AND lease_expires_ms > ?2 \
-             RETURNING id, attempts, worker_id, status",
-        )
+        let row: Option<ReportedRow> = sqlx::query_as(&format!(
+            "{END_ATTEMPT} WHERE lease_token = ?3 AND status = 'leased' AND lease_expires_ms > ?2 \
+             RETURNING id, attempts, worker_id, status"
+        ))
         .bind(i64::from(max_attempts))
         .bind(now)
         .bind(token)
@@ -215,13 +209,10 @@ impl Store {
     pub async fn reap_expired(&self, max_attempts: u32) -> Result<u64, StoreError> {
         let now = now_ms();
         let mut tx = self.write.begin().await?;
-        let rows: Vec<EndedRow> = sqlx::query_as(
-            "UPDATE cases SET status = CASE WHEN attempts >= ?1 THEN 'failed' ELSE 'queued' END, \
-             finished_ms = CASE WHEN attempts >= ?1 THEN ?2 ELSE NULL END, \
-             lease_token = NULL, lease_expires_ms = NULL \
-             WHERE status = 'leased' AND lease_expires_ms <= ?2 \
-             RETURNING id, attempts, worker_id",
-        )
+        let rows: Vec<EndedRow> = sqlx::query_as(&format!(
+            "{END_ATTEMPT} WHERE status = 'leased' AND lease_expires_ms <= ?2 \
+             RETURNING id, attempts, worker_id"
+        ))
         .bind(i64::from(max_attempts))
         .bind(now)
         .fetch_all(&mut *tx)

@@ -40,7 +40,7 @@ pub use audit::TraceAudit;
 pub use campaigns::CampaignMeta;
 pub use cases::CaseFilter;
 pub use leases::LeaseHolder;
-pub use traces::{DoneCase, StoredTrace, TraceRecord};
+pub use traces::{StoredTrace, TraceRecord};
 
 /// How long a statement waits for a lock held by another process [s].
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
@@ -150,6 +150,19 @@ impl Store {
         self.maintenance.close().await;
         self.write.close().await;
     }
+}
+
+/// The columns that say which case a row is: its campaign, design position and
+/// stiffness reductions.
+#[derive(sqlx::FromRow)]
+struct CaseKeyRow {
+    id: i64,
+    campaign_id: i64,
+    kind: String,
+    idx: i64,
+    r1: f64,
+    r2: f64,
+    r3: f64,
 }
 
 /// A stored case status.

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use proto::CaseKind;
+use proto::CaseRecord;
 
 use super::{Store, StoreError, index_of, kind_of};
 use crate::now_ms;
@@ -32,21 +32,6 @@ pub struct TraceRecord<'a> {
     pub bytes: usize,
     /// The worker's wall time of the simulation [s].
     pub sim_wall_s: Option<f64>,
-}
-
-/// A done case with its trace file, for assembling a dataset.
-#[derive(Debug, Clone)]
-pub struct DoneCase {
-    /// Case id.
-    pub id: i64,
-    /// Kind.
-    pub kind: CaseKind,
-    /// Index.
-    pub index: u32,
-    /// Reductions (fractions).
-    pub reductions: [f64; 3],
-    /// Trace file.
-    pub path: PathBuf,
 }
 
 /// The trace columns of a trace row.
@@ -132,11 +117,12 @@ impl Store {
         Ok(true)
     }
 
-    /// Every done case of a campaign with its trace file.
+    /// Every done case of a campaign with its trace file (a path under the data
+    /// directory).
     ///
     /// # Errors
     /// SQL failure.
-    pub async fn done_cases(&self, campaign_id: i64) -> Result<Vec<DoneCase>, StoreError> {
+    pub async fn done_cases(&self, campaign_id: i64) -> Result<Vec<CaseRecord>, StoreError> {
         let rows: Vec<DoneRow> = sqlx::query_as(
             "SELECT c.id, c.kind, c.idx, c.r1, c.r2, c.r3, t.path FROM cases c JOIN traces t ON t.case_id = c.id \
              WHERE c.campaign_id = ? AND c.status = 'done' ORDER BY c.id",
@@ -146,12 +132,13 @@ impl Store {
         .await?;
         rows.into_iter()
             .map(|r| {
-                Ok(DoneCase {
+                Ok(CaseRecord {
                     id: r.id,
                     kind: kind_of(&r.kind)?,
                     index: index_of(r.idx)?,
                     reductions: [r.r1, r.r2, r.r3],
-                    path: self.data_dir.join(r.path),
+                    wave_seed: None,
+                    trace: self.data_dir.join(r.path).display().to_string(),
                 })
             })
             .collect()

@@ -11,7 +11,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use proto::training::{CrossValidationState, EpochRecord, TrainingMetrics};
 use serde::{Deserialize, Serialize};
-use train::dataset_dir::DatasetCase;
 
 use super::{ActiveFolds, CV_DIR, CV_FILE, TrainingRequest};
 
@@ -24,7 +23,7 @@ pub struct Job {
     /// The request the run was created with.
     pub request: TrainingRequest,
     /// The campaign's done cases, each with its trace file.
-    pub cases: Vec<DatasetCase>,
+    pub cases: Vec<proto::CaseRecord>,
     /// The run folder (config, checkpoints, model, `cv/`).
     pub out: std::path::PathBuf,
 }

@@ -19,7 +19,6 @@ pub use proto::training::{
 };
 use proto::training::{EpochRecord, TrainingMetrics};
 use tokio::sync::Semaphore;
-use train::dataset_dir::DatasetCase;
 use train::fit::Trained;
 
 use self::job::{Control, Event, Job, Outcome};
@@ -252,17 +251,7 @@ async fn execute_inner(
     let cases = store
         .done_cases(run.campaign_id)
         .await
-        .map_err(|e| other(&e))?
-        .into_iter()
-        .map(|c| DatasetCase {
-            id: c.id,
-            kind: c.kind,
-            index: c.index,
-            reductions: c.reductions,
-            wave_seed: None,
-            trace: c.path.display().to_string(),
-        })
-        .collect::<Vec<_>>();
+        .map_err(|e| other(&e))?;
     let job = Job {
         id,
         request,
