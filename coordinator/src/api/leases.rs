@@ -12,9 +12,7 @@ use proto::api::{
     RegisterWorker, SIM_WALL_HEADER, UploadAccepted, WorkerRegistered,
 };
 
-use super::openapi::{
-    BadRequest, CredentialErrors, JsonBodyErrors, PayloadTooLarge, RequestTimeout, Unprocessable,
-};
+use super::openapi::{BadRequest, CredentialErrors, JsonBodyErrors, TraceBodyErrors};
 use super::{ApiError, ApiJson, ApiPath, AppState, WorkerToken, body};
 use crate::config::{MAX_LEASE_WAIT, TRACE_BODY_LIMIT_BYTES};
 use crate::metrics::Metrics;
@@ -167,10 +165,8 @@ pub async fn heartbeat(
         (status = 200, description = "The same trace was accepted before", body = UploadAccepted),
         (status = 400, response = BadRequest),
         CredentialErrors,
-        (status = 408, response = RequestTimeout),
         (status = 409, description = "Stale lease, or another trace already accepted", body = proto::api::ErrorBody),
-        (status = 413, response = PayloadTooLarge),
-        (status = 422, response = Unprocessable),
+        TraceBodyErrors,
     ))]
 pub async fn upload(
     State(state): State<AppState>,

@@ -101,6 +101,11 @@ error_group!(JsonBodyErrors, "The errors of reading and checking a JSON body", [
     415 => UnsupportedMediaType,
     422 => Unprocessable,
 ]);
+error_group!(TraceBodyErrors, "The errors of reading a trace body (binary, packed or JSON)", [
+    408 => RequestTimeout,
+    413 => PayloadTooLarge,
+    422 => Unprocessable,
+]);
 error_group!(ByIdErrors, "The errors of reading one resource by its id", [
     400 => BadRequest,
     401 => Unauthorized,

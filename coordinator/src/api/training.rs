@@ -6,8 +6,8 @@ use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 
 use super::openapi::{
-    BadRequest, ByIdErrors, CredentialErrors, Forbidden, JsonBodyErrors, NotFound, PayloadTooLarge,
-    RequestTimeout, Unauthorized, Unprocessable,
+    BadRequest, ByIdErrors, CredentialErrors, Forbidden, JsonBodyErrors, NotFound, TraceBodyErrors,
+    Unauthorized,
 };
 use super::{AdminToken, AnyToken, ApiError, ApiPath, AppState};
 use proto::training::{
@@ -260,10 +260,8 @@ pub async fn cancel(
         (status = 200, description = "The reductions", body = Prediction),
         ByIdErrors,
         (status = 403, response = Forbidden),
-        (status = 408, response = RequestTimeout),
         (status = 409, description = "The run is not done", body = proto::api::ErrorBody),
-        (status = 413, response = PayloadTooLarge),
-        (status = 422, response = Unprocessable),
+        TraceBodyErrors,
     ))]
 pub async fn predict(
     State(state): State<AppState>,

@@ -203,10 +203,7 @@ pub fn hemisphere(a: f64, n_polar: usize, n_azimuth: usize) -> Mesh {
             PI / 2.0 * (i + 1) as f64 / n_polar as f64,
         );
         for j in 0..n_azimuth {
-            let (p0, p1) = (
-                TAU * j as f64 / n_azimuth as f64,
-                TAU * (j + 1) as f64 / n_azimuth as f64,
-            );
+            let (p0, p1) = sector(j, n_azimuth);
             let v = [point(a0, p0), point(a1, p0), point(a1, p1), point(a0, p1)];
             let verts = if i == 0 { [v[0], v[1], v[2], v[2]] } else { v };
             let mid = point(0.5 * (a0 + a1), 0.5 * (p0 + p1));
@@ -235,10 +232,7 @@ pub fn cylinder_wall(
         let za = z0 + (z1 - z0) * spacing.at(i, n_vertical);
         let zb = z0 + (z1 - z0) * spacing.at(i + 1, n_vertical);
         for j in 0..n_azimuth {
-            let (p0, p1) = (
-                TAU * j as f64 / n_azimuth as f64,
-                TAU * (j + 1) as f64 / n_azimuth as f64,
-            );
+            let (p0, p1) = sector(j, n_azimuth);
             let at = |psi: f64, z: f64| Vec3::new(cx + ra * psi.cos(), cy + ra * psi.sin(), z);
             let pm = 0.5 * (p0 + p1);
             mesh.push_oriented(
@@ -248,6 +242,11 @@ pub fn cylinder_wall(
         }
     }
     mesh
+}
+
+/// The azimuths bounding sector `j` of `n` equal sectors [rad].
+fn sector(j: usize, n: usize) -> (f64, f64) {
+    (TAU * j as f64 / n as f64, TAU * (j + 1) as f64 / n as f64)
 }
 
 /// Horizontal annulus (or disc when `r_inner = 0`) at height `z` about `(cx, cy)`,
@@ -275,10 +274,7 @@ pub fn annulus(
         let ra = inner + (outer - inner) * spacing.at(i, n_radial);
         let rb = inner + (outer - inner) * spacing.at(i + 1, n_radial);
         for j in 0..n_azimuth {
-            let (p0, p1) = (
-                TAU * j as f64 / n_azimuth as f64,
-                TAU * (j + 1) as f64 / n_azimuth as f64,
-            );
+            let (p0, p1) = sector(j, n_azimuth);
             let at = |r: f64, psi: f64| Vec3::new(cx + r * psi.cos(), cy + r * psi.sin(), z);
             let v = [at(ra, p0), at(rb, p0), at(rb, p1), at(ra, p1)];
             let verts = if ra == 0.0 {
