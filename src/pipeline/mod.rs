@@ -22,14 +22,13 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, bail};
-use proto::api::{CampaignCreated, CampaignInfo, CampaignSpec, HydroStatus};
+use proto::api::{CampaignInfo, CampaignSpec, HydroStatus};
 
 use coordinator::config::Config;
 pub use preset::Preset;
 use progress::{Mode, Progress};
-use proto::training::{
-    MAX_CV_FOLDS, TrainingRequest, TrainingRun, TrainingRunCreated, TrainingStatus, valid_folds,
-};
+use proto::training::{MAX_CV_FOLDS, TrainingRequest, TrainingRun, TrainingStatus, valid_folds};
+use worker::client::Client;
 
 /// How often the run polls the API for progress.
 const POLL: Duration = Duration::from_millis(500);
@@ -133,54 +132,6 @@ fn parse_folds(text: &str) -> Result<usize, String> {
     }
 }
 
-/// A typed client of the coordinator's API with the admin token.
-struct Api {
-    http: reqwest::Client,
-    url: String,
-    token: String,
-}
-
-impl Api {
-    async fn get<T: serde::de::DeserializeOwned>(&self, path: &str) -> anyhow::Result<T> {
-        let r = self
-            .http
-            .get(format!("{}{path}", self.url))
-            .bearer_auth(&self.token)
-            .send()
-            .await?;
-        let status = r.status();
-        if !status.is_success() {
-            bail!(
-                "GET {path}: {status}: {}",
-                r.text().await.unwrap_or_default()
-            );
-        }
-        Ok(r.json().await?)
-    }
-
-    async fn post<T: serde::de::DeserializeOwned>(
-        &self,
-        path: &str,
-        body: &impl serde::Serialize,
-    ) -> anyhow::Result<T> {
-        let r = self
-            .http
-            .post(format!("{}{path}", self.url))
-            .bearer_auth(&self.token)
-            .json(body)
-            .send()
-            .await?;
-        let status = r.status();
-        if !status.is_success() {
-            bail!(
-                "POST {path}: {status}: {}",
-                r.text().await.unwrap_or_default()
-            );
-        }
-        Ok(r.json().await?)
-    }
-}
-
 /// Whether two campaign specs describe the same study (the stored spec has its model
 /// filled in; a preset leaves it to the default).
 fn same_study(stored: &CampaignSpec, wanted: &CampaignSpec) -> bool {
@@ -253,14 +204,10 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
             addr.port()
         ));
     }
-    let api = Api {
-        http: reqwest::Client::builder()
-            .timeout(Duration::from_secs(60))
-            .pool_idle_timeout(worker::client::IDLE_CONNECTION_KEPT)
-            .build()?,
-        url: url.clone(),
-        token: tokens.admin.clone(),
-    };
+    // The client retries until this is set; the pipeline ends by its own select below,
+    // so it never is (the sender stays alive for the client's whole life).
+    let (_no_shutdown, never) = tokio::sync::watch::channel(false);
+    let api = Client::new(&url, &tokens.admin, never)?;
     let session = Session {
         api: &api,
         args: &args,
@@ -292,7 +239,7 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
 
 /// What every stage of one `coordinator run` shares.
 struct Session<'a> {
-    api: &'a Api,
+    api: &'a Client,
     args: &'a RunArgs,
     out: &'a std::path::Path,
     db: &'a std::path::Path,
@@ -313,7 +260,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         ..
     } = *session;
     let spec = args.campaign();
-    let campaigns: Vec<CampaignInfo> = api.get("/v1/campaigns").await?;
+    let campaigns = api.campaigns().await?;
     let campaign = match campaigns.iter().find(|c| same_study(&c.spec, &spec)) {
         Some(c) => {
             progress.say(&format!(
@@ -325,7 +272,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
             c.id
         }
         None => {
-            let created: CampaignCreated = api.post("/v1/campaigns", &spec).await?;
+            let created = api.create_campaign(&spec).await?;
             progress.say(&format!(
                 "campaign {}: {} cases ({} s records at {} s)",
                 created.id, created.cases, spec.settings.duration_s, spec.settings.dt_s
@@ -385,8 +332,7 @@ async fn simulate(
         log_json,
         ..
     } = *session;
-    let path = format!("/v1/campaigns/{campaign}");
-    let mut info: CampaignInfo = api.get(&path).await?;
+    let mut info = api.campaign(campaign).await?;
     let unfinished = |i: &CampaignInfo| i.counts.queued + i.counts.leased;
     if unfinished(&info) == 0 {
         return Ok(info);
@@ -407,7 +353,7 @@ async fn simulate(
     }
     let mut announced = false;
     loop {
-        info = api.get(&path).await?;
+        info = api.campaign(campaign).await?;
         if info.hydro == HydroStatus::Failed {
             bail!(
                 "campaign {campaign}: hydrodynamic database {}",
@@ -443,16 +389,14 @@ async fn simulate(
 /// Starts the preset's training run — or follows the one in progress, or reuses a
 /// finished one — and waits for it.
 async fn train(
-    api: &Api,
+    api: &Client,
     args: &RunArgs,
     campaign: i64,
     info: &CampaignInfo,
     progress: &mut Progress,
 ) -> anyhow::Result<TrainingRun> {
     let mut request = args.training();
-    let runs: Vec<TrainingRun> = api
-        .get(&format!("/v1/campaigns/{campaign}/training-runs"))
-        .await?;
+    let runs = api.training_runs(campaign).await?;
     // The same study: hyper-parameters and cross-validation (not how many folds train
     // at once, nor whether incomplete data was allowed).
     let same = |r: &TrainingRun| {
@@ -475,17 +419,14 @@ async fn train(
                 ));
                 request.allow_incomplete = true;
             }
-            let created: TrainingRunCreated = api
-                .post(&format!("/v1/campaigns/{campaign}/training-runs"), &request)
-                .await?;
-            let id = created.id;
+            let id = api.start_training(campaign, &request).await?.id;
             progress.say(&format!("training run {id} started"));
             id
         }
     };
     let max = request.config.epochs as u64;
     loop {
-        let run: TrainingRun = api.get(&format!("/v1/training-runs/{id}")).await?;
+        let run = api.training_run(id).await?;
         // The main fit's last losses; a cross-validation's phase carries its fold's.
         let last = run
             .history

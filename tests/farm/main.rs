@@ -253,18 +253,24 @@ pub fn http() -> reqwest::Client {
         .unwrap()
 }
 
+/// The typed client of the API (the one the worker and `coordinator run` use), as
+/// `token`; it is never told to shut down.
+pub fn client(url: &str, token: &str) -> worker::client::Client {
+    static NEVER: std::sync::OnceLock<tokio::sync::watch::Sender<bool>> =
+        std::sync::OnceLock::new();
+    let running = NEVER
+        .get_or_init(|| tokio::sync::watch::channel(false).0)
+        .subscribe();
+    worker::client::Client::new(url, token, running).unwrap()
+}
+
 /// Creates a campaign; returns its id.
 pub async fn create_campaign(url: &str, spec: &CampaignSpec) -> i64 {
-    let r = http()
-        .post(format!("{url}/v1/campaigns"))
-        .bearer_auth(ADMIN_TOKEN)
-        .json(spec)
-        .send()
+    client(url, ADMIN_TOKEN)
+        .create_campaign(spec)
         .await
-        .unwrap();
-    assert_eq!(r.status(), 201, "{}", r.text().await.unwrap());
-    let v: serde_json::Value = r.json().await.unwrap();
-    v["id"].as_i64().unwrap()
+        .unwrap_or_else(|e| panic!("campaign not created: {e}"))
+        .id
 }
 
 /// `GET {url}{path}` with the worker token, its JSON body.
@@ -282,7 +288,10 @@ pub async fn get_json<T: serde::de::DeserializeOwned>(url: &str, path: &str) -> 
 
 /// The campaign's progress.
 pub async fn campaign(url: &str, id: i64) -> CampaignInfo {
-    get_json(url, &format!("/v1/campaigns/{id}")).await
+    client(url, WORKER_TOKEN)
+        .campaign(id)
+        .await
+        .unwrap_or_else(|e| panic!("campaign {id}: {e}"))
 }
 
 /// Every case of a campaign (all pages).

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{RunConfig, read_json, save_config, save_trained, write_json};
 use crate::data::{Dataset, folds, shuffled};
-use crate::fit::{EpochRecord, FitError, TrainConfig, fit, remove_checkpoint, resume, score};
+use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, fit, remove_checkpoint, score};
 use crate::metrics::{Metrics, Scores};
 
 /// Fraction of the training folds used to select the epoch.
@@ -100,9 +100,16 @@ fn train_fold(
                     validation_cases: selection.len(),
                 },
             )?;
-            resume(data, &train, &selection, config, d, epoch)?
+            fit(
+                data,
+                &train,
+                &selection,
+                config,
+                Checkpoints::Resume(d),
+                epoch,
+            )?
         }
-        None => fit(data, &train, &selection, config, None, epoch)?,
+        None => fit(data, &train, &selection, config, Checkpoints::None, epoch)?,
     };
     let (metrics, _) = score(
         &trained.model,

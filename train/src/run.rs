@@ -11,7 +11,7 @@ use proto::CaseKind;
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
 use crate::data::{Dataset, train_validation_split};
 use crate::dataset_dir::DatasetCase;
-use crate::fit::{EpochRecord, FitError, TrainConfig, Trained, resume, score};
+use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, Trained, fit, score};
 use crate::metrics::Metrics;
 
 pub use proto::training::{CasePrediction, RunMetrics};
@@ -49,7 +49,14 @@ pub fn run(
         },
     )?;
     // Resumes from `out/last/` when an earlier run into `out` was interrupted.
-    let trained = resume(data, &train, &val, config, out, on_epoch)?;
+    let trained = fit(
+        data,
+        &train,
+        &val,
+        config,
+        Checkpoints::Resume(out),
+        on_epoch,
+    )?;
     save_trained(out, &trained)?;
     let (validation_metrics, _) = evaluate(&trained, data, cases, &val)?;
     let (test_lhs, predictions) = if lhs.is_empty() {

@@ -11,7 +11,7 @@
 
 use burn::tensor::{Device, DeviceKind, Tensor, TensorData};
 use train::data::{Dataset, Example};
-use train::fit::{TrainConfig, fit};
+use train::fit::{Checkpoints, TrainConfig, fit};
 use train::model::Cnn;
 
 /// Samples per channel of the test inputs (short: the software adapter is slow).
@@ -96,7 +96,7 @@ fn fit_trains_on_wgpu() {
         epochs: 200,
         ..TrainConfig::default()
     };
-    let trained = fit(&data, &all, &all, &config, None, |_| true).unwrap();
+    let trained = fit(&data, &all, &all, &config, Checkpoints::None, |_| true).unwrap();
     let first = trained.history[0].train_loss;
     let best = trained.history[trained.best_epoch - 1].validation_loss;
     assert!(first > 500.0, "initial loss {first}");

@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use train::data::{Dataset, train_validation_split};
-use train::fit::{TrainConfig, fit, score};
+use train::fit::{Checkpoints, TrainConfig, fit, score};
 
 /// Levels per line of the small grid.
 const LEVELS: u32 = 4;
@@ -52,7 +52,10 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
         epochs: 120,
         ..TrainConfig::default()
     };
-    let trained = fit(&data, &train, &held_out, &config, None, |_| true).unwrap();
+    let trained = fit(&data, &train, &held_out, &config, Checkpoints::None, |_| {
+        true
+    })
+    .unwrap();
     let (m, _) = score(
         &trained.model,
         &trained.normalisation,

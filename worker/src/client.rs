@@ -1,13 +1,19 @@
-//! The coordinator's API as the worker uses it, with exponential backoff on transport
-//! errors and 5xx answers.
+//! The coordinator's API, typed: the worker protocol (register, lease, heartbeat,
+//! upload, failure, release, hydrodynamic database) and the calls that set a study up
+//! and follow it (campaigns, training runs), which `coordinator run` makes with the
+//! admin token. Every call retries transport errors and 5xx answers with exponential
+//! backoff until the shutdown signal; any other refusal is returned with the
+//! coordinator's reason.
 
 use std::time::Duration;
 
 use proto::api::{
-    FailureReport, HydroPayload, LeaseGrant, LeaseRequest, RegisterWorker, SIM_WALL_HEADER,
-    UploadAccepted, WorkerRegistered,
+    CampaignCreated, CampaignInfo, CampaignSpec, FailureReport, HydroPayload, LeaseGrant,
+    LeaseRequest, RegisterWorker, SIM_WALL_HEADER, UploadAccepted, WorkerRegistered,
 };
+use proto::training::{TrainingRequest, TrainingRun, TrainingRunCreated};
 use reqwest::StatusCode;
+use serde::de::DeserializeOwned;
 use thiserror::Error;
 
 /// First retry delay.
@@ -128,6 +134,110 @@ impl Client {
             status: status.as_u16(),
             reason,
         }
+    }
+
+    /// The JSON answer of `r` when it is a success, else the coordinator's refusal
+    /// (a 409 included: outside a lease it says something else than a stale lease).
+    async fn json_or_refused<T: DeserializeOwned>(r: reqwest::Response) -> Result<T, ClientError> {
+        let status = r.status().as_u16();
+        if r.status().is_success() {
+            return r.json().await.map_err(|e| ClientError::Refused {
+                status,
+                reason: e.to_string(),
+            });
+        }
+        Err(ClientError::Refused {
+            status,
+            reason: r.text().await.unwrap_or_default(),
+        })
+    }
+
+    /// `GET path` as `T`.
+    async fn get_json<T: DeserializeOwned>(
+        &self,
+        what: &str,
+        path: &str,
+    ) -> Result<T, ClientError> {
+        let url = self.url(path);
+        Self::json_or_refused(self.send(what, || self.http.get(&url)).await?).await
+    }
+
+    /// `POST path` with the JSON `body`, the answer as `T`.
+    async fn post_json<T: DeserializeOwned>(
+        &self,
+        what: &str,
+        path: &str,
+        body: &impl serde::Serialize,
+    ) -> Result<T, ClientError> {
+        let url = self.url(path);
+        Self::json_or_refused(self.send(what, || self.http.post(&url).json(body)).await?).await
+    }
+
+    /// Every campaign, newest first.
+    ///
+    /// # Errors
+    /// Refused (bad token).
+    pub async fn campaigns(&self) -> Result<Vec<CampaignInfo>, ClientError> {
+        self.get_json("campaigns", "/v1/campaigns").await
+    }
+
+    /// One campaign with its progress.
+    ///
+    /// # Errors
+    /// Refused (no such campaign, bad token).
+    pub async fn campaign(&self, id: i64) -> Result<CampaignInfo, ClientError> {
+        self.get_json("campaign", &format!("/v1/campaigns/{id}"))
+            .await
+    }
+
+    /// Creates a campaign (admin token).
+    ///
+    /// # Errors
+    /// Refused, with the field at fault.
+    pub async fn create_campaign(
+        &self,
+        spec: &CampaignSpec,
+    ) -> Result<CampaignCreated, ClientError> {
+        self.post_json("create campaign", "/v1/campaigns", spec)
+            .await
+    }
+
+    /// The training runs of a campaign, newest first.
+    ///
+    /// # Errors
+    /// Refused (no such campaign, bad token).
+    pub async fn training_runs(&self, campaign: i64) -> Result<Vec<TrainingRun>, ClientError> {
+        self.get_json(
+            "training runs",
+            &format!("/v1/campaigns/{campaign}/training-runs"),
+        )
+        .await
+    }
+
+    /// Starts a training run (admin token).
+    ///
+    /// # Errors
+    /// Refused: the field at fault, an incomplete dataset or an active run (409).
+    pub async fn start_training(
+        &self,
+        campaign: i64,
+        request: &TrainingRequest,
+    ) -> Result<TrainingRunCreated, ClientError> {
+        self.post_json(
+            "start training",
+            &format!("/v1/campaigns/{campaign}/training-runs"),
+            request,
+        )
+        .await
+    }
+
+    /// One training run.
+    ///
+    /// # Errors
+    /// Refused (no such run, bad token).
+    pub async fn training_run(&self, id: i64) -> Result<TrainingRun, ClientError> {
+        self.get_json("training run", &format!("/v1/training-runs/{id}"))
+            .await
     }
 
     /// Registers this worker.

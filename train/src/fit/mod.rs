@@ -42,56 +42,37 @@ pub enum FitError {
     Diverged(usize),
 }
 
-/// Trains on `train`, validating on `validation`, from a fresh network. With
-/// `checkpoint_dir`, the weights of every epoch and of the best epoch are written
-/// there. `on_epoch` sees each epoch as it ends and returns whether to go on (false:
-/// stop with [`FitError::Cancelled`]).
+/// Where a training keeps its checkpoints: the weights of every epoch and of the best
+/// one, the Adam state and the schedule, so that it can resume.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Checkpoints<'a> {
+    /// Nowhere: nothing is written.
+    None,
+    /// In this folder, from a fresh network.
+    Fresh(&'a Path),
+    /// In this folder, continuing from its last completed epoch when it has one
+    /// (weights, Adam moments, learning-rate schedule, best model and history restored;
+    /// the per-epoch shuffles are seeded by epoch), so an interrupted run ends exactly
+    /// as an uninterrupted one; afresh when the folder has none.
+    Resume(&'a Path),
+}
+
+/// Trains on `train`, validating on `validation`, keeping the best-on-validation model
+/// and writing `checkpoints`. `on_epoch` sees each epoch as it ends and returns whether
+/// to go on (false: stop with [`FitError::Cancelled`]).
 ///
 /// # Errors
-/// Empty splits, a zero batch size, divergence, or a checkpoint that cannot be written.
+/// Empty splits, invalid hyper-parameters, divergence, a checkpoint that cannot be
+/// written, or one written with other hyper-parameters.
 pub fn fit(
     data: &Dataset,
     train: &[usize],
     validation: &[usize],
     config: &TrainConfig,
-    checkpoint_dir: Option<&Path>,
+    checkpoints: Checkpoints<'_>,
     on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
-    train_loop::fit_from(
-        data,
-        train,
-        validation,
-        config,
-        checkpoint_dir,
-        false,
-        on_epoch,
-    )
-}
-
-/// Like [`fit`] with a checkpoint folder, but continues from its last completed epoch
-/// (weights, Adam moments, learning-rate schedule, best model and history restored;
-/// the per-epoch shuffles are seeded by epoch) when one is there — so an interrupted
-/// run ends exactly as an uninterrupted one. Starts afresh when the folder has none.
-///
-/// # Errors
-/// As [`fit`]; a checkpoint written with other hyper-parameters is refused.
-pub fn resume(
-    data: &Dataset,
-    train: &[usize],
-    validation: &[usize],
-    config: &TrainConfig,
-    checkpoint_dir: &Path,
-    on_epoch: impl FnMut(&EpochRecord) -> bool,
-) -> Result<Trained, FitError> {
-    train_loop::fit_from(
-        data,
-        train,
-        validation,
-        config,
-        Some(checkpoint_dir),
-        true,
-        on_epoch,
-    )
+    train_loop::fit_from(data, train, validation, config, checkpoints, on_epoch)
 }
 
 #[cfg(test)]

@@ -65,22 +65,36 @@ fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one()
         &[0, 1, 2],
         &[3],
         &config,
-        Some(&dir.join("a")),
+        Checkpoints::Fresh(&dir.join("a")),
         |_| true,
     )
     .unwrap();
     // Stopped after epoch 3 (as a cancel or a crash would leave it), then resumed.
     let b = dir.join("b");
-    let stopped = fit(&data, &[0, 1, 2], &[3], &config, Some(&b), |r| r.epoch < 3);
+    let stopped = fit(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Fresh(&b),
+        |r| r.epoch < 3,
+    );
     assert!(matches!(stopped, Err(FitError::Cancelled(3))));
     // As if killed between the two renames of the checkpoint swap.
     std::fs::rename(b.join("last"), b.join("last.old")).unwrap();
     assert_eq!(checkpoint_history(&b).len(), 3);
     let mut seen = Vec::new();
-    let resumed = resume(&data, &[0, 1, 2], &[3], &config, &b, |r| {
-        seen.push(r.epoch);
-        true
-    })
+    let resumed = fit(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Resume(&b),
+        |r| {
+            seen.push(r.epoch);
+            true
+        },
+    )
     .unwrap();
     assert_eq!(seen, [4, 5, 6], "only the missing epochs run");
     let losses = |t: &Trained| {
@@ -105,7 +119,17 @@ fn an_interrupted_run_resumed_from_its_checkpoint_ends_as_an_uninterrupted_one()
         learning_rate: 1e-2,
         ..config.clone()
     };
-    assert!(resume(&data, &[0, 1, 2], &[3], &other, &b, |_| true).is_err());
+    assert!(
+        fit(
+            &data,
+            &[0, 1, 2],
+            &[3],
+            &other,
+            Checkpoints::Resume(&b),
+            |_| true
+        )
+        .is_err()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -120,7 +144,10 @@ fn early_stopping_ends_training_before_the_epoch_budget() {
         ..TrainConfig::default()
     };
     // A vanishing rate cannot improve the validation loss for long.
-    let trained = fit(&data, &[0, 1, 2], &[3], &config, None, |_| true).unwrap();
+    let trained = fit(&data, &[0, 1, 2], &[3], &config, Checkpoints::None, |_| {
+        true
+    })
+    .unwrap();
     assert!(trained.history.len() < 50, "{}", trained.history.len());
     assert_eq!(trained.history.len(), trained.best_epoch + 3);
 }
@@ -135,7 +162,7 @@ fn a_tiny_network_overfits_a_tiny_batch() {
         epochs: 300,
         ..TrainConfig::default()
     };
-    let trained = fit(&data, &all, &all, &config, None, |_| true).unwrap();
+    let trained = fit(&data, &all, &all, &config, Checkpoints::None, |_| true).unwrap();
     let first = trained.history[0].train_loss;
     let best = trained.history[trained.best_epoch - 1].validation_loss;
     assert!(first > 500.0, "initial loss {first}");
@@ -168,7 +195,15 @@ fn saved_weights_predict_the_same() {
         ..TrainConfig::default()
     };
     let dir = std::env::temp_dir().join(format!("moorfarm-train-{}", std::process::id()));
-    let trained = fit(&data, &[0, 1, 2], &[3], &config, Some(&dir), |_| true).unwrap();
+    let trained = fit(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Fresh(&dir),
+        |_| true,
+    )
+    .unwrap();
     crate::artifacts::save_config(
         &dir,
         &crate::artifacts::RunConfig {

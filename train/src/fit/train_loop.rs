@@ -2,14 +2,15 @@
 //! shuffles per epoch, validation after every epoch, the best-on-validation model
 //! kept, a checkpoint per epoch (and the resume from one).
 
-use std::path::Path;
 use std::time::Instant;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Tensor, TensorData};
 
-use super::{EpochRecord, FitError, Schedule, TrainConfig, Trained, checkpoint, predict_cases};
+use super::{
+    Checkpoints, EpochRecord, FitError, Schedule, TrainConfig, Trained, checkpoint, predict_cases,
+};
 use crate::artifacts::save_weights;
 use crate::data::{Dataset, Normalisation, shuffled};
 use crate::model::{CHANNELS, Cnn, OUTPUTS};
@@ -40,10 +41,14 @@ pub(super) fn fit_from(
     train: &[usize],
     validation: &[usize],
     config: &TrainConfig,
-    checkpoint_dir: Option<&Path>,
-    resume: bool,
+    checkpoints: Checkpoints<'_>,
     mut on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
+    let (checkpoint_dir, resume) = match checkpoints {
+        Checkpoints::None => (None, false),
+        Checkpoints::Fresh(d) => (Some(d), false),
+        Checkpoints::Resume(d) => (Some(d), true),
+    };
     if train.is_empty() || validation.is_empty() {
         return Err(FitError::Invalid(
             "training needs cases in both splits".into(),
