@@ -115,14 +115,11 @@ fn main() -> anyhow::Result<()> {
     };
     let result = client_rt.block_on(async move {
         let http = reqwest::Client::new();
-        let mut model = sim::model::ModelSpec::oc4();
-        model.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-        model.omega_step_rad_s = 0.1;
-        model.omega_count = 20;
+        use sim::model::ModelFile;
         let spec = CampaignSpec {
             name: "load".into(),
-            model: Some(serde_json::to_value(&model)?),
-            design: DesignSpec { grid_levels: 20, lhs_cases: 0, lhs_seed: 1 },
+            model: Some(sim::model::ModelSpec::oc4_coarse()),
+            design: DesignSpec { grid_levels: 20, lhs_cases: 0, lhs_seed: 1, replicates: 1 },
             ..CampaignSpec::default()
         };
         let r = http.post(format!("{url}/v1/campaigns")).bearer_auth(ADMIN).json(&spec).send().await?;

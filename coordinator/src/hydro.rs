@@ -9,7 +9,7 @@ use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 use proto::api::{CampaignSpec, FieldError, HydroPayload};
-use sim::model::{HullSpec, ModelSpec};
+use sim::model::{BuildModel, HullSpec, ModelFile, ModelSpec};
 use tokio::sync::{Notify, Semaphore};
 
 use crate::store::{Store, StoreError};
@@ -19,13 +19,7 @@ use crate::store::{Store, StoreError};
 /// # Errors
 /// A [`FieldError`] naming the model field at fault.
 pub fn model_of(spec: &CampaignSpec) -> Result<ModelSpec, FieldError> {
-    let model = match &spec.model {
-        None => ModelSpec::oc4(),
-        Some(v) => serde_json::from_value::<ModelSpec>(v.clone()).map_err(|e| FieldError {
-            field: "model".into(),
-            reason: e.to_string(),
-        })?,
-    };
+    let model = spec.model.clone().unwrap_or_else(ModelSpec::oc4);
     model.validate().map_err(|e| match e {
         sim::model::ModelError::Invalid { field, reason } => FieldError {
             field: format!("model.{field}"),
@@ -283,7 +277,7 @@ async fn ensure_inner(
         let payload = HydroPayload {
             hash: hash_for_payload,
             hull_volume_m3: volume,
-            database: serde_json::to_value(&db).map_err(|e| e.to_string())?,
+            database: db,
         };
         serde_json::to_string(&payload).map_err(|e| e.to_string())
     })

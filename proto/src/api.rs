@@ -9,12 +9,18 @@
 use serde::{Deserialize, Serialize};
 
 use crate::doe::{DEFAULT_LHS_SEED, GRID_LEVELS_PER_LINE, LHS_CASES};
-use crate::{Case, CaseKind, ProtoError, SeaState, SimSettings};
+use crate::envelope::{HEADING_STEP_DEG, SeaEnvelope};
+use crate::model::ModelSpec;
+use crate::{Case, CaseKind, ProtoError, SeaState, SimSettings, WaveSeeds};
 
 /// Largest grid accepted: levels per line (20³ = 8,000 cases).
 pub const MAX_GRID_LEVELS: u32 = 20;
 /// Largest LHS design accepted.
 pub const MAX_LHS_CASES: u32 = 10_000;
+/// Most replicates (seas) per damage state.
+pub const MAX_REPLICATES: u32 = 100;
+/// Most cases in one campaign (grid and LHS states times replicates).
+pub const MAX_CAMPAIGN_CASES: u64 = 200_000;
 
 /// The design of experiments of a campaign.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -29,6 +35,20 @@ pub struct DesignSpec {
     pub lhs_cases: u32,
     /// Seed of the Latin-hypercube sampling.
     pub lhs_seed: u64,
+    /// Cases per damage state, each in its own sea (1–100; more than 1 needs
+    /// `sea_state.seeds = per_case`). Replicate `r` of state `s` is index `s·R + r`.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    #[schema(minimum = 1, maximum = 100)]
+    pub replicates: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if signature
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 impl Default for DesignSpec {
@@ -38,16 +58,34 @@ impl Default for DesignSpec {
             grid_levels: GRID_LEVELS_PER_LINE,
             lhs_cases: LHS_CASES,
             lhs_seed: DEFAULT_LHS_SEED,
+            replicates: 1,
         }
     }
 }
 
 impl DesignSpec {
-    /// Every case of the design: grid first, then LHS.
+    /// Every case of the design: grid first, then LHS; each damage state
+    /// `replicates` times in a row (index `state·replicates + replicate`).
     pub fn cases(&self) -> Vec<Case> {
-        let mut cases = crate::doe::full_factorial_grid(self.grid_levels);
-        cases.extend(crate::doe::latin_hypercube(self.lhs_cases, self.lhs_seed));
-        cases
+        let replicates = self.replicates.max(1);
+        let mut states = crate::doe::full_factorial_grid(self.grid_levels);
+        states.extend(crate::doe::latin_hypercube(self.lhs_cases, self.lhs_seed));
+        states
+            .into_iter()
+            .flat_map(|state| {
+                (0..replicates).map(move |r| Case {
+                    index: state.index * replicates + r,
+                    ..state
+                })
+            })
+            .collect()
+    }
+
+    /// The damage state and replicate of case `index` of a design.
+    #[must_use]
+    pub fn state_and_replicate(&self, index: u32) -> (u32, u32) {
+        let replicates = self.replicates.max(1);
+        (index / replicates, index % replicates)
     }
 
     /// Checks the sizes.
@@ -67,6 +105,13 @@ impl DesignSpec {
                 field: "design.lhs_cases",
                 value: f64::from(self.lhs_cases),
                 reason: "must be at most 10000",
+            });
+        }
+        if !(1..=MAX_REPLICATES).contains(&self.replicates) {
+            return Err(ProtoError::OutOfRange {
+                field: "design.replicates",
+                value: f64::from(self.replicates),
+                reason: "must be in [1, 100]",
             });
         }
         if self.grid_levels == 0 && self.lhs_cases == 0 {
@@ -93,14 +138,18 @@ pub struct CampaignSpec {
     #[serde(default = "default_name")]
     #[schema(min_length = 1, max_length = 200)]
     pub name: String,
-    /// The floating system (a `sim::model::ModelSpec` as JSON); absent: the built-in
-    /// OC4 DeepCwind model.
+    /// The floating system; absent: the built-in OC4 DeepCwind model (the coordinator
+    /// fills it in, so a stored spec always has one).
     #[serde(default)]
-    #[schema(value_type = Option<Object>)]
-    pub model: Option<serde_json::Value>,
-    /// The sea state shared by every case.
+    pub model: Option<ModelSpec>,
+    /// The sea state shared by every case; with `sea_envelope`, its `seed` and
+    /// `seeds` still give the wave trains, the envelope the rest.
     #[serde(default)]
     pub sea_state: SeaState,
+    /// The range of seas each case draws its own sea state from (docs/seas.md);
+    /// absent: every case sees `sea_state`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea_envelope: Option<SeaEnvelope>,
     /// Duration, step and line discretisation.
     #[serde(default)]
     pub settings: SimSettings,
@@ -124,6 +173,7 @@ impl Default for CampaignSpec {
             name: default_name(),
             model: None,
             sea_state: SeaState::default(),
+            sea_envelope: None,
             settings: SimSettings::default(),
             design: DesignSpec::default(),
             train_when_complete: None,
@@ -132,6 +182,36 @@ impl Default for CampaignSpec {
 }
 
 impl CampaignSpec {
+    /// The sea state case `index` of design `kind` is simulated in: drawn from the
+    /// envelope when there is one, else the campaign's (with the case's own wave
+    /// train where the seeds are per case). Always `seeds: shared`: one wave train.
+    #[must_use]
+    pub fn sea_for(&self, kind: CaseKind, index: u32) -> SeaState {
+        match &self.sea_envelope {
+            Some(envelope) => envelope.sea_for(&self.sea_state, kind, index),
+            None => self.sea_state.for_case(kind, index),
+        }
+    }
+
+    /// The wave headings its hydrodynamic database must hold [deg]: the sea state's
+    /// one, or the envelope's span at [`HEADING_STEP_DEG`] (both ends included).
+    #[must_use]
+    pub fn database_headings_deg(&self) -> Vec<f64> {
+        match &self.sea_envelope {
+            None => vec![self.sea_state.heading_deg],
+            Some(envelope) => {
+                let (lo, hi) = envelope.heading_bounds_deg();
+                let intervals = ((hi - lo) / HEADING_STEP_DEG).ceil().max(0.0) as usize;
+                if intervals == 0 {
+                    return vec![lo];
+                }
+                (0..=intervals)
+                    .map(|i| lo + (hi - lo) * i as f64 / intervals as f64)
+                    .collect()
+            }
+        }
+    }
+
     /// Validates sea state, settings and design (the model is validated by whoever
     /// knows the physics).
     ///
@@ -140,8 +220,29 @@ impl CampaignSpec {
     pub fn validate(&self) -> Result<(), FieldError> {
         let at = |section: &str, e: ProtoError| FieldError::new(section, e);
         self.sea_state.validate().map_err(|e| at("sea_state", e))?;
+        if let Some(envelope) = &self.sea_envelope {
+            envelope.validate("sea_envelope").map_err(|e| at("", e))?;
+        }
         self.settings.validate().map_err(|e| at("settings", e))?;
         self.design.validate().map_err(|e| at("", e))?;
+        if self.design.replicates > 1 && self.sea_state.seeds != WaveSeeds::PerCase {
+            return Err(FieldError {
+                field: "design.replicates".into(),
+                reason: "more than one replicate needs sea_state.seeds = per_case (else \
+                         every replicate would see the same wave train)"
+                    .into(),
+            });
+        }
+        let states = u64::from(self.design.grid_levels).pow(3) + u64::from(self.design.lhs_cases);
+        if states * u64::from(self.design.replicates) > MAX_CAMPAIGN_CASES {
+            return Err(FieldError {
+                field: "design.replicates".into(),
+                reason: format!(
+                    "{states} damage states × {} replicates is more than {MAX_CAMPAIGN_CASES} cases",
+                    self.design.replicates
+                ),
+            });
+        }
         if self.name.trim().is_empty() || self.name.len() > 200 {
             return Err(FieldError {
                 field: "name".into(),
@@ -166,12 +267,12 @@ pub struct FieldError {
 
 impl FieldError {
     fn new(section: &str, e: ProtoError) -> Self {
-        let name = match &e {
+        let name: &str = match &e {
             ProtoError::ReductionOutOfRange { .. } => "reductions",
+            ProtoError::Invalid { field, .. } => field,
             ProtoError::NotFinite { field, .. }
             | ProtoError::OutOfRange { field, .. }
             | ProtoError::TooLarge { field, .. }
-            | ProtoError::Invalid { field, .. }
             | ProtoError::WrongCount { field, .. } => field,
         };
         let field = if section.is_empty() {
@@ -426,9 +527,8 @@ pub struct LeaseGrant {
     pub campaign_id: i64,
     /// The case.
     pub case: Case,
-    /// The model (a `sim::model::ModelSpec` as JSON).
-    #[schema(value_type = Object)]
-    pub model: serde_json::Value,
+    /// The floating system the case simulates.
+    pub model: ModelSpec,
     /// Sea state.
     pub sea_state: SeaState,
     /// Settings.
@@ -487,9 +587,10 @@ pub struct HydroPayload {
     pub hash: String,
     /// Displaced volume of the hull [m³].
     pub hull_volume_m3: f64,
-    /// The database (`sim::bem::database::HydroDatabase` as JSON).
+    /// The database (matrices as 36 numbers column by column, complex numbers as
+    /// `[re, im]`).
     #[schema(value_type = Object)]
-    pub database: serde_json::Value,
+    pub database: crate::hydro::HydroDatabase,
 }
 
 #[cfg(test)]
@@ -516,6 +617,77 @@ mod tests {
         .unwrap();
         assert_eq!(spec.validate().unwrap_err().field, "design.grid_levels");
         assert!(serde_json::from_str::<CampaignSpec>(r#"{"bogus": 1}"#).is_err());
+    }
+
+    #[test]
+    fn replicates_repeat_each_damage_state_in_its_own_sea() {
+        let spec: CampaignSpec = serde_json::from_str(
+            r#"{"sea_state": {"seeds": "per_case"},
+                "sea_envelope": {"hs_tp": {"from": "ranges",
+                    "hs_m": {"dist": "uniform", "min": 2, "max": 8},
+                    "tp_s": {"dist": "uniform", "min": 6, "max": 14}},
+                    "heading_deg": {"dist": "uniform", "min": -30, "max": 30}},
+                "design": {"grid_levels": 2, "lhs_cases": 3, "lhs_seed": 4, "replicates": 3}}"#,
+        )
+        .unwrap();
+        spec.validate().unwrap();
+        let cases = spec.design.cases();
+        assert_eq!(cases.len(), (8 + 3) * 3);
+        for state in cases.chunks(3) {
+            let seas: Vec<SeaState> = state
+                .iter()
+                .map(|c| spec.sea_for(c.kind, c.index))
+                .collect();
+            for (r, c) in state.iter().enumerate() {
+                assert_eq!(c.reductions, state[0].reductions, "one damage state");
+                assert_eq!(spec.design.state_and_replicate(c.index).1, r as u32);
+            }
+            assert_ne!(seas[0].seed, seas[1].seed, "its own wave train");
+            assert_ne!(seas[1].seed, seas[2].seed);
+            assert_ne!(seas[0].hs_m, seas[1].hs_m, "its own sea state");
+        }
+        // The database spans the headings at 2.5°: −30, −27.5, …, 30.
+        let headings = spec.database_headings_deg();
+        assert_eq!(headings.len(), 25);
+        assert_eq!(
+            (headings[0], headings[1], headings[24]),
+            (-30.0, -27.5, 30.0)
+        );
+        // Without an envelope and replicates, nothing changes in the stored form.
+        let plain = serde_json::to_string(&CampaignSpec::default()).unwrap();
+        assert!(!plain.contains("replicates") && !plain.contains("sea_envelope"));
+    }
+
+    #[test]
+    fn envelope_and_replicate_errors_name_the_field() {
+        let field = |json: &str| {
+            serde_json::from_str::<CampaignSpec>(json)
+                .unwrap()
+                .validate()
+                .unwrap_err()
+                .field
+        };
+        assert_eq!(
+            field(
+                r#"{"sea_envelope": {"hs_tp": {"from": "ranges",
+                "hs_m": {"dist": "uniform", "min": 5, "max": 2},
+                "tp_s": {"dist": "fixed", "value": 10}}}}"#
+            ),
+            "sea_envelope.hs_tp.hs_m.min"
+        );
+        assert_eq!(
+            field(
+                r#"{"design": {"grid_levels": 2, "lhs_cases": 0, "lhs_seed": 1, "replicates": 2}}"#
+            ),
+            "design.replicates"
+        );
+        assert_eq!(
+            field(
+                r#"{"sea_state": {"seeds": "per_case"},
+                "design": {"grid_levels": 20, "lhs_cases": 0, "lhs_seed": 1, "replicates": 100}}"#
+            ),
+            "design.replicates"
+        );
     }
 
     #[test]

@@ -44,8 +44,8 @@ pub enum ProtoError {
     /// A value that breaks a rule of its field.
     #[error("{field} {reason}")]
     Invalid {
-        /// Name of the field.
-        field: &'static str,
+        /// Name of the field (a dotted path where it is nested).
+        field: String,
         /// The rule it breaks.
         reason: String,
     },

@@ -3,8 +3,8 @@
 //! Every crate of the workspace speaks in these types: the physics engine takes a
 //! [`Case`] and returns a trace, the coordinator stores them, the trainer reads
 //! them. Its only I/O is [`trace_file`], the one reader of trace files; it has no heavy
-//! dependencies (`lz4_flex`, pure Rust,
-//! for [`packed`]).
+//! dependencies (`lz4_flex`, pure Rust, for [`packed`]; `nalgebra` and `num-complex`
+//! for the database's matrices).
 //!
 //! # Layout
 //! - [`api`]: the farm's REST wire types (campaign spec, leases, case listings).
@@ -12,6 +12,10 @@
 //!   fraction in [0, 0.9]) and [`Reductions`] (one per mooring line).
 //! - [`case`]: [`Case`], one simulation of the campaign, and its [`CaseKind`].
 //! - [`sea_state`]: [`SeaState`], the irregular long-crested sea of a campaign.
+//! - [`envelope`]: [`envelope::SeaEnvelope`], the range of seas a campaign's cases draw
+//!   their sea states from (ranges or a scatter diagram, DNV steepness limit).
+//! - [`sensor`]: [`sensor::SensorModel`], the instruments' noise, bias, drift,
+//!   quantisation and dropouts, applied when a record is read.
 //! - [`settings`]: [`SimSettings`], duration, output step and discretisation.
 //! - [`trace`]: [`Trace`], the 9-channel response of one case, and its binary and
 //!   CSV encodings.
@@ -23,6 +27,10 @@
 //! - [`trace_file`]: reading a trace file, packed or plain.
 //! - [`training`]: the training contract — hyper-parameters, request, epoch records,
 //!   scores, cross-validation, the run and its status.
+//! - [`model`]: the model file's data — environment, hull, rigid parts, members, heave
+//!   plates, the mooring line type and layout (built and validated by `sim::model`).
+//! - [`hydro`]: [`hydro::HydroDatabase`], the hull's frequency-domain coefficients as
+//!   the coordinator serves them.
 //! - [`doe`]: the design of experiments — the full-factorial grid and seeded
 //!   Latin-hypercube sampling.
 //! - [`error`]: [`ProtoError`], what validation of raw input can reject.
@@ -43,10 +51,14 @@
 pub mod api;
 pub mod case;
 pub mod doe;
+pub mod envelope;
 pub mod error;
+pub mod hydro;
+pub mod model;
 pub mod packed;
 pub mod reduction;
 pub mod sea_state;
+pub mod sensor;
 pub mod settings;
 pub mod trace;
 pub mod trace_check;

@@ -150,7 +150,7 @@ impl SeaState {
 
 /// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijection on u64 that
 /// spreads neighbouring inputs over the whole range.
-fn splitmix64(x: u64) -> u64 {
+pub(crate) fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

@@ -88,7 +88,10 @@ impl TrainConfig {
     /// # Errors
     /// The first field at fault, named.
     pub fn validate(&self) -> Result<(), ProtoError> {
-        let invalid = |field: &'static str, reason: String| ProtoError::Invalid { field, reason };
+        let invalid = |field: &'static str, reason: String| ProtoError::Invalid {
+            field: field.to_owned(),
+            reason,
+        };
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
             return Err(invalid("learning_rate", "must be > 0".into()));
         }

@@ -3,6 +3,7 @@
 
 use proto::SimSettings;
 use proto::api::{CampaignSpec, DesignSpec};
+use sim::model::{ModelFile, ModelSpec};
 use train::fit::TrainConfig;
 
 use coordinator::training::{DEFAULT_VALIDATION_FRACTION, TrainingRequest};
@@ -19,15 +20,6 @@ pub const QUICK_DURATION_S: f64 = 60.0;
 pub const SMOKE_DURATION_S: f64 = 20.0;
 /// Quick preset: upper bound on epochs (early stopping usually ends sooner).
 pub const QUICK_EPOCHS: usize = 100;
-
-/// The smoke preset's coarse OC4 model: 8 m panels and 20 frequencies (a 1 s solve).
-fn smoke_model() -> sim::model::ModelSpec {
-    let mut m = sim::model::ModelSpec::oc4();
-    m.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-    m.omega_step_rad_s = 0.1;
-    m.omega_count = 20;
-    m
-}
 
 /// A named setup.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -79,7 +71,7 @@ impl Preset {
             },
             Self::Smoke => CampaignSpec {
                 name: "smoke test (not the paper's numbers)".into(),
-                model: serde_json::to_value(smoke_model()).ok(),
+                model: Some(ModelSpec::oc4_coarse()),
                 settings: SimSettings {
                     duration_s: SMOKE_DURATION_S,
                     ..SimSettings::default()

@@ -16,6 +16,7 @@ use super::*;
 /// different optimisation levels may differ in the last bits: `powi` and friends are
 /// not specified to round identically across them.)
 fn local_trace(spec: &CampaignSpec, case: &proto::api::CaseInfo, dir: &Path) -> Vec<u8> {
+    use sim::model::BuildModel;
     let built = coarse_model()
         .build(
             0.0,

@@ -465,8 +465,11 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         .await;
         assert_eq!(info.hydro, proto::api::HydroStatus::Ready);
         assert_eq!(
-            info.spec.model.unwrap()["hull"]["mesh"],
-            "hull.gdf",
+            info.spec.model.unwrap().hull,
+            sim::model::HullSpec::Gdf {
+                mesh: "hull.gdf".into(),
+                lid: None
+            },
             "the stored spec names the file as the campaign did"
         );
         let payload: proto::api::HydroPayload =

@@ -214,11 +214,8 @@ pub fn start_worker(url: &str, dir: &Path, jobs: usize, exit_when_idle: bool) ->
 
 /// The coarse OC4 model the tests run (8 m panels, 20 frequencies: a 1 s solve).
 pub fn coarse_model() -> sim::model::ModelSpec {
-    let mut m = sim::model::ModelSpec::oc4();
-    m.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-    m.omega_step_rad_s = 0.1;
-    m.omega_count = 20;
-    m
+    use sim::model::ModelFile;
+    sim::model::ModelSpec::oc4_coarse()
 }
 
 /// A campaign spec with the coarse model, `levels`³ grid + `lhs` LHS cases of
@@ -226,7 +223,7 @@ pub fn coarse_model() -> sim::model::ModelSpec {
 pub fn small_spec(levels: u32, lhs: u32, duration_s: f64) -> CampaignSpec {
     CampaignSpec {
         name: "e2e".into(),
-        model: Some(serde_json::to_value(coarse_model()).unwrap()),
+        model: Some(coarse_model()),
         sea_state: SeaState {
             seed: 11,
             ..SeaState::default()
@@ -240,7 +237,9 @@ pub fn small_spec(levels: u32, lhs: u32, duration_s: f64) -> CampaignSpec {
             grid_levels: levels,
             lhs_cases: lhs,
             lhs_seed: 5,
+            replicates: 1,
         },
+        sea_envelope: None,
         train_when_complete: None,
     }
 }

@@ -71,7 +71,7 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
         Some("sea_state.hs_m")
     );
     let mut bad_model = small_spec(2, 0, 1.0);
-    bad_model.model.as_mut().unwrap()["parts"][0]["mass_kg"] = serde_json::json!(-5.0);
+    bad_model.model.as_mut().unwrap().parts[0].mass_kg = -5.0;
     let r = http()
         .post(format!("{url}/v1/campaigns"))
         .bearer_auth(ADMIN_TOKEN)
@@ -82,6 +82,20 @@ async fn stale_leases_bad_traces_and_bad_requests_are_refused_and_change_nothing
     assert_eq!(
         error_of(r, 422).await.field.as_deref(),
         Some("model.parts[0].mass_kg")
+    );
+    // A model of the wrong shape is refused by the typed body, naming the field.
+    let mut wrong_shape = serde_json::to_value(small_spec(2, 0, 1.0)).unwrap();
+    wrong_shape["model"]["mooring"]["lines"][0]["length_m"] = serde_json::json!("long");
+    let r = http()
+        .post(format!("{url}/v1/campaigns"))
+        .bearer_auth(ADMIN_TOKEN)
+        .json(&wrong_shape)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        error_of(r, 422).await.field.as_deref(),
+        Some("model.mooring.lines[0].length_m")
     );
     let all: Vec<serde_json::Value> = http()
         .get(format!("{url}/v1/campaigns"))

@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use rayon::prelude::*;
+use sim::model::{BuildModel, ModelFile};
 use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 use train::data::{Dataset, train_validation_split};
 use train::fit::{Checkpoints, TrainConfig, fit, score};
@@ -17,11 +18,9 @@ const DURATION_S: f64 = 60.0;
 const HELD_OUT: usize = 16;
 
 fn dataset() -> Dataset {
-    let mut spec = sim::model::ModelSpec::oc4();
-    spec.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-    spec.omega_step_rad_s = 0.1;
-    spec.omega_count = 20;
-    let model = spec.build(0.0, 10, None).unwrap();
+    let model = sim::model::ModelSpec::oc4_coarse()
+        .build(0.0, 10, None)
+        .unwrap();
     let sea = SeaInput::default();
     let cases = proto::doe::full_factorial_grid(LEVELS);
     let traces: Vec<proto::Trace> = cases
@@ -85,11 +84,9 @@ fn a_small_physics_dataset_trains_to_r2_above_0_9_per_line() {
 fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
     // A dataset folder as the coordinator exports it: 27 grid + 6 LHS cases of 30 s.
     use train::dataset_dir::{DatasetCase, write};
-    let mut spec = sim::model::ModelSpec::oc4();
-    spec.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-    spec.omega_step_rad_s = 0.1;
-    spec.omega_count = 20;
-    let model = spec.build(0.0, 10, None).unwrap();
+    let model = sim::model::ModelSpec::oc4_coarse()
+        .build(0.0, 10, None)
+        .unwrap();
     let sea = SeaInput::default();
     let mut cases = proto::doe::full_factorial_grid(3);
     cases.extend(proto::doe::latin_hypercube(6, 9));

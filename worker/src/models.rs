@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use proto::api::{HydroPayload, LeaseGrant};
-use sim::bem::database::HydroDatabase;
-use sim::model::ModelSpec;
+use sim::model::BuildModel;
 use sim::platform::simulate::CaseModel;
 use tokio::sync::Mutex;
 
@@ -32,7 +31,7 @@ impl Models {
     /// The model of a lease, built once per campaign model and segment count.
     ///
     /// # Errors
-    /// The database cannot be fetched, or the model does not parse.
+    /// The database cannot be fetched.
     pub async fn model_for(
         &self,
         client: &Client,
@@ -62,14 +61,11 @@ impl Models {
                 p
             }
         };
-        let bad = |e: &dyn std::fmt::Display| ClientError::Refused {
-            status: 200,
-            reason: e.to_string(),
-        };
-        let db: HydroDatabase = serde_json::from_value(payload.database).map_err(|e| bad(&e))?;
-        let spec: ModelSpec = serde_json::from_value(grant.model.clone()).map_err(|e| bad(&e))?;
-        let model =
-            Arc::new(spec.assemble(db, payload.hull_volume_m3, grant.settings.segments as usize));
+        let model = Arc::new(grant.model.assemble(
+            payload.database,
+            payload.hull_volume_m3,
+            grant.settings.segments as usize,
+        ));
         built.insert(key, model.clone());
         Ok(model)
     }

@@ -38,7 +38,7 @@ pub async fn create(
         .map_err(|e| ApiError::internal(&e))?
         .map_err(|_| ApiError::invalid_field("model.hull", "a file it names cannot be read"))?;
     let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg, digest);
-    spec.model = Some(serde_json::to_value(&model).map_err(|e| ApiError::internal(&e))?);
+    spec.model = Some(model);
     let (id, cases) = state.store.create_campaign(&spec, &hash).await?;
     tracing::info!(campaign = id, cases, name = %spec.name, "campaign created");
     tokio::spawn(hydro::ensure(

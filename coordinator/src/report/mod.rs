@@ -215,14 +215,11 @@ fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
     let model_name = s
         .model
         .as_ref()
-        .and_then(|m| m.get("name"))
-        .and_then(|n| n.as_str())
-        .unwrap_or("OC4 DeepCwind (built-in)");
+        .map_or("OC4 DeepCwind (built-in)", |m| m.name.as_str());
     let hull = s
         .model
         .as_ref()
-        .and_then(|m| m.get("hull"))
-        .map_or_else(|| "built-in".into(), |h| h.to_string());
+        .map_or_else(|| "built-in".into(), |m| m.hull.to_string());
     let sim_s: f64 = cases.iter().filter_map(|c| c.sim_wall_s).sum();
     let simulated = cases.iter().filter(|c| c.sim_wall_s.is_some()).count();
     let first = cases.iter().filter_map(|c| c.leased_ms).min();

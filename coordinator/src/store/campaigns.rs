@@ -5,6 +5,8 @@ use std::sync::Arc;
 
 use proto::api::{CampaignInfo, CampaignSpec, CaseStatus, HydroStatus, StatusCounts};
 
+use sim::model::{ModelFile, ModelSpec};
+
 use super::{Store, StoreError, status_of};
 use crate::now_ms;
 
@@ -18,8 +20,8 @@ const INSERT_CHUNK: usize = 200;
 pub struct CampaignMeta {
     /// The spec (model filled in).
     pub spec: CampaignSpec,
-    /// The model JSON.
-    pub model: serde_json::Value,
+    /// The model (the built-in OC4 system where the spec has none).
+    pub model: ModelSpec,
     /// Hash of its hydrodynamic database.
     pub hydro_hash: String,
 }
@@ -113,7 +115,7 @@ impl Store {
         };
         let spec: CampaignSpec =
             serde_json::from_str(&row.spec_json).map_err(|e| StoreError::Corrupt(e.to_string()))?;
-        let model = spec.model.clone().unwrap_or(serde_json::Value::Null);
+        let model = spec.model.clone().unwrap_or_else(ModelSpec::oc4);
         let meta = Arc::new(CampaignMeta {
             spec,
             model,

@@ -14,33 +14,77 @@ use crate::platform::mass::{RigidPart, assemble};
 use crate::platform::members::{AxialPlate, Member, strips};
 use crate::platform::simulate::CaseModel;
 
-use super::{HullSpec, ModelError, ModelSpec, v3};
+use super::{HullSpec, ModelError, ModelFile, ModelSpec, v3};
 
-impl ModelSpec {
+/// From a model spec to the case model the simulation runs.
+pub trait BuildModel {
     /// Builds the case model for waves travelling towards `heading_rad` with
     /// `segments` lumped-mass segments per line; the database comes from `cache_dir`
     /// when it holds one for the same inputs, else it is made and stored there.
     ///
     /// # Errors
     /// Invalid spec, unreadable hull files, a failed BEM solve.
-    pub fn build(
+    fn build(
         &self,
         heading_rad: f64,
         segments: usize,
         cache_dir: Option<&Path>,
     ) -> Result<CaseModel, ModelError> {
+        self.build_for(&[heading_rad], segments, cache_dir)
+    }
+
+    /// [`Self::build`] with a database solved at several headings [rad] (a campaign's
+    /// envelope: headings between them are interpolated).
+    ///
+    /// # Errors
+    /// As [`Self::build`].
+    fn build_for(
+        &self,
+        headings_rad: &[f64],
+        segments: usize,
+        cache_dir: Option<&Path>,
+    ) -> Result<CaseModel, ModelError>;
+
+    /// The case model around an existing database (of this spec's hull).
+    fn assemble(&self, hydro: HydroDatabase, hull_volume_m3: f64, segments: usize) -> CaseModel;
+
+    /// The hull's hydrodynamic database for one heading and its displaced volume [m³].
+    ///
+    /// # Errors
+    /// Unreadable files or a failed solve.
+    fn database(
+        &self,
+        heading_rad: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<(HydroDatabase, f64), ModelError> {
+        self.database_for(&[heading_rad], cache_dir)
+    }
+
+    /// The database at several headings [rad] (a precomputed WAMIT hull serves only
+    /// the headings its files hold).
+    ///
+    /// # Errors
+    /// As [`Self::database`], or a WAMIT hull without the headings.
+    fn database_for(
+        &self,
+        headings_rad: &[f64],
+        cache_dir: Option<&Path>,
+    ) -> Result<(HydroDatabase, f64), ModelError>;
+}
+
+impl BuildModel for ModelSpec {
+    fn build_for(
+        &self,
+        headings_rad: &[f64],
+        segments: usize,
+        cache_dir: Option<&Path>,
+    ) -> Result<CaseModel, ModelError> {
         self.validate()?;
-        let (hydro, hull_volume_m3) = self.database(heading_rad, cache_dir)?;
+        let (hydro, hull_volume_m3) = self.database_for(headings_rad, cache_dir)?;
         Ok(self.assemble(hydro, hull_volume_m3, segments))
     }
 
-    /// The case model around an existing database (of this spec's hull).
-    pub fn assemble(
-        &self,
-        hydro: HydroDatabase,
-        hull_volume_m3: f64,
-        segments: usize,
-    ) -> CaseModel {
+    fn assemble(&self, hydro: HydroDatabase, hull_volume_m3: f64, segments: usize) -> CaseModel {
         let env = self.environment;
         let rho = env.water_density_kg_m3;
         let members: Vec<Member> = self
@@ -108,27 +152,30 @@ impl ModelSpec {
         }
     }
 
-    /// The hull's hydrodynamic database for one heading and its displaced volume [m³].
-    ///
-    /// # Errors
-    /// Unreadable files or a failed solve.
-    pub fn database(
+    fn database_for(
         &self,
-        heading_rad: f64,
+        headings_rad: &[f64],
         cache_dir: Option<&Path>,
     ) -> Result<(HydroDatabase, f64), ModelError> {
+        if headings_rad.is_empty() || headings_rad.iter().any(|h| !h.is_finite()) {
+            return Err(ModelError::Invalid {
+                field: "headings".into(),
+                reason: "needs at least one finite wave heading".into(),
+            });
+        }
         let env = self.environment;
         let hydro_err = |e: &dyn std::fmt::Display| ModelError::Hydro(e.to_string());
         match &self.hull {
             HullSpec::Oc4 { panel_size_m } => {
                 let key = Oc4HydroKey {
                     omegas: self.omegas(),
-                    ..Oc4HydroKey::standard(*panel_size_m, env.water_depth_m, heading_rad)
+                    headings_rad: headings_rad.to_vec(),
+                    ..Oc4HydroKey::standard(*panel_size_m, env.water_depth_m, headings_rad[0])
                 };
                 if env != Environment::default() {
                     let hull = crate::bem::oc4::oc4_hull(*panel_size_m);
                     let lid = crate::bem::oc4::oc4_lid(*panel_size_m);
-                    return self.solve_cached(&hull, Some(&lid), heading_rad, cache_dir);
+                    return solve_cached(self, &hull, Some(&lid), headings_rad, cache_dir);
                 }
                 crate::bem::database::oc4_database_cached(&key, cache_dir)
                     .map_err(|e| hydro_err(&e))
@@ -140,7 +187,7 @@ impl ModelSpec {
                     .map(|p| crate::bem::gdf::read_gdf(p))
                     .transpose()
                     .map_err(|e| hydro_err(&e))?;
-                self.solve_cached(&hull, lid.as_ref(), heading_rad, cache_dir)
+                solve_cached(self, &hull, lid.as_ref(), headings_rad, cache_dir)
             }
             HullSpec::Wamit {
                 dir,
@@ -150,66 +197,79 @@ impl ModelSpec {
                 let db =
                     crate::bem::wamit::read(dir, stem, env.water_density_kg_m3, env.gravity_m_s2)
                         .map_err(|e| hydro_err(&e))?;
+                if let Some(h) = headings_rad
+                    .iter()
+                    .find(|&&h| crate::platform::simulate::heading_weights(&db, h).is_err())
+                {
+                    return Err(ModelError::Invalid {
+                        field: "hull".into(),
+                        reason: format!(
+                            "the WAMIT files hold headings {:?} deg, not {:.3} deg",
+                            db.headings_rad
+                                .iter()
+                                .map(|h| h.to_degrees())
+                                .collect::<Vec<_>>(),
+                            h.to_degrees()
+                        ),
+                    });
+                }
                 Ok((db, *displaced_volume_m3))
             }
         }
     }
-
-    /// Solves `hull` (and `lid`) at this spec's frequencies, cached under a hash of the
-    /// panels, environment, frequencies, heading and solver version.
-    fn solve_cached(
-        &self,
-        hull: &Mesh,
-        lid: Option<&Mesh>,
-        heading_rad: f64,
-        cache_dir: Option<&Path>,
-    ) -> Result<(HydroDatabase, f64), ModelError> {
-        let env = self.environment;
-        let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;
-        let mut bytes = Vec::new();
-        for mesh in std::iter::once(hull).chain(lid) {
-            for p in &mesh.panels {
-                for v in &p.vertices {
-                    for c in v.iter() {
-                        bytes.extend_from_slice(&c.to_le_bytes());
-                    }
-                }
-            }
-            bytes.push(0xff);
-        }
-        for x in [
-            env.gravity_m_s2,
-            env.water_density_kg_m3,
-            env.water_depth_m,
-            heading_rad,
-        ]
-        .iter()
-        .chain(&self.omegas())
-        {
-            bytes.extend_from_slice(&x.to_le_bytes());
-        }
-        bytes.extend_from_slice(&SOLVER_VERSION.to_le_bytes());
-        let path = cache_dir.map(|d| d.join(format!("hydro-{:016x}.json", fnv1a(&bytes))));
-        if let Some(db) = path.as_deref().and_then(crate::bem::database::read_cache) {
-            return Ok((db, volume));
-        }
-        let db = HydroDatabase::compute(
-            hull,
-            lid,
-            &env,
-            env.water_depth_m,
-            &self.omegas(),
-            &[heading_rad],
-        )
-        .map_err(|e| ModelError::Hydro(e.to_string()))?;
-        if let Some(p) = &path {
-            crate::bem::database::write_cache(p, &db);
-        }
-        Ok((db, volume))
-    }
 }
 
-/// Builds the OC4 case model of docs/oc4.md ([`ModelSpec::oc4`], or
+/// The built-in solver's database of `hull` (and `lid`) for `spec`'s environment and
+/// frequencies, read from or written to `cache_dir` under a hash of every input.
+fn solve_cached(
+    spec: &ModelSpec,
+    hull: &Mesh,
+    lid: Option<&Mesh>,
+    headings_rad: &[f64],
+    cache_dir: Option<&Path>,
+) -> Result<(HydroDatabase, f64), ModelError> {
+    let env = spec.environment;
+    let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;
+    let mut bytes = Vec::new();
+    for mesh in std::iter::once(hull).chain(lid) {
+        for p in &mesh.panels {
+            for v in &p.vertices {
+                for c in v.iter() {
+                    bytes.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+        }
+        bytes.push(0xff);
+    }
+    // One heading hashes as it always has (existing caches stay valid).
+    for x in [env.gravity_m_s2, env.water_density_kg_m3, env.water_depth_m]
+        .iter()
+        .chain(headings_rad)
+        .chain(&spec.omegas())
+    {
+        bytes.extend_from_slice(&x.to_le_bytes());
+    }
+    bytes.extend_from_slice(&SOLVER_VERSION.to_le_bytes());
+    let path = cache_dir.map(|d| d.join(format!("hydro-{:016x}.json", fnv1a(&bytes))));
+    if let Some(db) = path.as_deref().and_then(crate::bem::database::read_cache) {
+        return Ok((db, volume));
+    }
+    let db = crate::bem::database::compute(
+        hull,
+        lid,
+        &env,
+        env.water_depth_m,
+        &spec.omegas(),
+        headings_rad,
+    )
+    .map_err(|e| ModelError::Hydro(e.to_string()))?;
+    if let Some(p) = &path {
+        crate::bem::database::write_cache(p, &db);
+    }
+    Ok((db, volume))
+}
+
+/// Builds the OC4 case model of docs/oc4.md ([`ModelFile::oc4`], or
 /// its platform-only variant) from a hydrodynamic database of the
 /// `oc4_hull(panel_size)` mesh in depth `depth_m`.
 pub fn oc4_model(

@@ -1,7 +1,7 @@
 //! The model file: everything that defines a floating system, as data a user can read,
 //! edit and version (TOML on disk, JSON inside a campaign spec).
 //!
-//! [`ModelSpec::oc4`] is the built-in OC4 DeepCwind system of docs/oc4.md: platform
+//! [`ModelFile::oc4`] is the built-in OC4 DeepCwind system of docs/oc4.md: platform
 //! with rigid tower and parked RNA, the large-volume hull solved by the built-in BEM,
 //! the Morison members and heave plates, the three catenary lines. `moorsim model
 //! --write model.toml` writes it; `moorsim case --model model.toml` reads it back. A
@@ -10,36 +10,43 @@
 //! (delete the tower and RNA for platform-only: the static solver then finds the new,
 //! higher equilibrium), the members, the line type and layout.
 //!
-//! [`ModelSpec::build`] turns a spec into the [`CaseModel`] the simulation runs; the
+//! [`BuildModel::build`] turns a spec into the [`CaseModel`] the simulation runs; the
 //! hydrodynamic database is solved once and cached on disk under a hash of every input
 //! that changes it (hull, environment, frequencies, heading, solver version).
 //!
-//! Here: the spec's types, their defaults, the TOML round trip and the validation;
-//! `build` assembles a case model and its database.
+//! The spec's data types are the contract's ([`proto::model`]), so that the coordinator
+//! and the workers carry them typed; here the engine's half: [`ModelFile`] (the built-in
+//! system, the TOML round trip, the validation against the physics) and
+//! [`BuildModel`] (a case model and its database).
 //!
 //! Positions are `[x, y, z]` in metres in the body frame (origin at the still-water
 //! line on the centreline, z up) unless named `anchor` (earth frame).
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 mod build;
 #[cfg(test)]
 mod tests;
 
-pub use build::oc4_model;
+pub use build::{BuildModel, oc4_model};
+pub use proto::model::{
+    DEFAULT_SLENDER_DIAMETER_M, HullSpec, LineSpec, MemberSpec, ModelSpec, MooringSpec, PartSpec,
+    PlateSpec,
+};
 
 use crate::environment::Environment;
 use crate::math::Vec3;
 use crate::mooring::MooringSystem;
-use crate::mooring::properties::LineProperties;
 use crate::mooring::system::LineLayout;
 
-/// Members thinner than this [m] are not in a BEM mesh of the hull: their buoyancy is
-/// added as a point buoyancy (the OC4 pontoons and braces, D = 1.6 m).
-pub const DEFAULT_SLENDER_DIAMETER_M: f64 = 2.0;
+/// Panel size of the coarse OC4 model [m].
+pub const COARSE_PANEL_SIZE_M: f64 = 8.0;
+/// Frequency step of the coarse OC4 model [rad/s].
+pub const COARSE_OMEGA_STEP_RAD_S: f64 = 0.1;
+/// Frequencies of the coarse OC4 model (0.1 to 2.0 rad/s).
+pub const COARSE_OMEGA_COUNT: usize = 20;
 
 /// Errors of loading or building a model.
 #[derive(Debug, Error)]
@@ -75,160 +82,49 @@ fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ModelError {
     }
 }
 
-/// Where the hull's frequency-domain hydrodynamics come from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
-pub enum HullSpec {
-    /// The built-in OC4 mesh (with interior lids) at `panel_size_m`, solved by the
-    /// built-in BEM.
-    Oc4 {
-        /// Target panel size [m].
-        panel_size_m: f64,
-    },
-    /// A WAMIT `.gdf` mesh (low-order panels, ISX/ISY honoured) solved by the built-in
-    /// BEM, with an optional interior-lid `.gdf` against irregular frequencies.
-    Gdf {
-        /// The hull mesh.
-        mesh: PathBuf,
-        /// The interior free-surface lid mesh.
-        #[serde(default)]
-        lid: Option<PathBuf>,
-    },
-    /// Precomputed WAMIT output `dir/stem.1`, `.3`, `.hst` (first heading used; no
-    /// Kochin functions, hence no second-order drift).
-    Wamit {
-        /// Folder of the files.
-        dir: PathBuf,
-        /// File stem.
-        stem: String,
-        /// Displaced volume of the hull the files describe [m³] (WAMIT `.out` VOLX).
-        displaced_volume_m3: f64,
-    },
-}
-
-/// A rigid part of the floating body.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PartSpec {
-    /// Name (for people).
-    pub name: String,
-    /// Mass [kg].
-    pub mass_kg: f64,
-    /// Centre of mass [m], body frame.
-    pub cm_m: [f64; 3],
-    /// Inertia about the part's centre of mass: Ixx, Iyy, Izz [kg·m²].
-    #[serde(default)]
-    pub inertia_kg_m2: [f64; 3],
-}
-
-/// A slender Morison member (drag on the transverse relative velocity).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MemberSpec {
-    /// End A [m].
-    pub a_m: [f64; 3],
-    /// End B [m].
-    pub b_m: [f64; 3],
-    /// Diameter [m].
-    pub diameter_m: f64,
-    /// Transverse drag coefficient [-].
-    pub cd: f64,
-}
-
-/// A heave plate: quadratic drag on the axial relative velocity.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlateSpec {
-    /// Centre of the plate [m].
-    pub point_m: [f64; 3],
-    /// Plate normal (unit vector after normalisation).
-    pub axis: [f64; 3],
-    /// Plate area [m²].
-    pub area_m2: f64,
-    /// Axial drag coefficient [-].
-    pub cd: f64,
-}
-
-/// One mooring line.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LineSpec {
-    /// Anchor [m], earth frame.
-    pub anchor_m: [f64; 3],
-    /// Fairlead [m], body frame.
-    pub fairlead_m: [f64; 3],
-    /// Unstretched length [m].
-    pub length_m: f64,
-}
-
-/// The mooring system: one line type, any number of lines (damage reductions apply to
-/// lines 1–3 in order).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MooringSpec {
-    /// The line type.
-    pub line_type: LineProperties,
-    /// The lines.
-    pub lines: Vec<LineSpec>,
-}
-
-/// A whole floating system.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModelSpec {
-    /// Name (for people and reports).
-    pub name: String,
-    /// Gravity, water density, depth.
-    pub environment: Environment,
-    /// Hull hydrodynamics.
-    pub hull: HullSpec,
-    /// Frequency step of the database [rad/s]: it is solved at `i·Δω`, `i = 1..=n`
-    /// (built-in BEM only).
-    #[serde(default = "default_omega_step")]
-    pub omega_step_rad_s: f64,
-    /// Number of database frequencies `n`.
-    #[serde(default = "default_omega_count")]
-    pub omega_count: usize,
-    /// Rigid parts (platform, tower, RNA …).
-    pub parts: Vec<PartSpec>,
-    /// Members thinner than this [m] are outside the BEM mesh: their buoyancy is added.
-    #[serde(default = "default_slender")]
-    pub slender_diameter_m: f64,
-    /// Morison members.
-    pub members: Vec<MemberSpec>,
-    /// Heave plates.
-    pub heave_plates: Vec<PlateSpec>,
-    /// Mooring lines (empty: a free-floating body).
-    pub mooring: MooringSpec,
-    /// Mean and slowly varying second-order drift (Newman) when the database has
-    /// Kochin functions.
-    #[serde(default = "default_true")]
-    pub second_order_drift: bool,
-}
-
-fn default_omega_step() -> f64 {
-    crate::bem::database::DEFAULT_OMEGA_STEP_RAD_S
-}
-
-fn default_omega_count() -> usize {
-    crate::bem::database::DEFAULT_OMEGA_COUNT
-}
-
-fn default_slender() -> f64 {
-    DEFAULT_SLENDER_DIAMETER_M
-}
-
-fn default_true() -> bool {
-    true
-}
-
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::from(a)
 }
 
-impl ModelSpec {
+/// The physics engine's half of the model file: the built-in OC4 system, the TOML
+/// round trip and the validation against the physics.
+pub trait ModelFile: Sized {
     /// The OC4 DeepCwind system of docs/oc4.md with the default panel size.
-    pub fn oc4() -> Self {
+    fn oc4() -> Self;
+    /// The OC4 platform without tower and RNA.
+    fn oc4_platform_only() -> Self;
+    /// The OC4 system on a coarse mesh and frequency grid ([`COARSE_PANEL_SIZE_M`],
+    /// [`COARSE_OMEGA_COUNT`] × [`COARSE_OMEGA_STEP_RAD_S`]): a one-second solve, for
+    /// the smoke preset and the end-to-end tests, not for numbers.
+    fn oc4_coarse() -> Self;
+    /// Parses a TOML model file.
+    ///
+    /// # Errors
+    /// Syntax errors, unknown fields, or [`Self::validate`] failures.
+    fn from_toml(text: &str) -> Result<Self, ModelError>;
+    /// The model as TOML.
+    ///
+    /// # Errors
+    /// Only if serialisation fails (non-finite numbers).
+    fn to_toml(&self) -> Result<String, ModelError>;
+    /// Reads a TOML model file; relative paths inside it are taken relative to the
+    /// file's folder.
+    ///
+    /// # Errors
+    /// As [`Self::from_toml`], or the file cannot be read.
+    fn load(path: &Path) -> Result<Self, ModelError>;
+    /// Checks every number for range and finiteness, and the mooring for a static
+    /// solution.
+    ///
+    /// # Errors
+    /// The first field at fault.
+    fn validate(&self) -> Result<(), ModelError>;
+    /// The intact mooring system.
+    fn mooring_system(&self) -> MooringSystem;
+}
+
+impl ModelFile for ModelSpec {
+    fn oc4() -> Self {
         use crate::bem::oc4::{BASE_COLUMN_RADIUS_M, DEFAULT_PANEL_SIZE_M, KEEL_DEPTH_M};
         use crate::mooring::oc4::{OC4_ANCHORS_M, OC4_FAIRLEADS_M, OC4_LINE_LENGTH_M};
         use crate::platform::mass as m;
@@ -249,8 +145,8 @@ impl ModelSpec {
             hull: HullSpec::Oc4 {
                 panel_size_m: DEFAULT_PANEL_SIZE_M,
             },
-            omega_step_rad_s: default_omega_step(),
-            omega_count: default_omega_count(),
+            omega_step_rad_s: proto::model::DEFAULT_OMEGA_STEP_RAD_S,
+            omega_count: proto::model::DEFAULT_OMEGA_COUNT,
             parts: vec![
                 PartSpec {
                     name: "platform".into(),
@@ -287,7 +183,7 @@ impl ModelSpec {
                 })
                 .collect(),
             mooring: MooringSpec {
-                line_type: LineProperties::oc4(),
+                line_type: crate::mooring::properties::oc4_line_type(),
                 lines: (0..3)
                     .map(|i| LineSpec {
                         anchor_m: OC4_ANCHORS_M[i],
@@ -300,38 +196,34 @@ impl ModelSpec {
         }
     }
 
-    /// The OC4 platform without tower and RNA.
-    pub fn oc4_platform_only() -> Self {
+    fn oc4_platform_only() -> Self {
         let mut spec = Self::oc4();
         spec.name = "OC4 DeepCwind semi-submersible (platform only)".into();
         spec.parts.retain(|p| p.name == "platform");
         spec
     }
 
-    /// Parses a TOML model file.
-    ///
-    /// # Errors
-    /// Syntax errors, unknown fields, or [`Self::validate`] failures.
-    pub fn from_toml(text: &str) -> Result<Self, ModelError> {
+    fn oc4_coarse() -> Self {
+        let mut spec = Self::oc4();
+        spec.hull = HullSpec::Oc4 {
+            panel_size_m: COARSE_PANEL_SIZE_M,
+        };
+        spec.omega_step_rad_s = COARSE_OMEGA_STEP_RAD_S;
+        spec.omega_count = COARSE_OMEGA_COUNT;
+        spec
+    }
+
+    fn from_toml(text: &str) -> Result<Self, ModelError> {
         let spec: Self = toml::from_str(text).map_err(|e| ModelError::Parse(e.to_string()))?;
         spec.validate()?;
         Ok(spec)
     }
 
-    /// The model as TOML.
-    ///
-    /// # Errors
-    /// Only if serialisation fails (non-finite numbers).
-    pub fn to_toml(&self) -> Result<String, ModelError> {
+    fn to_toml(&self) -> Result<String, ModelError> {
         toml::to_string(self).map_err(|e| ModelError::Parse(e.to_string()))
     }
 
-    /// Reads a TOML model file; relative paths inside it are taken relative to the
-    /// file's folder.
-    ///
-    /// # Errors
-    /// As [`Self::from_toml`], or the file cannot be read.
-    pub fn load(path: &Path) -> Result<Self, ModelError> {
+    fn load(path: &Path) -> Result<Self, ModelError> {
         let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             path: path.to_owned(),
             source,
@@ -356,11 +248,7 @@ impl ModelSpec {
         Ok(spec)
     }
 
-    /// Checks every number for range and finiteness.
-    ///
-    /// # Errors
-    /// The first field at fault.
-    pub fn validate(&self) -> Result<(), ModelError> {
+    fn validate(&self) -> Result<(), ModelError> {
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -448,13 +336,7 @@ impl ModelSpec {
         Ok(())
     }
 
-    /// The database frequencies [rad/s].
-    pub fn omegas(&self) -> Vec<f64> {
-        crate::bem::database::uniform_omegas(self.omega_step_rad_s, self.omega_count)
-    }
-
-    /// The intact mooring system.
-    pub fn mooring_system(&self) -> MooringSystem {
+    fn mooring_system(&self) -> MooringSystem {
         let mut env = self.environment;
         // The lines see the same seabed as the hull.
         env.water_depth_m = self.environment.water_depth_m;

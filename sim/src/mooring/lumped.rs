@@ -137,7 +137,7 @@ impl LumpedLine {
         stiffness_factor: f64,
         params: LumpedLineParams,
     ) -> Result<Self, MooringError> {
-        props.validate(env)?;
+        crate::mooring::properties::validate(props, env)?;
         if params.segments == 0 {
             return Err(MooringError::invalid("segments", 0.0, "must be >= 1"));
         }

@@ -6,7 +6,6 @@ use proto::Reductions;
 
 use crate::environment::Environment;
 use crate::math::Vec3;
-use crate::mooring::LineProperties;
 use crate::mooring::system::{LineLayout, MooringSystem};
 
 /// Unstretched line length of the OC4 report and the paper's Table 1 [m].
@@ -42,7 +41,7 @@ impl MooringSystem {
     pub fn oc4(length_m: f64, reductions: &Reductions) -> Self {
         Self {
             env: Environment::default(),
-            props: LineProperties::oc4(),
+            props: crate::mooring::properties::oc4_line_type(),
             lines: oc4_layout(length_m).to_vec(),
             stiffness_factors: reductions.stiffness_factors().to_vec(),
         }

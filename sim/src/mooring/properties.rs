@@ -1,6 +1,8 @@
-//! Material and hydrodynamic properties of a mooring line type.
+//! Material and hydrodynamic properties of a mooring line type: the OC4 chain and the
+//! physical checks of any line type (the data type is the model file's,
+//! [`proto::model::LineProperties`]).
 
-use serde::{Deserialize, Serialize};
+pub use proto::model::LineProperties;
 
 use crate::environment::Environment;
 use crate::mooring::MooringError;
@@ -27,107 +29,66 @@ pub const OC4_SEABED_STIFFNESS_PA_M: f64 = 3.0e6;
 /// Seabed contact damping [Pa·s/m] (MoorDyn `cbot` of the OpenFAST model).
 pub const OC4_SEABED_DAMPING_PA_S_M: f64 = 3.0e5;
 
-/// One line type: structure, hydrodynamic coefficients and seabed contact.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LineProperties {
-    /// Volume-equivalent diameter [m].
-    pub diameter_m: f64,
-    /// Mass per unit unstretched length in air [kg/m].
-    pub mass_per_length_kg_m: f64,
-    /// Axial stiffness of the intact line EA [N].
-    pub ea_n: f64,
-    /// Transverse (normal) drag coefficient [-], on area `d·l`.
-    pub cd_normal: f64,
-    /// Transverse added-mass coefficient [-].
-    pub ca_normal: f64,
-    /// Axial (tangential) drag coefficient [-], on area `π·d·l` (MoorDyn convention).
-    pub cd_axial: f64,
-    /// Axial added-mass coefficient [-].
-    pub ca_axial: f64,
-    /// Internal axial damping, fraction of critical of the highest axial mode [-].
-    pub internal_damping_ratio: f64,
-    /// Seabed contact stiffness per unit contact area [Pa/m].
-    pub seabed_stiffness_pa_m: f64,
-    /// Seabed contact damping per unit contact area [Pa·s/m].
-    pub seabed_damping_pa_s_m: f64,
-    /// Coulomb friction coefficient on the seabed for the quasi-static catenary [-]
-    /// (0 = none, as the OpenFAST OC4 model).
-    pub seabed_friction: f64,
+/// The OC4 DeepCwind chain of docs/oc4.md (OpenFAST MoorDyn coefficients).
+pub fn oc4_line_type() -> LineProperties {
+    LineProperties {
+        diameter_m: OC4_DIAMETER_M,
+        mass_per_length_kg_m: OC4_MASS_PER_LENGTH_KG_M,
+        ea_n: OC4_EA_N,
+        cd_normal: OC4_CD_NORMAL,
+        ca_normal: OC4_CA_NORMAL,
+        cd_axial: OC4_CD_AXIAL,
+        ca_axial: OC4_CA_AXIAL,
+        internal_damping_ratio: OC4_INTERNAL_DAMPING_RATIO,
+        seabed_stiffness_pa_m: OC4_SEABED_STIFFNESS_PA_M,
+        seabed_damping_pa_s_m: OC4_SEABED_DAMPING_PA_S_M,
+        seabed_friction: 0.0,
+    }
 }
 
-impl LineProperties {
-    /// The OC4 DeepCwind chain of docs/oc4.md (OpenFAST MoorDyn coefficients).
-    pub fn oc4() -> Self {
-        Self {
-            diameter_m: OC4_DIAMETER_M,
-            mass_per_length_kg_m: OC4_MASS_PER_LENGTH_KG_M,
-            ea_n: OC4_EA_N,
-            cd_normal: OC4_CD_NORMAL,
-            ca_normal: OC4_CA_NORMAL,
-            cd_axial: OC4_CD_AXIAL,
-            ca_axial: OC4_CA_AXIAL,
-            internal_damping_ratio: OC4_INTERNAL_DAMPING_RATIO,
-            seabed_stiffness_pa_m: OC4_SEABED_STIFFNESS_PA_M,
-            seabed_damping_pa_s_m: OC4_SEABED_DAMPING_PA_S_M,
-            seabed_friction: 0.0,
+/// Checks that every property of `line` is finite and physical in `env`.
+///
+/// # Errors
+/// [`MooringError::InvalidParameter`] naming the first property at fault.
+pub fn validate(line: &LineProperties, env: &Environment) -> Result<(), MooringError> {
+    let positive = [
+        ("diameter_m", line.diameter_m),
+        ("mass_per_length_kg_m", line.mass_per_length_kg_m),
+        ("ea_n", line.ea_n),
+    ];
+    for (name, value) in positive {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(MooringError::invalid(name, value, "must be finite and > 0"));
         }
     }
-
-    /// Cross-section area `π d²/4` [m²].
-    pub fn area_m2(&self) -> f64 {
-        std::f64::consts::PI * self.diameter_m * self.diameter_m / 4.0
-    }
-
-    /// Weight in water per unit length `(m − ρA)·g` [N/m].
-    pub fn submerged_weight_n_m(&self, env: &Environment) -> f64 {
-        (self.mass_per_length_kg_m - env.water_density_kg_m3 * self.area_m2()) * env.gravity_m_s2
-    }
-
-    /// Checks that every property is finite and physical.
-    ///
-    /// # Errors
-    /// [`MooringError::InvalidParameter`] naming the first property at fault.
-    pub fn validate(&self, env: &Environment) -> Result<(), MooringError> {
-        let positive = [
-            ("diameter_m", self.diameter_m),
-            ("mass_per_length_kg_m", self.mass_per_length_kg_m),
-            ("ea_n", self.ea_n),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(MooringError::invalid(name, value, "must be finite and > 0"));
-            }
-        }
-        let non_negative = [
-            ("cd_normal", self.cd_normal),
-            ("ca_normal", self.ca_normal),
-            ("cd_axial", self.cd_axial),
-            ("ca_axial", self.ca_axial),
-            ("internal_damping_ratio", self.internal_damping_ratio),
-            ("seabed_stiffness_pa_m", self.seabed_stiffness_pa_m),
-            ("seabed_damping_pa_s_m", self.seabed_damping_pa_s_m),
-            ("seabed_friction", self.seabed_friction),
-        ];
-        for (name, value) in non_negative {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(MooringError::invalid(
-                    name,
-                    value,
-                    "must be finite and >= 0",
-                ));
-            }
-        }
-        let w = self.submerged_weight_n_m(env);
-        if w <= 0.0 {
+    let non_negative = [
+        ("cd_normal", line.cd_normal),
+        ("ca_normal", line.ca_normal),
+        ("cd_axial", line.cd_axial),
+        ("ca_axial", line.ca_axial),
+        ("internal_damping_ratio", line.internal_damping_ratio),
+        ("seabed_stiffness_pa_m", line.seabed_stiffness_pa_m),
+        ("seabed_damping_pa_s_m", line.seabed_damping_pa_s_m),
+        ("seabed_friction", line.seabed_friction),
+    ];
+    for (name, value) in non_negative {
+        if !(value.is_finite() && value >= 0.0) {
             return Err(MooringError::invalid(
-                "submerged_weight_n_m",
-                w,
-                "the line must be heavier than the water it displaces",
+                name,
+                value,
+                "must be finite and >= 0",
             ));
         }
-        Ok(())
     }
+    let w = line.submerged_weight_n_m(env);
+    if w <= 0.0 {
+        return Err(MooringError::invalid(
+            "submerged_weight_n_m",
+            w,
+            "the line must be heavier than the water it displaces",
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -138,7 +99,7 @@ mod tests {
     fn oc4_apparent_mass_matches_the_oc4_report() {
         // OC4 report (Robertson et al. 2014) Table 4-1: mass in water 108.63 kg/m.
         let env = Environment::default();
-        let apparent = LineProperties::oc4().submerged_weight_n_m(&env) / env.gravity_m_s2;
+        let apparent = oc4_line_type().submerged_weight_n_m(&env) / env.gravity_m_s2;
         assert!((apparent - 108.63).abs() < 0.01, "{apparent}");
     }
 }

@@ -72,7 +72,7 @@ impl MooringSystem {
     /// # Errors
     /// The first invalid parameter.
     pub fn validate(&self) -> Result<(), MooringError> {
-        self.props.validate(&self.env)?;
+        crate::mooring::properties::validate(&self.props, &self.env)?;
         if self.stiffness_factors.len() != self.lines.len() {
             return Err(MooringError::invalid(
                 "stiffness_factors",

@@ -217,10 +217,8 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
     use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
     let dir = std::env::temp_dir().join(format!("moorsim-bits-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut spec = sim::model::ModelSpec::oc4();
-    spec.hull = sim::model::HullSpec::Oc4 { panel_size_m: 8.0 };
-    spec.omega_step_rad_s = 0.1;
-    spec.omega_count = 20;
+    use sim::model::{BuildModel, ModelFile};
+    let spec = sim::model::ModelSpec::oc4_coarse();
     let toml = dir.join("m.toml");
     std::fs::write(&toml, spec.to_toml().unwrap()).unwrap();
     let out = dir.join("t.bin");

@@ -15,7 +15,7 @@
 
 use proto::{CaseKind, Reductions, SeaState, SimSettings, WaveSeeds};
 use sha2::{Digest, Sha256};
-use sim::model::{HullSpec, ModelSpec};
+use sim::model::{BuildModel, ModelFile, ModelSpec};
 use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate};
 
 /// Length of each recorded case [s]: past the 20 s wave ramp, short enough for CI.
@@ -23,11 +23,7 @@ const GOLDEN_DURATION_S: f64 = 30.0;
 
 /// The smoke preset's model: OC4 with 8 m panels and 20 frequencies.
 fn smoke_model() -> ModelSpec {
-    let mut m = ModelSpec::oc4();
-    m.hull = HullSpec::Oc4 { panel_size_m: 8.0 };
-    m.omega_step_rad_s = 0.1;
-    m.omega_count = 20;
-    m
+    ModelSpec::oc4_coarse()
 }
 
 /// One recorded case: its damage, its design position, the campaign sea and the digest.

@@ -1,6 +1,5 @@
 //! OC4 hull hydrostatics, WAMIT and GDF round trips, and the `moorsim hydro`/`mesh` CLI.
 
-use sim::bem::database::HydroDatabase;
 use sim::bem::gdf::{read_gdf, write_gdf};
 use sim::bem::hydrostatics::{Hydrostatics, MassModel};
 use sim::bem::mesh::hemisphere;
@@ -81,7 +80,7 @@ fn oc4_mesh_and_lid_lie_below_the_free_surface_with_outward_normals() {
 fn wamit_files_round_trip_to_the_printed_digits() {
     let env = Environment::default();
     let hull = hemisphere(1.0, 6, 24);
-    let db = HydroDatabase::compute(
+    let db = sim::bem::database::compute(
         &hull,
         None,
         &env,

@@ -8,6 +8,7 @@ mod bem;
 mod case;
 mod cli;
 mod golden;
+mod heading;
 mod hydro_io;
 mod mooring;
 mod radiation;

@@ -3,6 +3,7 @@
 use anyhow::Context;
 use clap::Args;
 use proto::Reductions;
+use sim::model::{BuildModel, ModelFile};
 use sim::mooring::MooringSystem;
 use sim::mooring::oc4::OC4_LINE_LENGTH_M;
 

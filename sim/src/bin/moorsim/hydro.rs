@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use sim::bem::database::HydroDatabase;
 use sim::bem::gdf::{read_gdf, write_gdf};
 use sim::bem::hydrostatics::Hydrostatics;
 use sim::bem::oc4::{DEFAULT_PANEL_SIZE_M, oc4_hull, oc4_lid};
@@ -126,7 +125,7 @@ pub fn run_hydro(args: &HydroArgs) -> anyhow::Result<()> {
         hs.restoring_buoyancy[(4, 4)],
     );
     let start = Instant::now();
-    let db = HydroDatabase::compute(&hull, lid.as_ref(), &env, depth_m, &omegas, &headings)
+    let db = sim::bem::database::compute(&hull, lid.as_ref(), &env, depth_m, &omegas, &headings)
         .context("BEM solve failed")?;
     let wall = start.elapsed();
     std::fs::create_dir_all(&args.out)

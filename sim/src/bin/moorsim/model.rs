@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use sim::model::ModelSpec;
+use sim::model::{ModelFile, ModelSpec};
 
 /// Arguments of `moorsim model`.
 #[derive(Debug, clap::Args)]

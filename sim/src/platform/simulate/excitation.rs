@@ -8,7 +8,7 @@ use crate::bem::database::HydroDatabase;
 use crate::math::Vec6;
 use crate::waves::WaveComponents;
 
-use super::sea::ramp;
+use super::sea::{HeadingWeights, ramp};
 
 /// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for database heading
 /// `heading`; zero outside the band.
@@ -28,12 +28,27 @@ pub(super) fn excitation_at(db: &HydroDatabase, omega: f64, heading: usize) -> [
     std::array::from_fn(|j| a[j] * (1.0 - f) + b[j] * f)
 }
 
+/// The excitation at `omega` for a heading on or between database headings: linear
+/// in heading (real and imaginary parts), exactly the database's on one of them.
+pub(super) fn excitation_between(
+    db: &HydroDatabase,
+    omega: f64,
+    heading: &HeadingWeights,
+) -> [Complex64; 6] {
+    let lower = excitation_at(db, omega, heading.lower);
+    if heading.lower == heading.upper {
+        return lower;
+    }
+    let upper = excitation_at(db, omega, heading.upper);
+    std::array::from_fn(|j| heading.blend(lower[j], upper[j]))
+}
+
 /// First-order excitation `Σ a_i Re{X(ω_i) e^{−i(ω_i t + ε_i)}}` ramped in over
-/// `ramp_s`, at `t = n dt/2` for `n = 0..=2 steps` (database heading `heading`).
+/// `ramp_s`, at `t = n dt/2` for `n = 0..=2 steps`.
 pub(super) fn first_order(
     db: &HydroDatabase,
     waves: &WaveComponents,
-    heading: usize,
+    heading: &HeadingWeights,
     dt_s: f64,
     steps: usize,
     ramp_s: f64,
@@ -41,7 +56,7 @@ pub(super) fn first_order(
     let xs: Vec<[Complex64; 6]> = waves
         .omega
         .iter()
-        .map(|&w| excitation_at(db, w, heading))
+        .map(|&w| excitation_between(db, w, heading))
         .collect();
     let half_rotation: Vec<Complex64> = waves
         .omega

@@ -9,6 +9,7 @@ use crate::math::Mat6;
 use super::case_model::damaged_mooring;
 use super::equilibrium::static_equilibrium;
 use super::excitation::excitation_at;
+use super::sea::HeadingWeights;
 use super::{CaseModel, SimError};
 
 /// Frequency-domain response amplitude operator at `omega` for heading index 0:
@@ -79,8 +80,27 @@ pub fn mean_drift_coefficients(
     drift_coefficients_for(model, reductions, 0)
 }
 
+/// [`mean_drift_coefficients`] for a heading on or between database headings: linear
+/// in heading between the two bracketing headings' coefficients.
+pub(super) fn drift_coefficients_between(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    heading: &HeadingWeights,
+) -> Result<Vec<[f64; 3]>, SimError> {
+    let lower = drift_coefficients_for(model, reductions, heading.lower)?;
+    if heading.lower == heading.upper {
+        return Ok(lower);
+    }
+    let upper = drift_coefficients_for(model, reductions, heading.upper)?;
+    Ok(lower
+        .iter()
+        .zip(&upper)
+        .map(|(a, b)| std::array::from_fn(|d| heading.blend(a[d], b[d])))
+        .collect())
+}
+
 /// [`mean_drift_coefficients`] for database heading index `ih`.
-pub(super) fn drift_coefficients_for(
+fn drift_coefficients_for(
     model: &CaseModel,
     reductions: &proto::Reductions,
     ih: usize,

@@ -24,8 +24,9 @@
 //!
 //! Current: uniform over depth, added to the water velocity of every Morison strip and
 //! plate and seen by the lines' drag; the hull's drag in the current is part of the
-//! static equilibrium. The wave heading must be one of the database's headings
-//! ([`heading_index`]).
+//! static equilibrium. The wave heading must be one of the database's headings or lie
+//! between two: excitation and mean drift are then linear in heading between them
+//! ([`heading_weights`]; docs/seas.md "Headings").
 //!
 //! Approximations (documented in ARCHITECTURE.md): no drift yaw moment; angular
 //! velocity approximated by Euler-angle rates (small angles); wave kinematics at the
@@ -62,7 +63,10 @@ pub use analysis::{decay_period_and_damping, harmonic_amplitude};
 pub use case_model::CaseModel;
 pub use equilibrium::{CURRENT_SETTLE_S, static_equilibrium, static_equilibrium_in};
 pub use frequency::{frequency_domain_rao, mean_drift_coefficients};
-pub use sea::{Forcing, RAMP_PERIODS, SeaInput, WAVE_COMPONENTS, heading_index};
+pub use sea::{
+    Forcing, HeadingWeights, RAMP_PERIODS, SeaInput, WAVE_COMPONENTS, heading_index,
+    heading_weights,
+};
 
 use integrator::{Stage, hermite_motion, rk4_step};
 use kinematics::{Kinematics, drag_load};
@@ -233,13 +237,13 @@ pub fn simulate_waves(
         return Err(SimError::Invalid("current and ramp must be finite".into()));
     }
     let g = model.env.gravity_m_s2;
-    let heading = heading_index(&model.hydro, waves.heading_rad)?;
+    let heading = heading_weights(&model.hydro, waves.heading_rad)?;
     let mooring = case_model::damaged_mooring(model, reductions);
     let pose0 = static_equilibrium_in(model, &mooring, &current)?;
     let steps = run.steps();
-    let excitation = excitation::first_order(&model.hydro, waves, heading, dt_s, steps, ramp_s);
+    let excitation = excitation::first_order(&model.hydro, waves, &heading, dt_s, steps, ramp_s);
     let drift_coeffs = if model.include_drift {
-        frequency::drift_coefficients_for(model, reductions, heading)?
+        frequency::drift_coefficients_between(model, reductions, &heading)?
     } else {
         Vec::new()
     };

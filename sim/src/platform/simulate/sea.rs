@@ -122,29 +122,93 @@ impl Forcing {
 /// Headings closer than this [rad] are the same heading (database files round them).
 const HEADING_TOL_RAD: f64 = 1e-4;
 
+/// Where a wave heading sits among the database's headings: on one (`lower ==
+/// upper`), or between two, `weight` of the way from `lower` to `upper`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingWeights {
+    /// Database heading index at or below the heading.
+    pub lower: usize,
+    /// Database heading index at or above it (`lower` on a database heading).
+    pub upper: usize,
+    /// Fraction of the way from `lower` to `upper`, in [0, 1].
+    pub weight: f64,
+}
+
+impl HeadingWeights {
+    /// Exactly database heading `index`.
+    #[must_use]
+    pub fn on(index: usize) -> Self {
+        Self {
+            lower: index,
+            upper: index,
+            weight: 0.0,
+        }
+    }
+
+    /// `(1 − w)·a + w·b` of two values at the bracketing headings.
+    pub fn blend<T>(&self, a: T, b: T) -> T
+    where
+        T: std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+    {
+        a * (1.0 - self.weight) + b * self.weight
+    }
+}
+
 /// Index of the database heading equal to `heading_rad` (modulo 2π).
 ///
 /// # Errors
-/// [`SimError::Invalid`] naming the database's headings when none matches: the
-/// database must be solved for the sea's direction.
+/// [`SimError::Invalid`] naming the database's headings when none matches.
 pub fn heading_index(db: &HydroDatabase, heading_rad: f64) -> Result<usize, SimError> {
+    exact_heading(db, heading_rad).ok_or_else(|| not_covered(db, heading_rad))
+}
+
+fn exact_heading(db: &HydroDatabase, heading_rad: f64) -> Option<usize> {
     let tau = std::f64::consts::TAU;
-    db.headings_rad
-        .iter()
-        .position(|h| {
-            let d = (h - heading_rad).rem_euclid(tau);
-            d.min(tau - d) < HEADING_TOL_RAD
+    db.headings_rad.iter().position(|h| {
+        let d = (h - heading_rad).rem_euclid(tau);
+        d.min(tau - d) < HEADING_TOL_RAD
+    })
+}
+
+fn not_covered(db: &HydroDatabase, heading_rad: f64) -> SimError {
+    SimError::Invalid(format!(
+        "wave heading {:.3} deg is not covered by the hydrodynamic database (headings {:?} deg)",
+        heading_rad.to_degrees(),
+        db.headings_rad
+            .iter()
+            .map(|h| (h.to_degrees() * 1e3).round() / 1e3)
+            .collect::<Vec<_>>()
+    ))
+}
+
+/// Where `heading_rad` sits among the database's headings: on one of them, or
+/// between the two nearest that bracket it (modulo 2π; neighbours more than half a
+/// turn apart bracket nothing).
+///
+/// # Errors
+/// [`SimError::Invalid`] naming the database's headings when the heading is neither
+/// a database heading nor between two: the database must be solved for the sea.
+pub fn heading_weights(db: &HydroDatabase, heading_rad: f64) -> Result<HeadingWeights, SimError> {
+    if let Some(i) = exact_heading(db, heading_rad) {
+        return Ok(HeadingWeights::on(i));
+    }
+    let tau = std::f64::consts::TAU;
+    let mut order: Vec<usize> = (0..db.headings_rad.len()).collect();
+    order.sort_by(|&a, &b| db.headings_rad[a].total_cmp(&db.headings_rad[b]));
+    order
+        .windows(2)
+        .filter_map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let span = db.headings_rad[b] - db.headings_rad[a];
+            let d = (heading_rad - db.headings_rad[a]).rem_euclid(tau);
+            (span > 0.0 && span <= std::f64::consts::PI && d <= span).then(|| HeadingWeights {
+                lower: a,
+                upper: b,
+                weight: d / span,
+            })
         })
-        .ok_or_else(|| {
-            SimError::Invalid(format!(
-                "wave heading {:.3} deg is not in the hydrodynamic database (headings {:?} deg)",
-                heading_rad.to_degrees(),
-                db.headings_rad
-                    .iter()
-                    .map(|h| (h.to_degrees() * 1e3).round() / 1e3)
-                    .collect::<Vec<_>>()
-            ))
-        })
+        .next()
+        .ok_or_else(|| not_covered(db, heading_rad))
 }
 
 /// Cosine ramp from 0 to 1 over `ramp_s`.
