@@ -1,7 +1,7 @@
 //! The hydrodynamic database of a campaign: solved once per model (not per case) by
 //! the coordinator, off the async runtime, and served to every worker.
 //!
-//! Its key is a hash of the model JSON, the wave heading and the BEM solver version;
+//! Its key is a hash of the model JSON, the wave headings and the BEM solver version;
 //! campaigns with the same model share one stored database, and the solver's own disk
 //! cache under the data directory makes a restart mid-solve cheap.
 
@@ -20,6 +20,14 @@ use crate::store::{Store, StoreError};
 /// A [`FieldError`] naming the model field at fault.
 pub fn model_of(spec: &CampaignSpec) -> Result<ModelSpec, FieldError> {
     let model = spec.model.clone().unwrap_or_else(ModelSpec::oc4);
+    if matches!(model.hull, HullSpec::Wamit { .. }) && spec.database_headings_deg().len() > 1 {
+        return Err(FieldError {
+            field: "sea_envelope.heading_deg".into(),
+            reason: "a hull of precomputed WAMIT files serves the heading its files hold: give \
+                     the envelope a fixed heading"
+                .into(),
+        });
+    }
     model.validate().map_err(|e| match e {
         sim::model::ModelError::Invalid { field, reason } => FieldError {
             field: format!("model.{field}"),
@@ -204,12 +212,15 @@ pub fn files_digest(resolved: &ModelSpec) -> std::io::Result<Option<u64>> {
     Ok(Some(sim::bem::database::fnv1a(&bytes)))
 }
 
-/// The database key of a model in a sea heading: a hash of the model JSON, the
-/// heading, the solver version and, for a hull read from files, their contents.
-pub fn hydro_hash(model: &ModelSpec, heading_deg: f64, files: Option<u64>) -> String {
+/// The database key of a model at its wave headings: a hash of the model JSON, the
+/// headings, the solver version and, for a hull read from files, their contents (one
+/// heading hashes as it always has, so existing databases keep their keys).
+pub fn hydro_hash(model: &ModelSpec, headings_deg: &[f64], files: Option<u64>) -> String {
     let json = serde_json::to_vec(model).unwrap_or_default();
     let mut bytes = json;
-    bytes.extend_from_slice(&heading_deg.to_radians().to_le_bytes());
+    for heading in headings_deg {
+        bytes.extend_from_slice(&heading.to_radians().to_le_bytes());
+    }
     bytes.extend_from_slice(&sim::bem::database::SOLVER_VERSION.to_le_bytes());
     if let Some(digest) = files {
         bytes.extend_from_slice(&digest.to_le_bytes());
@@ -265,14 +276,19 @@ async fn ensure_inner(
     let model = model_of(&meta.spec)
         .and_then(|m| confine_files(m, model_dir))
         .map_err(|e| HydroError::Model(e.to_string()))?;
-    let heading = meta.spec.sea_state.heading_deg.to_radians();
+    let headings: Vec<f64> = meta
+        .spec
+        .database_headings_deg()
+        .iter()
+        .map(|h| h.to_radians())
+        .collect();
     let cache = store.data_dir().join("hydro-cache");
     let started = std::time::Instant::now();
     tracing::info!(campaign = id, hash = %hash, "solving the hydrodynamic database");
     let hash_for_payload = hash.clone();
     let payload = tokio::task::spawn_blocking(move || -> Result<String, String> {
         let (db, volume) = model
-            .database(heading, Some(&cache))
+            .database_for(&headings, Some(&cache))
             .map_err(|e| e.to_string())?;
         let payload = HydroPayload {
             hash: hash_for_payload,
@@ -291,4 +307,63 @@ async fn ensure_inner(
         "hydrodynamic database ready"
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proto::envelope::{Distribution, HsTp, SeaEnvelope};
+
+    fn envelope(heading_deg: Distribution) -> SeaEnvelope {
+        SeaEnvelope {
+            hs_tp: HsTp::Ranges {
+                hs_m: Distribution::Uniform { min: 2.0, max: 4.0 },
+                tp_s: Distribution::Uniform {
+                    min: 8.0,
+                    max: 12.0,
+                },
+            },
+            gamma: None,
+            heading_deg,
+            current_m_s: Distribution::Fixed { value: 0.0 },
+            current_heading_deg: Distribution::Fixed { value: 0.0 },
+            limit_steepness: true,
+        }
+    }
+
+    #[test]
+    fn a_wamit_hull_serves_one_heading_only() {
+        let mut model = ModelSpec::oc4();
+        model.hull = HullSpec::Wamit {
+            dir: "wamit".into(),
+            stem: "hull".into(),
+            displaced_volume_m3: 13_917.0,
+        };
+        let spec = CampaignSpec {
+            model: Some(model),
+            sea_envelope: Some(envelope(Distribution::Uniform {
+                min: -10.0,
+                max: 10.0,
+            })),
+            ..CampaignSpec::default()
+        };
+        assert_eq!(
+            model_of(&spec).unwrap_err().field,
+            "sea_envelope.heading_deg"
+        );
+        let fixed = CampaignSpec {
+            sea_envelope: Some(envelope(Distribution::Fixed { value: 0.0 })),
+            ..spec
+        };
+        assert!(model_of(&fixed).is_ok());
+    }
+
+    #[test]
+    fn one_heading_keeps_its_database_key_and_more_make_another() {
+        let model = ModelSpec::oc4_coarse();
+        let one = hydro_hash(&model, &[0.0], None);
+        assert_eq!(one, hydro_hash(&model, &[0.0], None));
+        assert_ne!(one, hydro_hash(&model, &[0.0, 2.5], None));
+        assert_ne!(one, hydro_hash(&model, &[2.5], None));
+    }
 }

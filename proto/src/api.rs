@@ -415,6 +415,9 @@ pub struct CampaignInfo {
     pub spec: CampaignSpec,
     /// Where its hydrodynamic database is.
     pub hydro: HydroStatus,
+    /// The wave headings its database is solved at [deg] (cases between two are
+    /// interpolated).
+    pub database_headings_deg: Vec<f64>,
     /// Why the database failed (with `hydro: failed`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hydro_error: Option<String>,
@@ -453,6 +456,10 @@ pub struct CaseInfo {
     /// Seed of the wave train this case is simulated in: the campaign's sea-state seed,
     /// or with `seeds: per_case` its own ([`crate::SeaState::for_case`]).
     pub wave_seed: u64,
+    /// The sea state this case is simulated in (drawn from the campaign's envelope
+    /// where it has one; [`CampaignSpec::sea_for`]): with the campaign's
+    /// `database_headings_deg`, `moorsim case --sea-state` re-runs it bit for bit.
+    pub sea_state: SeaState,
     /// Status.
     pub status: CaseStatus,
     /// Leases handed out so far.

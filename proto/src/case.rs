@@ -58,6 +58,9 @@ pub struct CaseRecord {
     /// Seed of the wave train the case was simulated in, where known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wave_seed: Option<u64>,
+    /// The sea state the case was simulated in, where known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea_state: Option<crate::SeaState>,
     /// Trace file: relative to a dataset folder, or a path the reader can open.
     pub trace: String,
 }

@@ -10,6 +10,7 @@
 //! | `kind`       | `<U4` | `(n,)`            | `grid` or `lhs`                       |
 //! | `index`      | `<i8` | `(n,)`            | index within the design               |
 //! | `wave_seed`  | `<u8` | `(n,)`            | seed of the case's wave train         |
+//! | `sea_state`  | `<f8` | `(n, 6)`          | its Hs [m], Tp [s], γ, wave heading [deg], current [m/s], current heading [deg] |
 //! | `sim_wall_s` | `<f8` | `(n,)`            | simulation wall time (NaN if unknown) |
 //! | `dt_s`       | `<f8` | `()`              | sampling step [s]                     |
 //! | `channels`   | `<U5` | `(9,)`            | channel names                         |
@@ -22,6 +23,22 @@
 
 pub mod npy;
 pub mod parquet;
+
+/// Columns of a case's sea state in the exports.
+const SEA_COLUMNS: usize = 6;
+
+/// A case's sea state as export columns: Hs, Tp, γ, wave heading, current speed and
+/// heading.
+fn sea_columns(sea: &proto::SeaState) -> [f64; SEA_COLUMNS] {
+    [
+        sea.hs_m,
+        sea.tp_s,
+        sea.gamma,
+        sea.heading_deg,
+        sea.current_m_s,
+        sea.current_heading_deg,
+    ]
+}
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -170,6 +187,12 @@ fn write_npz(
         &[n],
         &cases.iter().map(|c| c.wave_seed).collect::<Vec<_>>(),
     )?;
+    zip.start_file("sea_state.npy", options)?;
+    let seas: Vec<f64> = cases
+        .iter()
+        .flat_map(|c| sea_columns(&c.sea_state))
+        .collect();
+    npy::write_f64(&mut zip, &[n, SEA_COLUMNS], &seas)?;
     zip.start_file("sim_wall_s.npy", options)?;
     npy::write_f64(
         &mut zip,
@@ -233,6 +256,7 @@ fn write_dir(
             index: c.index,
             reductions: c.reductions,
             wave_seed: Some(c.wave_seed),
+            sea_state: Some(c.sea_state),
             trace: rel,
         });
     }

@@ -2,9 +2,10 @@
 //! read most directly), one row group per case, uncompressed plain encoding:
 //!
 //! `case_id INT64, kind UTF8, index INT64, r1 r2 r3 DOUBLE (reductions, fractions),
-//! t_s DOUBLE, surge sway heave roll pitch yaw T1 T2 T3 FLOAT, wave_seed UINT64`
-//! (the seed of the case's wave train; last, so the earlier columns keep their
-//! positions)
+//! t_s DOUBLE, surge sway heave roll pitch yaw T1 T2 T3 FLOAT, wave_seed UINT64,
+//! hs_m tp_s gamma heading_deg current_m_s current_heading_deg DOUBLE`
+//! (the seed of the case's wave train and the sea state it was simulated in; after
+//! the others, so the earlier columns keep their positions)
 //!
 //! `pandas.read_parquet(f).pivot(...)` or `groupby("case_id")` gives the traces back.
 
@@ -38,6 +39,12 @@ pub const SCHEMA: &str = "message moorfarm_dataset {
     REQUIRED FLOAT T2;
     REQUIRED FLOAT T3;
     REQUIRED INT64 wave_seed (INTEGER(64, false));
+    REQUIRED DOUBLE hs_m;
+    REQUIRED DOUBLE tp_s;
+    REQUIRED DOUBLE gamma;
+    REQUIRED DOUBLE heading_deg;
+    REQUIRED DOUBLE current_m_s;
+    REQUIRED DOUBLE current_heading_deg;
 }";
 
 /// Writes `cases` (with their traces, read one at a time from `load`) to `out`.
@@ -88,8 +95,13 @@ pub fn write(
                         .write_batch(&t.channels[column - 7], None, None)?
                 }
                 // Parquet stores an unsigned 64-bit column as INT64 bits.
-                _ => col.typed::<Int64Type>().write_batch(
+                16 => col.typed::<Int64Type>().write_batch(
                     &vec![i64::from_le_bytes(c.wave_seed.to_le_bytes()); n],
+                    None,
+                    None,
+                )?,
+                _ => col.typed::<DoubleType>().write_batch(
+                    &vec![super::sea_columns(&c.sea_state)[column - 17]; n],
                     None,
                     None,
                 )?,

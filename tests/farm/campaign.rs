@@ -1,11 +1,12 @@
 //! A small campaign run by two worker processes; every trace from the API is
-//! bit-identical to `moorsim case` with the same inputs, each case in its own wave
-//! realisation (`seeds: per_case`).
+//! bit-identical to `moorsim case` with the inputs the case records, each case in its
+//! own sea drawn from an envelope (Hs, Tp, heading between database headings) and its
+//! own wave train, every damage state in two of them (`replicates`).
 
 use std::path::Path;
 use std::time::Duration;
 
-use proto::api::{CampaignSpec, CaseStatus};
+use proto::api::CaseStatus;
 
 use super::*;
 
@@ -15,19 +16,27 @@ use super::*;
 /// `sim/tests/engine/cli.rs` against the binary of the same build. (Builds with
 /// different optimisation levels may differ in the last bits: `powi` and friends are
 /// not specified to round identically across them.)
-fn local_trace(spec: &CampaignSpec, case: &proto::api::CaseInfo, dir: &Path) -> Vec<u8> {
+fn local_trace(
+    info: &proto::api::CampaignInfo,
+    case: &proto::api::CaseInfo,
+    dir: &Path,
+) -> Vec<u8> {
     use sim::model::BuildModel;
+    let spec = &info.spec;
+    let headings: Vec<f64> = info
+        .database_headings_deg
+        .iter()
+        .map(|h| h.to_radians())
+        .collect();
     let built = coarse_model()
-        .build(
-            0.0,
+        .build_for(
+            &headings,
             spec.settings.segments as usize,
             Some(&dir.join("cache")),
         )
         .unwrap();
     let r = proto::Reductions::from_fractions(case.reductions).unwrap();
-    let sea = sim::platform::simulate::SeaInput::from_state(
-        &spec.sea_state.for_case(case.kind, case.index),
-    );
+    let sea = sim::platform::simulate::SeaInput::from_state(&case.sea_state);
     sim::platform::simulate::simulate(&built, &r, &sea, &(&spec.settings).into())
         .unwrap()
         .to_bytes()
@@ -37,20 +46,35 @@ fn local_trace(spec: &CampaignSpec, case: &proto::api::CaseInfo, dir: &Path) -> 
 async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim() {
     let scratch = Scratch::new("campaign");
     let coordinator = Coordinator::start(&scratch.0, 0, 30);
-    let mut spec = small_spec(3, 5, 20.0);
+    let mut spec = small_spec(2, 3, 20.0);
     spec.sea_state.seeds = proto::WaveSeeds::PerCase;
+    spec.design.replicates = 2;
+    let uniform = |min, max| proto::envelope::Distribution::Uniform { min, max };
+    spec.sea_envelope = Some(proto::envelope::SeaEnvelope {
+        hs_tp: proto::envelope::HsTp::Ranges {
+            hs_m: uniform(2.0, 6.0),
+            tp_s: uniform(7.0, 12.0),
+        },
+        gamma: None,
+        heading_deg: uniform(-5.0, 5.0),
+        current_m_s: proto::envelope::Distribution::Fixed { value: 0.0 },
+        current_heading_deg: proto::envelope::Distribution::Fixed { value: 0.0 },
+        limit_steepness: true,
+    });
     let id = create_campaign(&coordinator.url, &spec).await;
     let mut a = start_worker(&coordinator.url, &scratch.0.join("wa"), 1, true);
     let mut b = start_worker(&coordinator.url, &scratch.0.join("wb"), 1, true);
+    const CASES: usize = (8 + 3) * 2;
     let info = wait_for(&coordinator.url, id, Duration::from_secs(240), |c| {
-        c.counts.done + c.counts.failed == 32
+        c.counts.done + c.counts.failed == CASES as u64
     })
     .await;
-    assert_eq!(info.counts.done, 32, "{:?}", info.counts);
+    assert_eq!(info.counts.done, CASES as u64, "{:?}", info.counts);
+    assert_eq!(info.database_headings_deg, vec![-5.0, -2.5, 0.0, 2.5, 5.0]);
     assert!(wait_exit(&mut a, Duration::from_secs(60)).success());
     assert!(wait_exit(&mut b, Duration::from_secs(60)).success());
     let cases = all_cases(&coordinator.url, id).await;
-    assert_eq!(cases.len(), 32);
+    assert_eq!(cases.len(), CASES);
     let workers: std::collections::HashSet<_> =
         cases.iter().filter_map(|c| c.worker.clone()).collect();
     assert_eq!(workers.len(), 2, "both workers must have run cases");
@@ -59,16 +83,21 @@ async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim(
             .iter()
             .filter(|c| c.kind == proto::CaseKind::Lhs)
             .count(),
-        5
+        3 * 2
     );
-    // Each case names its own wave train, the one its lease carried.
+    // Each case names its own sea and wave train, the ones its lease carried; the two
+    // replicates of a damage state share the damage and nothing else.
     let seeds: std::collections::HashSet<u64> = cases.iter().map(|c| c.wave_seed).collect();
-    assert_eq!(seeds.len(), 32, "every case has its own wave train");
+    assert_eq!(seeds.len(), CASES, "every case has its own wave train");
     for case in &cases {
-        assert_eq!(
-            case.wave_seed,
-            spec.sea_state.for_case(case.kind, case.index).seed
-        );
+        assert_eq!(case.sea_state, spec.sea_for(case.kind, case.index));
+        assert_eq!(case.wave_seed, case.sea_state.seed);
+        assert!((-5.0..=5.0).contains(&case.sea_state.heading_deg));
+        assert!((2.0..=6.0).contains(&case.sea_state.hs_m));
+    }
+    for pair in cases.chunks(2) {
+        assert_eq!(pair[0].reductions, pair[1].reductions, "one damage state");
+        assert_ne!(pair[0].sea_state.hs_m, pair[1].sea_state.hs_m, "two seas");
     }
     // Compare a spread of cases (every trace is checked for shape; a sample of grid
     // and LHS cases bit for bit, to keep the test short).
@@ -79,7 +108,7 @@ async fn two_workers_complete_a_small_campaign_with_traces_identical_to_moorsim(
         let trace = proto::Trace::from_bytes(&bytes).unwrap();
         assert_eq!((trace.channels.len(), trace.len()), (9, 401));
         if k % 4 == 0 || case.kind == proto::CaseKind::Lhs {
-            let local = local_trace(&spec, case, &scratch.0);
+            let local = local_trace(&info, case, &scratch.0);
             assert!(
                 local == bytes,
                 "case {} ({:?}) differs from moorsim",

@@ -175,6 +175,7 @@ async fn coordinator_run_resumes_reports_and_exports() {
     let labels = array("labels.npy");
     let ids = array("case_id.npy").i64s();
     let wave_seeds = array("wave_seed.npy").u64s();
+    let seas = array("sea_state.npy");
     let spec: proto::api::CampaignSpec = {
         let mut json = String::new();
         std::io::Read::read_to_string(&mut zip.by_name("campaign.json").unwrap(), &mut json)
@@ -184,12 +185,30 @@ async fn coordinator_run_resumes_reports_and_exports() {
     assert_eq!(traces.descr, "<f4");
     assert_eq!(traces.shape, vec![31, 9, 401]);
     assert_eq!(labels.shape, vec![31, 3]);
+    assert_eq!(seas.shape, vec![31, 6]);
+    let seas = seas.f64s();
     let values = traces.f32s();
     let labels = labels.f64s();
     for (k, case) in cases.iter().enumerate() {
         assert_eq!(ids[k], case.id);
         assert_eq!(wave_seeds[k], case.wave_seed);
         assert_eq!(case.wave_seed, spec.sea_state.seed, "one shared wave train");
+        let sea = &case.sea_state;
+        assert_eq!(
+            &seas[6 * k..6 * k + 6],
+            &[
+                sea.hs_m,
+                sea.tp_s,
+                sea.gamma,
+                sea.heading_deg,
+                sea.current_m_s,
+                sea.current_heading_deg
+            ]
+        );
+        assert_eq!(
+            sea.hs_m, spec.sea_state.hs_m,
+            "the campaign's one sea state"
+        );
         assert_eq!(&labels[3 * k..3 * k + 3], &case.reductions);
         let t = proto::Trace::from_bytes(&trace_bytes(&c.url, case.id).await).unwrap();
         let flat: Vec<f32> = t.channels.concat();
@@ -208,8 +227,13 @@ async fn coordinator_run_resumes_reports_and_exports() {
     assert_eq!(dir_cases.len(), 31);
     for (k, (case, example)) in dir_cases.iter().zip(&data.examples).enumerate() {
         assert_eq!(
-            (case.id, case.reductions, case.wave_seed),
-            (cases[k].id, cases[k].reductions, Some(cases[k].wave_seed))
+            (case.id, case.reductions, case.wave_seed, case.sea_state),
+            (
+                cases[k].id,
+                cases[k].reductions,
+                Some(cases[k].wave_seed),
+                Some(cases[k].sea_state)
+            )
         );
         assert_eq!(example.input, &values[k * 9 * 401..(k + 1) * 9 * 401]);
     }
@@ -285,6 +309,8 @@ async fn coordinator_run_resumes_reports_and_exports() {
             assert_eq!(row.get_long(0).unwrap(), cases[k].id);
             assert_eq!(row.get_double(4).unwrap(), cases[k].reductions[1]);
             assert_eq!(row.get_ulong(16).unwrap(), cases[k].wave_seed);
+            assert_eq!(row.get_double(17).unwrap(), cases[k].sea_state.hs_m);
+            assert_eq!(row.get_double(20).unwrap(), cases[k].sea_state.heading_deg);
             for ch in 0..9 {
                 assert_eq!(
                     row.get_float(7 + ch).unwrap(),

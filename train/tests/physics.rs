@@ -108,6 +108,7 @@ fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
                     index: c.index,
                     reductions: c.reductions.as_fractions(),
                     wave_seed: None,
+                    sea_state: None,
                     trace: format!("traces/{id}.mftr"),
                 },
                 trace,

@@ -37,7 +37,7 @@ pub async fn create(
         .await
         .map_err(|e| ApiError::internal(&e))?
         .map_err(|_| ApiError::invalid_field("model.hull", "a file it names cannot be read"))?;
-    let hash = hydro::hydro_hash(&model, spec.sea_state.heading_deg, digest);
+    let hash = hydro::hydro_hash(&model, &spec.database_headings_deg(), digest);
     spec.model = Some(model);
     let (id, cases) = state.store.create_campaign(&spec, &hash).await?;
     tracing::info!(campaign = id, cases, name = %spec.name, "campaign created");

@@ -202,6 +202,7 @@ impl Store {
             hydro_error: row
                 .hydro_error
                 .filter(|_| row.hydro_status == HydroStatus::Failed.as_str()),
+            database_headings_deg: meta.spec.database_headings_deg(),
             counts,
             throughput_cases_per_s: throughput,
             eta_s,

@@ -138,13 +138,15 @@ impl Store {
                     r.key.id, r.key.campaign_id
                 ))
             })?;
+        let sea_state = meta.spec.sea_for(kind, index);
         Ok(CaseInfo {
             id: r.key.id,
             campaign_id: r.key.campaign_id,
             kind,
             index,
             reductions: [r.key.r1, r.key.r2, r.key.r3],
-            wave_seed: meta.spec.sea_state.for_case(kind, index).seed,
+            wave_seed: sea_state.seed,
+            sea_state,
             status: status_of(&r.status)?,
             attempts: u32::try_from(r.attempts).unwrap_or(0),
             worker: r.worker_id,

@@ -108,7 +108,7 @@ impl Store {
                 reductions,
             },
             model: meta.model.clone(),
-            sea_state: meta.spec.sea_state.for_case(kind, index),
+            sea_state: meta.spec.sea_for(kind, index),
             settings: meta.spec.settings,
             hydro_hash: meta.hydro_hash.clone(),
         }))

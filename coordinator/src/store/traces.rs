@@ -130,14 +130,18 @@ impl Store {
         .bind(campaign_id)
         .fetch_all(&self.read)
         .await?;
+        let meta = self.campaign_meta(campaign_id).await?;
         rows.into_iter()
             .map(|r| {
+                let (kind, index) = (kind_of(&r.kind)?, index_of(r.idx)?);
+                let sea = meta.as_ref().map(|m| m.spec.sea_for(kind, index));
                 Ok(CaseRecord {
                     id: r.id,
-                    kind: kind_of(&r.kind)?,
-                    index: index_of(r.idx)?,
+                    kind,
+                    index,
                     reductions: [r.r1, r.r2, r.r3],
-                    wave_seed: None,
+                    wave_seed: sea.map(|s| s.seed),
+                    sea_state: sea,
                     trace: self.data_dir.join(r.path).display().to_string(),
                 })
             })

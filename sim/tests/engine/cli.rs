@@ -272,6 +272,40 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
         .to_bytes();
     assert!(per_case != expected, "another wave train");
     assert!(std::fs::read(&out).unwrap() == per_case);
+    // A case drawn from an envelope, re-run from what it records: its sea state and
+    // its campaign's database headings (its heading lies between two of them).
+    let recorded = proto::SeaState {
+        hs_m: 4.25,
+        tp_s: 9.5,
+        gamma: 1.7,
+        heading_deg: 3.3,
+        seed: 77,
+        ..proto::SeaState::default()
+    };
+    super::run_ok(
+        super::moorsim_cmd()
+            .args(["case", "--reductions", "0.45,0.9,0.1", "--duration", "15"])
+            .args(["--segments", "10", "--database-headings", "0,2.5,5"])
+            .arg("--sea-state")
+            .arg(serde_json::to_string(&recorded).unwrap())
+            .arg("--model")
+            .arg(&toml)
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .arg("--out")
+            .arg(&out),
+    );
+    let headings = [0.0f64, 2.5, 5.0].map(f64::to_radians);
+    let envelope_model = spec.build_for(&headings, 10, None).unwrap();
+    let drawn = simulate(
+        &envelope_model,
+        &r,
+        &SeaInput::from_state(&recorded),
+        &IntegrationParameters::new(15.0, 0.05),
+    )
+    .unwrap()
+    .to_bytes();
+    assert!(std::fs::read(&out).unwrap() == drawn);
     let bad = super::moorsim_cmd()
         .args(["case", "--waves-of-case", "lhs-3", "--out"])
         .arg(&out)

@@ -78,6 +78,24 @@ pub struct Args {
     /// Direction the current flows towards [deg].
     #[arg(long = "current-heading", default_value_t = 0.0)]
     current_heading: f64,
+    /// The whole sea state as JSON, as a case of the farm records it
+    /// (`GET /v1/cases/{id}` → `sea_state`): replaces --hs, --tp, --gamma, --heading,
+    /// --current, --current-heading and --seed.
+    #[arg(
+        long = "sea-state",
+        value_name = "JSON",
+        conflicts_with = "waves_of_case"
+    )]
+    sea_state: Option<String>,
+    /// The wave headings the hydrodynamic database is solved at [deg], as the case's
+    /// campaign lists them (`database_headings_deg`); a heading between two is
+    /// interpolated. Default: the sea's own heading.
+    #[arg(
+        long = "database-headings",
+        value_delimiter = ',',
+        value_name = "DEG,…"
+    )]
+    database_headings: Vec<f64>,
     /// Lumped-mass segments per line.
     #[arg(long, default_value_t = proto::settings::DEFAULT_SEGMENTS as usize)]
     segments: usize,
@@ -116,18 +134,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         segments: u32::try_from(args.segments).unwrap_or(u32::MAX),
     };
     settings.validate().context("invalid simulation settings")?;
-    let sea_state = proto::SeaState {
-        hs_m: args.hs,
-        tp_s: args.tp,
-        gamma: args.gamma,
-        heading_deg: args.heading,
-        current_m_s: args.current,
-        current_heading_deg: args.current_heading,
-        seed: args.seed,
-        seeds: if args.waves_of_case.is_some() {
-            proto::WaveSeeds::PerCase
-        } else {
-            proto::WaveSeeds::Shared
+    let sea_state = match &args.sea_state {
+        Some(json) => serde_json::from_str::<proto::SeaState>(json)
+            .context("--sea-state is not a sea state (JSON as a case records it)")?,
+        None => proto::SeaState {
+            hs_m: args.hs,
+            tp_s: args.tp,
+            gamma: args.gamma,
+            heading_deg: args.heading,
+            current_m_s: args.current,
+            current_heading_deg: args.current_heading,
+            seed: args.seed,
+            seeds: if args.waves_of_case.is_some() {
+                proto::WaveSeeds::PerCase
+            } else {
+                proto::WaveSeeds::Shared
+            },
         },
     };
     sea_state.validate().context("invalid sea state")?;
@@ -136,9 +158,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         None => sea_state,
     };
     let start = Instant::now();
-    let model = args
-        .model
-        .case_model(args.heading.to_radians(), args.segments)?;
+    let headings_deg = if args.database_headings.is_empty() {
+        vec![sea_state.heading_deg]
+    } else {
+        args.database_headings.clone()
+    };
+    let headings_rad: Vec<f64> = headings_deg.iter().map(|h| h.to_radians()).collect();
+    let model = args.model.case_model(&headings_rad, args.segments)?;
     let hydro_s = start.elapsed().as_secs_f64();
     let sea = SeaInput::from_state(&sea_state);
     let start = Instant::now();

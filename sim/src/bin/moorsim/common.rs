@@ -96,14 +96,14 @@ impl ModelArgs {
         Ok(spec)
     }
 
-    /// The case model for waves towards `heading_rad` with `segments` per line.
+    /// The case model with its database at `headings_rad` and `segments` per line.
     pub fn case_model(
         &self,
-        heading_rad: f64,
+        headings_rad: &[f64],
         segments: usize,
     ) -> anyhow::Result<sim::platform::simulate::CaseModel> {
         self.spec()?
-            .build(heading_rad, segments, Some(&self.cache_dir))
+            .build_for(headings_rad, segments, Some(&self.cache_dir))
             .context("building the model")
     }
 }

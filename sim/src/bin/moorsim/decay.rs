@@ -54,7 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let reductions =
         proto::Reductions::from_slice(&args.reductions).context("invalid --reductions")?;
-    let model = args.model.case_model(0.0, args.segments)?;
+    let model = args.model.case_model(&[0.0], args.segments)?;
     let mut offset = Vec6::zeros();
     offset[args.dof.index()] = if args.dof.is_rotation() {
         args.offset.to_radians()

@@ -57,7 +57,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let model = args
         .model
-        .case_model(0.0, proto::settings::DEFAULT_SEGMENTS as usize)?;
+        .case_model(&[0.0], proto::settings::DEFAULT_SEGMENTS as usize)?;
     let intact = proto::Reductions::INTACT;
     let (scale, unit) = if args.dof.is_rotation() {
         (180.0 / std::f64::consts::PI, "deg/m")
