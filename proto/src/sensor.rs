@@ -106,6 +106,23 @@ impl Default for SensorModel {
     }
 }
 
+/// The seed of one record's instrument errors: from the run's `seed` and the case's
+/// design and index, so a record gets the same errors in every run with that seed
+/// (training, testing, a resumed run) and different records independent ones.
+#[must_use]
+pub fn record_seed(seed: u64, kind: crate::CaseKind, index: u32) -> u64 {
+    let design: u64 = match kind {
+        crate::CaseKind::Grid => 1,
+        crate::CaseKind::Lhs => 2,
+    };
+    crate::sea_state::splitmix64(
+        crate::sea_state::splitmix64(seed ^ (design << 48) ^ SENSOR_SALT) ^ u64::from(index),
+    )
+}
+
+/// Salt that separates the instruments' seeds from the sea's.
+const SENSOR_SALT: u64 = 0x5E_4507;
+
 /// A standard normal draw (Box–Muller).
 fn normal(rng: &mut impl Rng) -> f64 {
     let u1: f64 = 1.0 - rng.random::<f64>();

@@ -348,6 +348,23 @@ pub struct TrainingRequest {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, maximum = 100_000)]
     pub cross_validation_epochs: Option<usize>,
+    /// The instruments the records are read through, for training and testing alike
+    /// (docs/sensors.md); absent: perfect instruments (the simulated truth), `{}`:
+    /// the documented defaults.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<crate::sensor::SensorModel>,
+    /// Seed of the instruments' errors (each record's own seed is drawn from it and the
+    /// case: [`crate::sensor::record_seed`]).
+    #[serde(skip_serializing_if = "is_default_sensor_seed")]
+    pub sensor_seed: u64,
+}
+
+/// Default seed of the instruments' errors.
+pub const DEFAULT_SENSOR_SEED: u64 = 20_261_218;
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if signature
+fn is_default_sensor_seed(seed: &u64) -> bool {
+    *seed == DEFAULT_SENSOR_SEED
 }
 
 impl Default for TrainingRequest {
@@ -359,6 +376,8 @@ impl Default for TrainingRequest {
             cross_validation_folds: 0,
             concurrent_folds: None,
             cross_validation_epochs: None,
+            sensor: None,
+            sensor_seed: DEFAULT_SENSOR_SEED,
         }
     }
 }

@@ -20,6 +20,41 @@ pub const QUICK_DURATION_S: f64 = 60.0;
 pub const SMOKE_DURATION_S: f64 = 20.0;
 /// Quick preset: upper bound on epochs (early stopping usually ends sooner).
 pub const QUICK_EPOCHS: usize = 100;
+/// Field preset: levels per line of the grid (6³ = 216 damage states).
+pub const FIELD_GRID_LEVELS: u32 = 6;
+/// Field preset: Latin-hypercube test damage states.
+pub const FIELD_LHS_CASES: u32 = 100;
+/// Field preset: seas per damage state.
+pub const FIELD_REPLICATES: u32 = 4;
+/// Field preset: campaign seed (sea draws and wave trains).
+pub const FIELD_SEED: u64 = 20_261_218;
+/// Field-quick preset: levels per line, LHS states, seas per state, record [s].
+pub const FIELD_QUICK_GRID_LEVELS: u32 = 3;
+/// Field-quick preset: Latin-hypercube test damage states.
+pub const FIELD_QUICK_LHS_CASES: u32 = 6;
+/// Field-quick preset: seas per damage state.
+pub const FIELD_QUICK_REPLICATES: u32 = 2;
+/// Field-quick preset: simulated record [s].
+pub const FIELD_QUICK_DURATION_S: f64 = 30.0;
+
+/// The field envelope (docs/seas.md): Hs 2–8 m and Tp 6–14 s within the DNV
+/// steepness limit, γ by the DNV rule, waves within ±30° of +x, a current of up to
+/// 0.5 m/s within ±30°.
+pub fn field_envelope() -> proto::envelope::SeaEnvelope {
+    use proto::envelope::{Distribution, HsTp, SeaEnvelope};
+    let uniform = |min, max| Distribution::Uniform { min, max };
+    SeaEnvelope {
+        hs_tp: HsTp::Ranges {
+            hs_m: uniform(2.0, 8.0),
+            tp_s: uniform(6.0, 14.0),
+        },
+        gamma: None,
+        heading_deg: uniform(-30.0, 30.0),
+        current_m_s: uniform(0.0, 0.5),
+        current_heading_deg: uniform(-30.0, 30.0),
+        limit_steepness: true,
+    }
+}
 
 /// A named setup.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -36,6 +71,15 @@ pub enum Preset {
     /// `TrainConfig::cpu_practical`), halved on 10-epoch plateaus, early stopping after
     /// 30 (600 epochs at most).
     PaperCpu,
+    /// The seas a platform meets: the field envelope (Hs 2–8 m, Tp 6–14 s, waves and
+    /// current within ±30°), a wave train and sea state per case, 6³ grid + 100 LHS
+    /// damage states in 4 seas each (1,264 cases of 900 s), the documented sensor
+    /// model; the paper's CNN with the CPU-practical schedule as the baseline.
+    Field,
+    /// The field preset's whole path in minutes (coarse 8 m mesh, 3³ grid + 6 LHS
+    /// states in 2 seas, 30 s records, 3 epochs): checks the path, its numbers mean
+    /// nothing.
+    FieldQuick,
     /// Seconds, for the end-to-end tests: 3³ grid + 4 LHS cases of 20 s, 3 epochs,
     /// 2-fold CV.
     #[value(hide = true)]
@@ -49,6 +93,8 @@ impl Preset {
             Self::Quick => "quick",
             Self::Paper => "paper",
             Self::PaperCpu => "paper-cpu",
+            Self::Field => "field",
+            Self::FieldQuick => "field-quick",
             Self::Smoke => "smoke",
         }
     }
@@ -83,6 +129,44 @@ impl Preset {
                 },
                 ..CampaignSpec::default()
             },
+            Self::Field => CampaignSpec {
+                name: "field preset (seas drawn from the field envelope, 4 per damage state)"
+                    .into(),
+                sea_state: proto::SeaState {
+                    seed: FIELD_SEED,
+                    seeds: proto::WaveSeeds::PerCase,
+                    ..proto::SeaState::default()
+                },
+                sea_envelope: Some(field_envelope()),
+                design: DesignSpec {
+                    grid_levels: FIELD_GRID_LEVELS,
+                    lhs_cases: FIELD_LHS_CASES,
+                    replicates: FIELD_REPLICATES,
+                    ..DesignSpec::default()
+                },
+                ..CampaignSpec::default()
+            },
+            Self::FieldQuick => CampaignSpec {
+                name: "field-quick preset (checks the path: not meaningful numbers)".into(),
+                model: Some(ModelSpec::oc4_coarse()),
+                sea_state: proto::SeaState {
+                    seed: FIELD_SEED,
+                    seeds: proto::WaveSeeds::PerCase,
+                    ..proto::SeaState::default()
+                },
+                sea_envelope: Some(field_envelope()),
+                settings: SimSettings {
+                    duration_s: FIELD_QUICK_DURATION_S,
+                    ..SimSettings::default()
+                },
+                design: DesignSpec {
+                    grid_levels: FIELD_QUICK_GRID_LEVELS,
+                    lhs_cases: FIELD_QUICK_LHS_CASES,
+                    replicates: FIELD_QUICK_REPLICATES,
+                    ..DesignSpec::default()
+                },
+                ..CampaignSpec::default()
+            },
             // Both paper presets share one dataset.
             Self::Paper | Self::PaperCpu => CampaignSpec {
                 name: "paper preset (1,000 grid + 100 LHS cases, 900 s)".into(),
@@ -103,15 +187,23 @@ impl Preset {
                 ..TrainConfig::default()
             },
             Self::Paper => TrainConfig::default(),
-            Self::PaperCpu => TrainConfig::cpu_practical(),
-            Self::Smoke => TrainConfig {
+            Self::PaperCpu | Self::Field => TrainConfig::cpu_practical(),
+            Self::Smoke | Self::FieldQuick => TrainConfig {
                 learning_rate: 1e-3,
                 batch_size: 8,
                 epochs: 3,
                 ..TrainConfig::default()
             },
         };
-        let folds = if self == Self::Smoke { 2 } else { PAPER_FOLDS };
+        let folds = match self {
+            Self::Smoke | Self::FieldQuick => 2,
+            // The field baseline is scored on its unseen seas; its folds would cost
+            // five more trainings of hours each.
+            Self::Field => 0,
+            Self::Quick | Self::Paper | Self::PaperCpu => PAPER_FOLDS,
+        };
+        let sensor = matches!(self, Self::Field | Self::FieldQuick)
+            .then(proto::sensor::SensorModel::default);
         TrainingRequest {
             config,
             validation_fraction: DEFAULT_VALIDATION_FRACTION,
@@ -119,6 +211,8 @@ impl Preset {
             cross_validation_folds: folds,
             concurrent_folds: None,
             cross_validation_epochs: None,
+            sensor,
+            sensor_seed: proto::training::DEFAULT_SENSOR_SEED,
         }
     }
 }
@@ -155,5 +249,29 @@ mod tests {
         assert!(c.name.contains("not the paper"));
         Preset::Quick.training().config.validate().unwrap();
         assert_eq!(Preset::PaperCpu.campaign(), Preset::Paper.campaign());
+    }
+
+    #[test]
+    fn the_field_presets_cover_the_envelope_with_several_seas_per_state() {
+        for preset in [Preset::Field, Preset::FieldQuick] {
+            let c = preset.campaign();
+            c.validate().unwrap();
+            let e = c.sea_envelope.as_ref().unwrap();
+            let proto::envelope::HsTp::Ranges { hs_m, tp_s } = &e.hs_tp else {
+                panic!("ranges")
+            };
+            assert_eq!((hs_m.bounds(), tp_s.bounds()), ((2.0, 8.0), (6.0, 14.0)));
+            assert_eq!(e.heading_bounds_deg(), (-30.0, 30.0));
+            assert!(c.design.replicates >= 2);
+            assert!(
+                preset.training().sensor.is_some(),
+                "the documented instruments"
+            );
+        }
+        assert_eq!(
+            Preset::Field.campaign().design.cases().len(),
+            (216 + 100) * 4
+        );
+        assert_eq!(Preset::Field.campaign().settings.sample_count(), 18_001);
     }
 }

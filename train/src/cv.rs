@@ -11,7 +11,7 @@ use std::sync::mpsc;
 use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{RunConfig, read_json, save_config, save_trained, write_json};
-use crate::data::{Dataset, folds, shuffled};
+use crate::data::{Dataset, damage_groups, grouped_folds, shuffled};
 use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, fit, remove_checkpoint, score};
 use crate::metrics::{Metrics, Scores};
 
@@ -174,7 +174,9 @@ pub fn cross_validate(
     on_epoch: impl Fn(usize, &EpochRecord) -> bool + Sync,
     mut on_fold: impl FnMut(&FoldResult),
 ) -> Result<CrossValidation, FitError> {
-    let parts = folds(cases.len(), k, config.seed).map_err(|e| FitError::Invalid(e.to_string()))?;
+    // Replicates of one damage state (several seas) stay in one fold.
+    let parts = grouped_folds(&damage_groups(data, cases), k, config.seed)
+        .map_err(|e| FitError::Invalid(e.to_string()))?;
     if let Some(d) = dir {
         claim(
             d,

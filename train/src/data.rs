@@ -193,6 +193,90 @@ pub fn folds(n: usize, k: usize, seed: u64) -> Result<Vec<Vec<usize>>, DataError
         .collect())
 }
 
+/// The damage state of each of `indices`, as a group number (0, 1, … in order of
+/// first appearance): cases with equal labels are replicates of one damage state in
+/// different seas, and must stay on one side of every split — else a model is
+/// validated on the damage it trained on.
+pub fn damage_groups(data: &Dataset, indices: &[usize]) -> Vec<usize> {
+    let mut seen: std::collections::HashMap<[u32; OUTPUTS], usize> =
+        std::collections::HashMap::new();
+    indices
+        .iter()
+        .map(|&i| {
+            let key = data.examples[i].label.map(f32::to_bits);
+            let next = seen.len();
+            *seen.entry(key).or_insert(next)
+        })
+        .collect()
+}
+
+/// The members of each group, in position order, with the groups in a seeded order.
+fn shuffled_groups(groups: &[usize], seed: u64) -> Vec<Vec<usize>> {
+    let count = groups.iter().max().map_or(0, |g| g + 1);
+    let mut members = vec![Vec::new(); count];
+    for (position, &g) in groups.iter().enumerate() {
+        members[g].push(position);
+    }
+    shuffled(count, seed)
+        .into_iter()
+        .map(|g| std::mem::take(&mut members[g]))
+        .collect()
+}
+
+/// [`train_validation_split`] over positions `0..groups.len()` that keeps each group
+/// whole: groups go to validation in a seeded order until it holds at least
+/// `validation` cases. With one case per group it is exactly
+/// [`train_validation_split`].
+///
+/// # Errors
+/// Nothing to hold out, or nothing left to train on.
+pub fn grouped_split(
+    groups: &[usize],
+    validation: usize,
+    seed: u64,
+) -> Result<(Vec<usize>, Vec<usize>), DataError> {
+    let n = groups.len();
+    if validation == 0 || validation >= n {
+        return Err(DataError::Split(format!(
+            "cannot hold out {validation} of {n} cases"
+        )));
+    }
+    let (mut train, mut val) = (Vec::new(), Vec::new());
+    for members in shuffled_groups(groups, seed) {
+        if val.len() < validation {
+            val.extend(members);
+        } else {
+            train.extend(members);
+        }
+    }
+    if train.is_empty() {
+        return Err(DataError::Split(format!(
+            "holding out {validation} of {n} cases in whole damage states leaves none to train on"
+        )));
+    }
+    Ok((train, val))
+}
+
+/// [`folds`] over positions `0..groups.len()` that keeps each group in one fold. With
+/// one case per group it is exactly [`folds`].
+///
+/// # Errors
+/// `k < 2` or more folds than groups.
+pub fn grouped_folds(groups: &[usize], k: usize, seed: u64) -> Result<Vec<Vec<usize>>, DataError> {
+    let order = shuffled_groups(groups, seed);
+    if k < 2 || k > order.len() {
+        return Err(DataError::Split(format!(
+            "cannot make {k} folds of {} damage states",
+            order.len()
+        )));
+    }
+    let mut parts = vec![Vec::new(); k];
+    for (p, members) in order.into_iter().enumerate() {
+        parts[p % k].extend(members);
+    }
+    Ok(parts)
+}
+
 /// `n` traces of `samples` uniform random values with labels far from zero, for the
 /// training tests (the same data for the same `n` and `samples`).
 #[cfg(test)]
@@ -245,8 +329,56 @@ mod tests {
     }
 
     #[test]
+    fn replicates_of_a_damage_state_stay_on_one_side() {
+        // 50 damage states, 3 replicates each, in position order s·3 + r.
+        let groups: Vec<usize> = (0..150).map(|i| i / 3).collect();
+        let (train, val) = grouped_split(&groups, 30, 5).unwrap();
+        assert_eq!(val.len(), 30, "ten whole states");
+        assert_eq!(train.len() + val.len(), 150);
+        for v in &val {
+            assert!(
+                train.iter().all(|t| groups[*t] != groups[*v]),
+                "state {}",
+                groups[*v]
+            );
+        }
+        let parts = grouped_folds(&groups, 4, 5).unwrap();
+        assert_eq!(parts.iter().map(Vec::len).sum::<usize>(), 150);
+        for (a, pa) in parts.iter().enumerate() {
+            for pb in &parts[a + 1..] {
+                assert!(
+                    pa.iter()
+                        .all(|x| pb.iter().all(|y| groups[*x] != groups[*y]))
+                );
+            }
+        }
+        assert!(grouped_folds(&groups, 51, 5).is_err());
+    }
+
+    #[test]
+    fn damage_groups_follow_the_labels() {
+        let mut data = random_dataset(6, 64);
+        data.examples[4].label = data.examples[1].label;
+        assert_eq!(
+            damage_groups(&data, &[0, 1, 2, 3, 4, 5]),
+            vec![0, 1, 2, 3, 1, 4]
+        );
+        assert_eq!(damage_groups(&data, &[4, 1]), vec![0, 0]);
+    }
+
+    #[test]
     fn split_holds_out_the_requested_cases() {
         let (train, val) = train_validation_split(1000, 200, 3).unwrap();
+        // One case per group: the grouped forms are the plain ones.
+        let singletons: Vec<usize> = (0..1000).collect();
+        assert_eq!(
+            grouped_split(&singletons, 200, 3).unwrap(),
+            (train.clone(), val.clone())
+        );
+        assert_eq!(
+            grouped_folds(&singletons, 5, 7).unwrap(),
+            folds(1000, 5, 7).unwrap()
+        );
         assert_eq!((train.len(), val.len()), (800, 200));
         assert!(train.iter().all(|i| !val.contains(i)));
     }

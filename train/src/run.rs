@@ -9,7 +9,7 @@ use std::path::Path;
 use proto::CaseKind;
 
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
-use crate::data::{Dataset, train_validation_split};
+use crate::data::{Dataset, damage_groups, grouped_split};
 use crate::dataset_dir::DatasetCase;
 use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, Trained, fit, score};
 use crate::metrics::Metrics;
@@ -35,7 +35,9 @@ pub fn run(
     let lhs: Vec<usize> = (0..cases.len())
         .filter(|&i| cases[i].kind == CaseKind::Lhs)
         .collect();
-    let (tr, va) = train_validation_split(grid.len(), validation, config.seed)
+    // Replicates of one damage state (several seas) stay on one side of the split.
+    let groups = damage_groups(data, &grid);
+    let (tr, va) = grouped_split(&groups, validation, config.seed)
         .map_err(|e| FitError::Invalid(e.to_string()))?;
     let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
     let val: Vec<usize> = va.iter().map(|&k| grid[k]).collect();

@@ -50,6 +50,16 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             ),
         ));
     }
+    if let Some(sensor) = &request.sensor {
+        sensor
+            .validate(&format!("{at}sensor."))
+            .map_err(|e| match e {
+                proto::ProtoError::Invalid { field, reason } => {
+                    ApiError::invalid_field(field, reason)
+                }
+                other => ApiError::invalid_field(format!("{at}sensor"), other.to_string()),
+            })?;
+    }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
         return Err(ApiError::invalid_field(
             format!("{at}validation_fraction"),

@@ -105,8 +105,17 @@ fn run_inner(
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
     let mut traces = Vec::with_capacity(cases.len());
     for c in cases {
-        traces
-            .push(proto::trace_file::read(std::path::Path::new(&c.trace)).map_err(|e| failed(&e))?);
+        let trace =
+            proto::trace_file::read(std::path::Path::new(&c.trace)).map_err(|e| failed(&e))?;
+        // The instruments' errors, never stored: the same for a record in every run with
+        // this seed.
+        traces.push(match &request.sensor {
+            Some(sensor) => sensor.apply(
+                &trace,
+                proto::sensor::record_seed(request.sensor_seed, c.kind, c.index),
+            ),
+            None => trace,
+        });
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     let data = train::data::Dataset::from_traces(&traces, &labels).map_err(|e| failed(&e))?;
