@@ -169,13 +169,52 @@ fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// Scores per line and overall (every line's pairs pooled, as the paper's Table 3).
+/// Damage levels detection is scored at [% stiffness reduction] (docs/evaluation.md).
+pub const DETECTION_LEVELS_PERCENT: [f64; 2] = [10.0, 20.0];
+/// Lines whose true reduction is below this [%] count as intact in detection scores.
+pub const INTACT_BELOW_PERCENT: f64 = 5.0;
+
+/// How well damaged lines are told from intact ones at one damage level, every line of
+/// every record pooled: a line is *damaged* when its true reduction is at least
+/// `level_percent`, *intact* below [`INTACT_BELOW_PERCENT`], and *flagged* when its
+/// predicted reduction is at least `decision_percent` (half the level).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Detection {
+    /// The damage level [%].
+    pub level_percent: f64,
+    /// The predicted reduction from which a line is flagged [%].
+    pub decision_percent: f64,
+    /// Damaged lines in the set.
+    pub damaged: usize,
+    /// Intact lines in the set.
+    pub intact: usize,
+    /// Damaged lines flagged / damaged lines; `null` without damaged lines.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub recall: f64,
+    /// Intact lines flagged / intact lines; `null` without intact lines.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub false_alarm_rate: f64,
+    /// Area under the ROC curve of the predicted reduction as the score, damaged
+    /// against intact lines (1 = perfect, 0.5 = chance); `null` without either.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub roc_auc: f64,
+}
+
+/// Scores per line and overall (every line's pairs pooled, as the paper's Table 3),
+/// and detection at [`DETECTION_LEVELS_PERCENT`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Metrics {
     /// Lines 1–3.
     pub lines: [Scores; LINE_COUNT],
     /// All lines pooled.
     pub overall: Scores,
+    /// Detection of damaged lines at 10 % and 20 % (absent in runs recorded before it
+    /// was scored).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detection: Option<[Detection; 2]>,
 }
 
 /// One cross-validation fold's result.
@@ -542,6 +581,7 @@ mod tests {
                 mae: 1.0,
                 r2: 0.5,
             },
+            detection: None,
         };
         let mut cv = CrossValidationState::planned(3);
         for fold in [2, 1] {

@@ -264,6 +264,9 @@ pub fn cross_validate(
                 .map(|r| r.metrics.overall)
                 .collect::<Vec<_>>(),
         ),
+        // Detection is scored per held-out set; a mean of rates over folds of
+        // different sizes would not be a rate of anything.
+        detection: None,
     };
     Ok(CrossValidation {
         folds: results,

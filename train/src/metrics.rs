@@ -7,7 +7,9 @@
 //! mean), as the paper's Table 3 reports a single overall figure. The types are the
 //! training contract's (`proto::training`); this module computes them.
 
-pub use proto::training::{Metrics, Scores};
+pub use proto::training::{
+    DETECTION_LEVELS_PERCENT, Detection, INTACT_BELOW_PERCENT, Metrics, Scores,
+};
 
 use crate::model::OUTPUTS;
 
@@ -40,6 +42,55 @@ pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metri
     Metrics {
         lines: std::array::from_fn(|l| scores(pairs(l))),
         overall: scores((0..OUTPUTS).flat_map(pairs)),
+        detection: Some(
+            DETECTION_LEVELS_PERCENT.map(|level| detection((0..OUTPUTS).flat_map(pairs), level)),
+        ),
+    }
+}
+
+/// Detection at `level_percent` of `(actual, predicted)` reductions [%] (see
+/// [`Detection`]); the ROC AUC is the Mann–Whitney probability that a damaged line
+/// scores above an intact one (ties count half).
+pub fn detection(pairs: impl Iterator<Item = (f64, f64)>, level_percent: f64) -> Detection {
+    let decision = level_percent / 2.0;
+    let (mut damaged, mut intact) = (Vec::new(), Vec::new());
+    for (actual, predicted) in pairs {
+        if actual >= level_percent {
+            damaged.push(predicted);
+        } else if actual < INTACT_BELOW_PERCENT {
+            intact.push(predicted);
+        }
+    }
+    let share = |v: &[f64]| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.iter().filter(|&&p| p >= decision).count() as f64 / v.len() as f64
+        }
+    };
+    let roc_auc = if damaged.is_empty() || intact.is_empty() {
+        f64::NAN
+    } else {
+        let mut sorted = intact.clone();
+        sorted.sort_by(f64::total_cmp);
+        let wins: f64 = damaged
+            .iter()
+            .map(|&d| {
+                let below = sorted.partition_point(|&x| x < d);
+                let ties = sorted.partition_point(|&x| x <= d) - below;
+                below as f64 + 0.5 * ties as f64
+            })
+            .sum();
+        wins / (damaged.len() as f64 * intact.len() as f64)
+    };
+    Detection {
+        level_percent,
+        decision_percent: decision,
+        damaged: damaged.len(),
+        intact: intact.len(),
+        recall: share(&damaged),
+        false_alarm_rate: share(&intact),
+        roc_auc,
     }
 }
 
@@ -56,6 +107,40 @@ mod tests {
         let back: Scores = serde_json::from_str(&text).unwrap();
         assert!(back.r2.is_nan());
         assert_eq!((back.mse, back.mae), (1.0, 1.0));
+    }
+
+    #[test]
+    fn detection_counts_flags_and_ranks() {
+        // Damaged at 10 %: 30, 12, 9 → only 30 and 12 (9 is neither damaged nor intact).
+        // Intact (< 5 %): 0, 2, 4.
+        let pairs = [
+            (30.0, 28.0),
+            (12.0, 4.0),
+            (9.0, 50.0),
+            (0.0, 1.0),
+            (2.0, 6.0),
+            (4.0, 3.0),
+        ];
+        let d = detection(pairs.into_iter(), 10.0);
+        assert_eq!((d.damaged, d.intact, d.decision_percent), (2, 3, 5.0));
+        assert_eq!(d.recall, 0.5, "12 % predicted at 4 % is missed");
+        assert!(
+            (d.false_alarm_rate - 1.0 / 3.0).abs() < 1e-12,
+            "2 % predicted at 6 %"
+        );
+        // Ranks: 28 beats all three intact scores (1, 6, 3); 4 beats 1 and 3: 5 of 6.
+        assert!((d.roc_auc - 5.0 / 6.0).abs() < 1e-12);
+        let perfect = detection([(20.0, 20.0), (0.0, 0.0)].into_iter(), 20.0);
+        assert_eq!(
+            (perfect.recall, perfect.false_alarm_rate, perfect.roc_auc),
+            (1.0, 0.0, 1.0)
+        );
+        let none = detection([(20.0, 20.0)].into_iter(), 20.0);
+        assert!(none.false_alarm_rate.is_nan() && none.roc_auc.is_nan());
+        // Without intact lines the undefined figures survive JSON as null.
+        let text = serde_json::to_string(&none).unwrap();
+        let back: Detection = serde_json::from_str(&text).unwrap();
+        assert!(back.roc_auc.is_nan() && back.recall == 1.0);
     }
 
     #[test]

@@ -346,6 +346,7 @@ mod tests {
         let metrics = Metrics {
             lines: [scores; 3],
             overall: scores,
+            detection: None,
         };
         let fold = FoldResult {
             fold: 1,

@@ -175,6 +175,7 @@ mod tests {
         let m = proto::training::Metrics {
             lines: [s; 3],
             overall: s,
+            detection: None,
         };
         proto::training::TrainingMetrics {
             run: proto::training::RunMetrics {
