@@ -247,6 +247,30 @@ pub struct RunMetrics {
     pub validation: Metrics,
     /// On the LHS test cases (absent without them).
     pub test_lhs: Option<Metrics>,
+    /// The LHS test errors by the sea state the cases were simulated in (Hs × Tp
+    /// bins; absent where the cases' seas are unknown).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub test_lhs_by_sea: Vec<SeaBin>,
+}
+
+/// Width of the Hs bins of [`SeaBin`] [m].
+pub const SEA_BIN_HS_M: f64 = 2.0;
+/// Width of the Tp bins of [`SeaBin`] [s].
+pub const SEA_BIN_TP_S: f64 = 2.0;
+
+/// Test errors of the cases whose sea fell in one Hs × Tp bin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct SeaBin {
+    /// Hs range `[from, to)` [m].
+    pub hs_m: [f64; 2],
+    /// Tp range `[from, to)` [s].
+    pub tp_s: [f64; 2],
+    /// Cases in the bin.
+    pub cases: usize,
+    /// Mean absolute error over the bin's lines [%].
+    pub mae: f64,
+    /// Largest absolute error of a line in the bin [%].
+    pub max_error: f64,
 }
 
 /// A cross-validation as far as it got: the finished folds (in fold order), how many

@@ -233,6 +233,16 @@ async fn the_dashboard_shows_what_the_api_says_in_a_real_browser() {
             .await,
         json!(9)
     );
+    // The case names the sea it was simulated in, as the API records it.
+    let sea = browser
+        .js("return document.getElementById('sea').textContent")
+        .await;
+    let expected_seed = format!("wave train seed {}.", cases[13].sea_state.seed);
+    assert!(
+        sea.as_str()
+            .is_some_and(|t| t.contains("Sea: JONSWAP") && t.contains(&expected_seed)),
+        "{sea}"
+    );
     browser.screenshot("trace").await;
 
     // A short training run: curves, metrics, and the predict form.

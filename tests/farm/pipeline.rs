@@ -20,8 +20,12 @@ fn free_port() -> u16 {
 }
 
 fn run_command(out: &Path, port: u16) -> Command {
+    preset_command(out, port, "smoke")
+}
+
+fn preset_command(out: &Path, port: u16, preset: &str) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_coordinator"));
-    cmd.args(["run", "--preset", "smoke", "--workers", "2", "--listen"])
+    cmd.args(["run", "--preset", preset, "--workers", "2", "--listen"])
         .arg(format!("127.0.0.1:{port}"))
         .arg("--out")
         .arg(out)
@@ -345,5 +349,78 @@ async fn coordinator_run_resumes_reports_and_exports() {
     } else {
         eprintln!("python3 with pyarrow not found: the parquet file was checked in Rust only");
     }
+    c.stop();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
+    let scratch = Scratch::new("field-quick");
+    let out = scratch.0.join("run");
+    let output = preset_command(&out, free_port(), "field-quick")
+        .spawn()
+        .unwrap()
+        .wait_with_output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "coordinator run failed: {stdout}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for what in [
+        "drawn from an envelope",
+        "2 seas per damage state",
+        "ROC AUC",
+        "Hs / Tp",
+    ] {
+        assert!(md.contains(what), "the report lacks {what:?}");
+    }
+    // The model's test scores include detection at both levels, and by sea state.
+    let metrics: proto::training::RunMetrics =
+        serde_json::from_slice(&std::fs::read(out.join("model/metrics.json")).unwrap()).unwrap();
+    let detection = metrics.test_lhs.as_ref().unwrap().detection.unwrap();
+    assert_eq!(
+        detection.map(|d| d.level_percent),
+        proto::training::DETECTION_LEVELS_PERCENT
+    );
+    assert!(detection[0].damaged > 0, "LHS states have damaged lines");
+    let by_sea = &metrics.test_lhs_by_sea;
+    assert_eq!(
+        by_sea.iter().map(|b| b.cases).sum::<usize>(),
+        6 * 2,
+        "every LHS case in a bin"
+    );
+
+    let c = Coordinator::start_db(&out.join("moorfarm.db"), 0, 30);
+    let info = campaign(&c.url, 1).await;
+    assert_eq!(info.database_headings_deg.len(), 25, "±30° at 2.5°");
+    let cases = all_cases(&c.url, 1).await;
+    assert_eq!(cases.len(), (27 + 6) * 2);
+    let mut headings = Vec::new();
+    for case in &cases {
+        let sea = &case.sea_state;
+        assert_eq!(case.status, proto::api::CaseStatus::Done);
+        assert!((2.0..=8.0).contains(&sea.hs_m) && (6.0..=14.0).contains(&sea.tp_s));
+        assert!(proto::envelope::is_possible(sea.hs_m, sea.tp_s), "{sea:?}");
+        assert!((0.0..=0.5).contains(&sea.current_m_s));
+        headings.push(sea.heading_deg);
+    }
+    let spread = headings.iter().copied().fold(f64::MIN, f64::max)
+        - headings.iter().copied().fold(f64::MAX, f64::min);
+    assert!(
+        spread > 30.0,
+        "the cases cover the heading range: {spread}°"
+    );
+    let runs: Vec<proto::training::TrainingRun> = http()
+        .get(format!("{}/v1/campaigns/1/training-runs", c.url))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(
+        runs[0].request.sensor,
+        Some(proto::sensor::SensorModel::default()),
+        "trained through the documented instruments"
+    );
     c.stop();
 }

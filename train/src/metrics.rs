@@ -8,7 +8,8 @@
 //! training contract's (`proto::training`); this module computes them.
 
 pub use proto::training::{
-    DETECTION_LEVELS_PERCENT, Detection, INTACT_BELOW_PERCENT, Metrics, Scores,
+    DETECTION_LEVELS_PERCENT, Detection, INTACT_BELOW_PERCENT, Metrics, SEA_BIN_HS_M, SEA_BIN_TP_S,
+    Scores, SeaBin,
 };
 
 use crate::model::OUTPUTS;
@@ -46,6 +47,36 @@ pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metri
             DETECTION_LEVELS_PERCENT.map(|level| detection((0..OUTPUTS).flat_map(pairs), level)),
         ),
     }
+}
+
+/// Errors by sea state: `(hs_m, tp_s, actual, predicted)` per case grouped into
+/// [`SEA_BIN_HS_M`] × [`SEA_BIN_TP_S`] bins, ordered by Hs then Tp; empty bins are left
+/// out.
+pub fn by_sea_state(cases: &[(f64, f64, [f32; OUTPUTS], [f32; OUTPUTS])]) -> Vec<SeaBin> {
+    let mut bins: std::collections::BTreeMap<(i64, i64), (usize, f64, f64)> =
+        std::collections::BTreeMap::new();
+    for (hs, tp, actual, predicted) in cases {
+        let key = (
+            (hs / SEA_BIN_HS_M).floor() as i64,
+            (tp / SEA_BIN_TP_S).floor() as i64,
+        );
+        let entry = bins.entry(key).or_insert((0, 0.0, 0.0));
+        entry.0 += 1;
+        for (a, p) in actual.iter().zip(predicted) {
+            let e = f64::from((a - p).abs());
+            entry.1 += e;
+            entry.2 = entry.2.max(e);
+        }
+    }
+    bins.into_iter()
+        .map(|((h, t), (n, sum, max))| SeaBin {
+            hs_m: [h as f64 * SEA_BIN_HS_M, (h + 1) as f64 * SEA_BIN_HS_M],
+            tp_s: [t as f64 * SEA_BIN_TP_S, (t + 1) as f64 * SEA_BIN_TP_S],
+            cases: n,
+            mae: sum / (n * OUTPUTS) as f64,
+            max_error: max,
+        })
+        .collect()
 }
 
 /// Detection at `level_percent` of `(actual, predicted)` reductions [%] (see
@@ -141,6 +172,27 @@ mod tests {
         let text = serde_json::to_string(&none).unwrap();
         let back: Detection = serde_json::from_str(&text).unwrap();
         assert!(back.roc_auc.is_nan() && back.recall == 1.0);
+    }
+
+    #[test]
+    fn sea_bins_group_and_average() {
+        let a = [10.0, 20.0, 30.0];
+        let bins = by_sea_state(&[
+            (2.5, 7.0, a, [11.0, 20.0, 30.0]),
+            (3.9, 6.1, a, [10.0, 17.0, 30.0]),
+            (6.0, 13.0, a, [10.0, 20.0, 36.0]),
+        ]);
+        assert_eq!(bins.len(), 2);
+        assert_eq!(
+            (bins[0].hs_m, bins[0].tp_s, bins[0].cases),
+            ([2.0, 4.0], [6.0, 8.0], 2)
+        );
+        assert!((bins[0].mae - 4.0 / 6.0).abs() < 1e-12);
+        assert_eq!(bins[0].max_error, 3.0);
+        assert_eq!(
+            (bins[1].hs_m, bins[1].tp_s, bins[1].max_error),
+            ([6.0, 8.0], [12.0, 14.0], 6.0)
+        );
     }
 
     #[test]

@@ -67,10 +67,20 @@ pub fn run(
         let (m, p) = evaluate(&trained, data, cases, &lhs)?;
         (Some(m), p)
     };
+    let seas: Option<Vec<_>> = lhs
+        .iter()
+        .zip(&predictions)
+        .map(|(&i, p)| {
+            cases[i]
+                .sea_state
+                .map(|s| (s.hs_m, s.tp_s, p.actual_percent, p.predicted_percent))
+        })
+        .collect();
     let summary = RunMetrics {
         best_epoch: trained.best_epoch,
         validation: validation_metrics,
         test_lhs,
+        test_lhs_by_sea: seas.map_or_else(Vec::new, |s| crate::metrics::by_sea_state(&s)),
     };
     write_json(&out.join("predictions.json"), &predictions)?;
     write_json(&out.join("metrics.json"), &summary)?;

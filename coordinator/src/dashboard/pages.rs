@@ -196,11 +196,20 @@ fn case_row(k: &CaseInfo) -> String {
 
 /// One case with its trace viewer.
 pub fn case(k: &CaseInfo) -> String {
+    let sea = &k.sea_state;
     let mut b = format!(
-        "<p><a href=\"/campaigns/{}\">campaign {}</a></p><table>{}</table>",
+        "<p><a href=\"/campaigns/{}\">campaign {}</a></p><table>{}</table>\
+         <p id=\"sea\">Sea: JONSWAP Hs {:.3} m, Tp {:.3} s, γ {:.3}, heading {:.2}°, current {:.3} m/s towards {:.2}°; wave train seed {}.</p>",
         k.campaign_id,
         k.campaign_id,
-        case_row(k)
+        case_row(k),
+        sea.hs_m,
+        sea.tp_s,
+        sea.gamma,
+        sea.heading_deg,
+        sea.current_m_s,
+        sea.current_heading_deg,
+        sea.seed,
     );
     if !k.failures.is_empty() {
         b.push_str("<h3>Failures</h3><ul>");
@@ -357,6 +366,7 @@ mod tests {
             best_epoch: 90,
             validation: metrics,
             test_lhs: Some(metrics),
+            test_lhs_by_sea: Vec::new(),
         };
         let mut partial = CrossValidationState::planned(5);
         partial.add_fold(fold.clone());

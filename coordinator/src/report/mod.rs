@@ -209,6 +209,75 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
     Ok(Report { title, blocks })
 }
 
+/// A campaign whose cases draw their seas from an envelope: the ranges the cases
+/// actually got, and the replicates.
+fn envelope_summary(spec: &proto::api::CampaignSpec, cases: &[CaseInfo]) -> String {
+    let range = |f: fn(&proto::SeaState) -> f64| {
+        let values = cases.iter().map(|c| f(&c.sea_state));
+        let lo = values.clone().fold(f64::INFINITY, f64::min);
+        let hi = values.fold(f64::NEG_INFINITY, f64::max);
+        format!("{lo:.2}–{hi:.2}")
+    };
+    format!(
+        "a sea state per case drawn from an envelope (docs/seas.md): Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s over the cases; {} seas per damage state; {}",
+        range(|s| s.hs_m),
+        range(|s| s.tp_s),
+        range(|s| s.gamma),
+        range(|s| s.heading_deg),
+        range(|s| s.current_m_s),
+        spec.design.replicates,
+        spec.sea_state.realisations()
+    )
+}
+
+/// One detection level as a report row.
+fn detection_row(d: &proto::training::Detection) -> Vec<String> {
+    let rate = |x: f64| {
+        if x.is_nan() {
+            "—".to_owned()
+        } else {
+            format!("{:.1} %", 100.0 * x)
+        }
+    };
+    vec![
+        format!("≥ {:.0} %", d.level_percent),
+        format!("{} / {}", d.damaged, d.intact),
+        rate(d.recall),
+        rate(d.false_alarm_rate),
+        if d.roc_auc.is_nan() {
+            "—".into()
+        } else {
+            format!("{:.4}", d.roc_auc)
+        },
+    ]
+}
+
+/// The sea-state bins as an Hs × Tp grid: a header of Tp ranges, a row per Hs range,
+/// each cell `MAE (cases)` or empty.
+fn sea_bin_grid(bins: &[proto::training::SeaBin]) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut tps: Vec<[f64; 2]> = bins.iter().map(|b| b.tp_s).collect();
+    tps.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    tps.dedup();
+    let mut hss: Vec<[f64; 2]> = bins.iter().map(|b| b.hs_m).collect();
+    hss.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    hss.dedup();
+    let mut header = vec!["Hs / Tp".to_owned()];
+    header.extend(tps.iter().map(|t| format!("{}–{} s", t[0], t[1])));
+    let rows = hss
+        .iter()
+        .map(|h| {
+            let mut row = vec![format!("{}–{} m", h[0], h[1])];
+            row.extend(tps.iter().map(|t| {
+                bins.iter()
+                    .find(|b| b.hs_m == *h && b.tp_s == *t)
+                    .map_or_else(String::new, |b| format!("{:.2} ({})", b.mae, b.cases))
+            }));
+            row
+        })
+        .collect();
+    (header, rows)
+}
+
 fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
     let s = &info.spec;
     blocks.push(Block::Heading(2, "Campaign".into()));
@@ -235,15 +304,18 @@ fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
         vec!["hull".into(), hull],
         vec![
             "sea state".into(),
-            format!(
-                "JONSWAP Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s; {}",
-                s.sea_state.hs_m,
-                s.sea_state.tp_s,
-                s.sea_state.gamma,
-                s.sea_state.heading_deg,
-                s.sea_state.current_m_s,
-                s.sea_state.realisations()
-            ),
+            match &s.sea_envelope {
+                None => format!(
+                    "JONSWAP Hs {} m, Tp {} s, γ {}, heading {}°, current {} m/s; {}",
+                    s.sea_state.hs_m,
+                    s.sea_state.tp_s,
+                    s.sea_state.gamma,
+                    s.sea_state.heading_deg,
+                    s.sea_state.current_m_s,
+                    s.sea_state.realisations()
+                ),
+                Some(_) => envelope_summary(s, cases),
+            },
         ],
         vec![
             "simulation".into(),
@@ -417,6 +489,30 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRun, dir: &Path) -> anyhow::R
             "Fig. 7 — predicted against actual stiffness reduction on the LHS cases.".into(),
             figures::predictions(&predictions, test.lines.map(|s| s.r2))?,
         ));
+        if let Some(detection) = &test.detection {
+            blocks.push(Block::Para(
+                "Detection (docs/evaluation.md): a line is damaged at or above the level, intact below 5 %, flagged when its predicted reduction reaches half the level.".into(),
+            ));
+            blocks.push(Block::Table(
+                vec![
+                    "level".into(),
+                    "damaged / intact lines".into(),
+                    "recall".into(),
+                    "false alarms".into(),
+                    "ROC AUC".into(),
+                ],
+                detection.iter().map(detection_row).collect(),
+            ));
+        }
+        if let Some(m) = &metrics {
+            if !m.test_lhs_by_sea.is_empty() {
+                blocks.push(Block::Para(
+                    "LHS test error by the sea state each case was simulated in (MAE over the lines [%], cases in brackets; rows Hs, columns Tp):".into(),
+                ));
+                let (header, rows) = sea_bin_grid(&m.test_lhs_by_sea);
+                blocks.push(Block::Table(header, rows));
+            }
+        }
     }
     // Only a finished cross-validation (a running one has no mean yet).
     let cv: Option<CrossValidation> = run

@@ -182,6 +182,7 @@ mod tests {
                 best_epoch: 3,
                 validation: m,
                 test_lhs: Some(m),
+                test_lhs_by_sea: Vec::new(),
             },
             cross_validation: Some(proto::training::CrossValidationState::planned(5)),
         }
