@@ -10,6 +10,10 @@
 //! - `train evaluate --model RUN --dataset DIR [--cases lhs|grid|all] [--json]`: a
 //!   trained model's scores on another dataset's cases (e.g. `coordinator export
 //!   --format dir` of a campaign in other wave trains).
+//!
+//! `--sensor perfect|default|FILE.json` (with `--sensor-seed S`) reads every record of
+//! a dataset through modelled instruments (docs/sensors.md) for `fit`, `cv` and
+//! `evaluate`, as a training request's `sensor` does in the coordinator.
 
 use std::path::PathBuf;
 
@@ -33,6 +37,31 @@ struct Cli {
     /// Backend: flex (CPU), or cuda, cuda:N, wgpu in builds with that feature.
     #[arg(long, global = true, env = crate::device::DEVICE_ENV, default_value = "flex")]
     device: String,
+    /// The instruments the dataset's records are read through (docs/sensors.md):
+    /// `perfect` (the simulated truth), `default` (the documented sensor model), or a
+    /// JSON file of a sensor model.
+    #[arg(long, global = true, default_value = "perfect")]
+    sensor: String,
+    /// Seed of the instruments' errors (each record's own from it and the case).
+    #[arg(long = "sensor-seed", global = true, default_value_t = proto::training::DEFAULT_SENSOR_SEED)]
+    sensor_seed: u64,
+}
+
+/// The sensor model `--sensor` names (`None`: perfect instruments).
+fn sensor_model(name: &str) -> anyhow::Result<Option<proto::sensor::SensorModel>> {
+    let model = match name {
+        "perfect" => return Ok(None),
+        "default" => proto::sensor::SensorModel::default(),
+        path => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("--sensor {path}"))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("--sensor {path}: not a sensor model"))?
+        }
+    };
+    model
+        .validate("--sensor ")
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(Some(model))
 }
 
 #[derive(Debug, clap::Args)]
@@ -158,6 +187,11 @@ pub fn main() -> anyhow::Result<()> {
     crate::alloc::one_arena();
     let cli = Cli::parse();
     crate::device::select(cli.device.parse()?)?;
+    let sensor = sensor_model(&cli.sensor)?;
+    let read = |dir: &std::path::Path| {
+        crate::dataset_dir::read_through(dir, sensor.as_ref().map(|s| (s, cli.sensor_seed)))
+            .context("dataset")
+    };
     match cli.command {
         Command::Fit {
             dataset,
@@ -165,7 +199,7 @@ pub fn main() -> anyhow::Result<()> {
             validation,
             hyper,
         } => {
-            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let (data, cases) = read(&dataset)?;
             let (_, summary, _) =
                 crate::run::run(&data, &cases, &hyper.config(), validation, &out, |r| {
                     eprintln!(
@@ -184,7 +218,7 @@ pub fn main() -> anyhow::Result<()> {
             dir,
             hyper,
         } => {
-            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let (data, cases) = read(&dataset)?;
             let grid: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == CaseKind::Grid)
                 .collect();
@@ -218,7 +252,7 @@ pub fn main() -> anyhow::Result<()> {
             json,
         } => {
             let trained = load_trained(&model).context("model")?;
-            let (data, cases) = crate::dataset_dir::read(&dataset).context("dataset")?;
+            let (data, cases) = read(&dataset)?;
             let ids: Vec<usize> = (0..cases.len())
                 .filter(|&i| match which {
                     Cases::Lhs => cases[i].kind == CaseKind::Lhs,
@@ -275,4 +309,35 @@ pub fn main() -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sensor_names_and_files() {
+        assert_eq!(sensor_model("perfect").unwrap(), None);
+        assert_eq!(
+            sensor_model("default").unwrap(),
+            Some(proto::sensor::SensorModel::default())
+        );
+        let dir = std::env::temp_dir().join(format!("train-sensor-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("s.json");
+        std::fs::write(&file, r#"{"noise_fraction": 0.05}"#).unwrap();
+        let read = sensor_model(file.to_str().unwrap()).unwrap().unwrap();
+        assert_eq!(read.noise_fraction, 0.05);
+        assert_eq!(
+            read.tension_bias_fraction,
+            proto::sensor::DEFAULT_TENSION_BIAS_FRACTION
+        );
+        std::fs::write(&file, r#"{"noise_fraction": -1}"#).unwrap();
+        let bad = sensor_model(file.to_str().unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(bad.contains("noise_fraction"), "{bad}");
+        assert!(sensor_model("no/such/file.json").is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -44,11 +44,23 @@ pub fn write(dir: &Path, cases: &[(DatasetCase, Trace)]) -> Result<(), ArtifactE
 /// # Errors
 /// Missing files, invalid traces, unequal lengths.
 pub fn read(dir: &Path) -> Result<(Dataset, Vec<DatasetCase>), ArtifactError> {
+    read_through(dir, None)
+}
+
+/// [`read`], every record read through `sensor` with its seed (the instruments'
+/// errors of docs/sensors.md, each record's from the seed and its case).
+///
+/// # Errors
+/// As [`read`].
+pub fn read_through(
+    dir: &Path,
+    sensor: Option<(&proto::sensor::SensorModel, u64)>,
+) -> Result<(Dataset, Vec<DatasetCase>), ArtifactError> {
     let cases: Vec<DatasetCase> = read_json(&dir.join("cases.json"))?;
     let mut traces = Vec::with_capacity(cases.len());
     for c in &cases {
         let path = dir.join(&c.trace);
-        traces.push(proto::trace_file::read(&path).map_err(|source| {
+        let trace = proto::trace_file::read(&path).map_err(|source| {
             if source.kind() == std::io::ErrorKind::InvalidData {
                 ArtifactError::Corrupt {
                     path: path.clone(),
@@ -60,7 +72,13 @@ pub fn read(dir: &Path) -> Result<(Dataset, Vec<DatasetCase>), ArtifactError> {
                     source,
                 }
             }
-        })?);
+        })?;
+        traces.push(match sensor {
+            Some((model, seed)) => {
+                model.apply(&trace, proto::sensor::record_seed(seed, c.kind, c.index))
+            }
+            None => trace,
+        });
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     let data = Dataset::from_traces(&traces, &labels).map_err(|e| ArtifactError::Corrupt {
