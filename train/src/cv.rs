@@ -282,6 +282,17 @@ pub const PAPER_TABLE_3_OVERALL: Scores = Scores {
     r2: 0.9994,
 };
 
+/// Mean R² of lines 1–3 on unseen wave conditions published for condition monitoring
+/// of mooring lines (2026: a domain-adversarial ResNet-18 on a fluid–structure
+/// dataset; docs/identification.md), the method and its ResNet-18 baseline.
+pub const PUBLISHED_UNSEEN_WAVE_R2: [(&str, [f64; 3]); 2] = [
+    (
+        "domain-adversarial ResNet-18 (2026)",
+        [0.8188, 0.9960, 0.8697],
+    ),
+    ("ResNet-18 baseline (2026)", [0.6189, 0.9948, 0.8227]),
+];
+
 /// The paper's Table 3 per fold: MSE of lines 1–3, MAE of lines 1–3, R² of lines 1–3
 /// (stiffness reduction in percent).
 pub const PAPER_TABLE_3: [[f64; 9]; 5] = [

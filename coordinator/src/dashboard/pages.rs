@@ -157,7 +157,7 @@ pub fn campaign(
         ),
         select("kind", q.kind.as_deref(), &["grid", "lhs"]),
     );
-    b.push_str("<table id=\"cases\"><tr><th>case</th><th class=\"l\">kind</th><th>index</th><th>R1 %</th><th>R2 %</th><th>R3 %</th><th class=\"l\">status</th><th>attempts</th><th class=\"l\">worker</th><th>sim [s]</th><th>lease→upload [s]</th></tr>");
+    b.push_str("<table id=\"cases\"><tr><th>case</th><th class=\"l\">kind</th><th>index</th><th>R1 %</th><th>R2 %</th><th>R3 %</th><th class=\"l\">status</th><th>attempts</th><th class=\"l\">worker</th><th>sim [s]</th><th>lease→upload [s]</th><th>Hs [m]</th><th>Tp [s]</th><th>heading [°]</th></tr>");
     for k in &page.cases {
         b.push_str(&case_row(k));
     }
@@ -178,7 +178,7 @@ pub fn campaign(
 
 fn case_row(k: &CaseInfo) -> String {
     format!(
-        "<tr data-case=\"{id}\"><td><a href=\"/cases/{id}\">{id}</a></td><td class=\"l\">{}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td></tr>",
+        "<tr data-case=\"{id}\"><td><a href=\"/cases/{id}\">{id}</a></td><td class=\"l\">{}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.1}</td></tr>",
         k.kind.as_str(),
         k.index,
         100.0 * k.reductions[0],
@@ -190,6 +190,9 @@ fn case_row(k: &CaseInfo) -> String {
         k.sim_wall_s
             .map_or_else(|| "—".into(), |s| format!("{s:.2}")),
         duration_s(k.leased_ms, k.finished_ms),
+        k.sea_state.hs_m,
+        k.sea_state.tp_s,
+        k.sea_state.heading_deg,
         id = k.id,
     )
 }

@@ -201,7 +201,8 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
     }
     summary(&mut blocks, &info, &cases);
     figure_5(&mut blocks, store, &cases).await?;
-    training(&mut blocks, &run, &run_dir)?;
+    let per_case_seas = info.spec.sea_state.seeds == proto::WaveSeeds::PerCase;
+    training(&mut blocks, &run, &run_dir, per_case_seas)?;
     blocks.push(Block::Heading(2, "Convergence study (Fig. 4)".into()));
     blocks.push(Block::Para(
         "Not part of this pipeline run: `moorsim convergence --study dt|segments|panel-size --plot fig.svg` regenerates it (results and figures in BENCHMARKS.md and docs/figures/).".into(),
@@ -431,7 +432,15 @@ fn schedule_summary(r: &TrainingRequest) -> String {
     s
 }
 
-fn training(blocks: &mut Vec<Block>, run: &TrainingRun, dir: &Path) -> anyhow::Result<()> {
+/// The training section; `info_per_case_seas`: the campaign's cases each saw their own
+/// wave train, so the LHS test is on unseen seas and comparable with published
+/// unseen-wave results.
+fn training(
+    blocks: &mut Vec<Block>,
+    run: &TrainingRun,
+    dir: &Path,
+    info_per_case_seas: bool,
+) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Training (Fig. 6)".into()));
     blocks.push(Block::Table(
         vec!["".into(), "".into()],
@@ -489,6 +498,30 @@ fn training(blocks: &mut Vec<Block>, run: &TrainingRun, dir: &Path) -> anyhow::R
             "Fig. 7 — predicted against actual stiffness reduction on the LHS cases.".into(),
             figures::predictions(&predictions, test.lines.map(|s| s.r2))?,
         ));
+        if info_per_case_seas {
+            let mut rows: Vec<Vec<String>> = vec![{
+                let mut r = vec!["this run (LHS, unseen seas)".to_owned()];
+                r.extend(test.lines.iter().map(|l| fmt4(l.r2)));
+                r
+            }];
+            for (name, r2) in train::cv::PUBLISHED_UNSEEN_WAVE_R2 {
+                let mut r = vec![name.to_owned()];
+                r.extend(r2.iter().map(|v| fmt4(*v)));
+                rows.push(r);
+            }
+            blocks.push(Block::Para(
+                "Beside published identification in unseen wave conditions (another platform and dataset; docs/identification.md):".into(),
+            ));
+            blocks.push(Block::Table(
+                vec![
+                    "R²".into(),
+                    "line 1".into(),
+                    "line 2".into(),
+                    "line 3".into(),
+                ],
+                rows,
+            ));
+        }
         if let Some(detection) = &test.detection {
             blocks.push(Block::Para(
                 "Detection (docs/evaluation.md): a line is damaged at or above the level, intact below 5 %, flagged when its predicted reduction reaches half the level.".into(),
