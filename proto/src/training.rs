@@ -251,6 +251,9 @@ pub struct RunMetrics {
     /// bins; absent where the cases' seas are unknown).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub test_lhs_by_sea: Vec<SeaBin>,
+    /// The named test sets of the request (`test_campaigns`), in its order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub test_sets: Vec<TestSetScores>,
 }
 
 /// Width of the Hs bins of [`SeaBin`] [m].
@@ -420,6 +423,43 @@ pub struct TrainingRequest {
     /// case: [`crate::sensor::record_seed`]).
     #[serde(skip_serializing_if = "is_default_sensor_seed")]
     pub sensor_seed: u64,
+    /// Further campaigns the trained model is scored on, every done case of each (the
+    /// evaluation protocol's named test sets: the paper's one-wave-train protocol, seas
+    /// outside the envelope …; docs/evaluation.md). Their records must have the
+    /// training campaign's length.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[schema(max_items = 16)]
+    pub test_campaigns: Vec<TestCampaign>,
+}
+
+/// Most named test sets of one training run.
+pub const MAX_TEST_CAMPAIGNS: usize = 16;
+
+/// A named test set: a campaign the model never trained on.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TestCampaign {
+    /// Its name in metrics and reports (1–100 characters).
+    #[schema(min_length = 1, max_length = 100)]
+    pub name: String,
+    /// The campaign.
+    pub campaign_id: i64,
+}
+
+/// A trained model's scores on a named test set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct TestSetScores {
+    /// The test set's name.
+    pub name: String,
+    /// Its campaign.
+    pub campaign_id: i64,
+    /// Cases scored (every done case of the campaign).
+    pub cases: usize,
+    /// Per line, overall and detection.
+    pub metrics: Metrics,
+    /// By sea state (Hs × Tp bins).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_sea: Vec<SeaBin>,
 }
 
 /// Default seed of the instruments' errors.
@@ -441,6 +481,7 @@ impl Default for TrainingRequest {
             cross_validation_epochs: None,
             sensor: None,
             sensor_seed: DEFAULT_SENSOR_SEED,
+            test_campaigns: Vec::new(),
         }
     }
 }

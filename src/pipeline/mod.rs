@@ -138,6 +138,7 @@ fn same_study(stored: &CampaignSpec, wanted: &CampaignSpec) -> bool {
     stored.name == wanted.name
         && stored.sea_state == wanted.sea_state
         && stored.settings == wanted.settings
+        && stored.sea_envelope == wanted.sea_envelope
         && stored.design == wanted.design
         && (wanted.model.is_none() || stored.model == wanted.model)
 }
@@ -259,29 +260,19 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         started,
         ..
     } = *session;
-    let spec = args.campaign();
-    let campaigns = api.campaigns().await?;
-    let campaign = match campaigns.iter().find(|c| same_study(&c.spec, &spec)) {
-        Some(c) => {
-            progress.say(&format!(
-                "resuming campaign {} ({} of {} cases done)",
-                c.id,
-                c.counts.done,
-                c.counts.total()
-            ));
-            c.id
-        }
-        None => {
-            let created = api.create_campaign(&spec).await?;
-            progress.say(&format!(
-                "campaign {}: {} cases ({} s records at {} s)",
-                created.id, created.cases, spec.settings.duration_s, spec.settings.dt_s
-            ));
-            created.id
-        }
-    };
+    let campaign = find_or_create(api, &args.campaign(), &mut progress).await?;
     let info = simulate(session, campaign, &mut progress).await?;
-    let run = train(api, args, campaign, &info, &mut progress).await?;
+    // The protocol's named test sets, simulated after the campaign.
+    let mut tests = Vec::new();
+    for (name, spec) in args.preset.test_campaigns() {
+        let id = find_or_create(api, &spec, &mut progress).await?;
+        simulate(session, id, &mut progress).await?;
+        tests.push(proto::training::TestCampaign {
+            name,
+            campaign_id: id,
+        });
+    }
+    let run = train(api, args, campaign, &info, tests, &mut progress).await?;
     progress.say("writing the report");
     let store = coordinator::store::Store::open(
         db,
@@ -315,6 +306,34 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         );
     }
     Ok(())
+}
+
+/// The stored campaign of the same study as `spec` (resumed), or a new one.
+async fn find_or_create(
+    api: &Client,
+    spec: &CampaignSpec,
+    progress: &mut Progress,
+) -> anyhow::Result<i64> {
+    let campaigns = api.campaigns().await?;
+    Ok(match campaigns.iter().find(|c| same_study(&c.spec, spec)) {
+        Some(c) => {
+            progress.say(&format!(
+                "resuming campaign {} ({} of {} cases done)",
+                c.id,
+                c.counts.done,
+                c.counts.total()
+            ));
+            c.id
+        }
+        None => {
+            let created = api.create_campaign(spec).await?;
+            progress.say(&format!(
+                "campaign {}: {} cases ({} s records at {} s)",
+                created.id, created.cases, spec.settings.duration_s, spec.settings.dt_s
+            ));
+            created.id
+        }
+    })
 }
 
 /// Runs the campaign's cases to the end with the local workers (if any).
@@ -393,9 +412,11 @@ async fn train(
     args: &RunArgs,
     campaign: i64,
     info: &CampaignInfo,
+    tests: Vec<proto::training::TestCampaign>,
     progress: &mut Progress,
 ) -> anyhow::Result<TrainingRun> {
     let mut request = args.training();
+    request.test_campaigns = tests;
     let runs = api.training_runs(campaign).await?;
     // The same study: hyper-parameters and cross-validation (not how many folds train
     // at once, nor whether incomplete data was allowed).
@@ -403,6 +424,7 @@ async fn train(
         r.request.config == request.config
             && r.request.cross_validation_folds == request.cross_validation_folds
             && r.request.cross_validation_epochs == request.cross_validation_epochs
+            && r.request.test_campaigns == request.test_campaigns
     };
     let id = match runs.iter().find(|r| {
         same(r) && r.status != TrainingStatus::Failed && r.status != TrainingStatus::Cancelled

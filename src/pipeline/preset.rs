@@ -37,6 +37,28 @@ pub const FIELD_QUICK_REPLICATES: u32 = 2;
 /// Field-quick preset: simulated record [s].
 pub const FIELD_QUICK_DURATION_S: f64 = 30.0;
 
+/// Seed of the test sets' Latin-hypercube damage states (not the campaign's: the
+/// test sets' damage states are new too).
+pub const TEST_SET_LHS_SEED: u64 = 2025;
+
+/// The stress test's seas, outside the field envelope on every axis: Hs 8–10 m, Tp
+/// 12–16 s, waves 30–60°, current 0.5–1 m/s.
+pub fn outside_envelope() -> proto::envelope::SeaEnvelope {
+    use proto::envelope::{Distribution, HsTp, SeaEnvelope};
+    let uniform = |min, max| Distribution::Uniform { min, max };
+    SeaEnvelope {
+        hs_tp: HsTp::Ranges {
+            hs_m: uniform(8.0, 10.0),
+            tp_s: uniform(12.0, 16.0),
+        },
+        gamma: None,
+        heading_deg: uniform(30.0, 60.0),
+        current_m_s: uniform(0.5, 1.0),
+        current_heading_deg: uniform(30.0, 60.0),
+        limit_steepness: true,
+    }
+}
+
 /// The field envelope (docs/seas.md): Hs 2–8 m and Tp 6–14 s within the DNV
 /// steepness limit, γ by the DNV rule, waves within ±30° of +x, a current of up to
 /// 0.5 m/s within ±30°.
@@ -175,6 +197,47 @@ impl Preset {
         }
     }
 
+    /// The named test sets of the evaluation protocol (docs/evaluation.md) it
+    /// simulates beside its campaign, each on damage states the campaign never has:
+    /// the paper's protocol (one sea state, one wave train) and seas outside the
+    /// envelope (a stress test, reported, not a target). Only the field presets.
+    pub fn test_campaigns(self) -> Vec<(String, CampaignSpec)> {
+        let main = self.campaign();
+        let lhs = match self {
+            Self::Field => FIELD_LHS_CASES,
+            Self::FieldQuick => FIELD_QUICK_LHS_CASES,
+            _ => return Vec::new(),
+        };
+        let design = DesignSpec {
+            grid_levels: 0,
+            lhs_cases: lhs,
+            lhs_seed: TEST_SET_LHS_SEED,
+            replicates: 1,
+        };
+        let paper = CampaignSpec {
+            name: format!("{}: test, the paper's protocol", self.name()),
+            sea_state: proto::SeaState::default(),
+            sea_envelope: None,
+            design,
+            ..main.clone()
+        };
+        let outside = CampaignSpec {
+            name: format!("{}: test, outside the envelope", self.name()),
+            sea_state: proto::SeaState {
+                seed: FIELD_SEED + 1,
+                seeds: proto::WaveSeeds::PerCase,
+                ..proto::SeaState::default()
+            },
+            sea_envelope: Some(outside_envelope()),
+            design,
+            ..main
+        };
+        vec![
+            ("paper protocol".to_owned(), paper),
+            ("outside the envelope".to_owned(), outside),
+        ]
+    }
+
     /// The training run it starts once the dataset is complete.
     pub fn training(self) -> TrainingRequest {
         let config = match self {
@@ -213,6 +276,7 @@ impl Preset {
             cross_validation_epochs: None,
             sensor,
             sensor_seed: proto::training::DEFAULT_SENSOR_SEED,
+            test_campaigns: Vec::new(),
         }
     }
 }

@@ -383,6 +383,11 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
     assert!(detection[0].damaged > 0, "LHS states have damaged lines");
     let by_sea = &metrics.test_lhs_by_sea;
     assert_eq!(
+        metrics.test_sets.len(),
+        2,
+        "the model's metrics carry the test sets"
+    );
+    assert_eq!(
         by_sea.iter().map(|b| b.cases).sum::<usize>(),
         6 * 2,
         "every LHS case in a bin"
@@ -421,6 +426,22 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         runs[0].request.sensor,
         Some(proto::sensor::SensorModel::default()),
         "trained through the documented instruments"
+    );
+    // The protocol's named test sets: two more campaigns of new damage states, scored.
+    let sets = &runs[0].metrics.as_ref().unwrap().run.test_sets;
+    assert_eq!(
+        sets.iter()
+            .map(|t| (t.name.as_str(), t.cases))
+            .collect::<Vec<_>>(),
+        vec![("paper protocol", 6), ("outside the envelope", 6)]
+    );
+    let paper = campaign(&c.url, sets[0].campaign_id).await;
+    assert!(paper.spec.sea_envelope.is_none() && paper.spec.design.grid_levels == 0);
+    let outside = all_cases(&c.url, sets[1].campaign_id).await;
+    assert!(
+        outside
+            .iter()
+            .all(|k| k.sea_state.hs_m >= 8.0 && k.sea_state.heading_deg >= 30.0)
     );
     c.stop();
 }

@@ -74,6 +74,36 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     assert_eq!(r.status(), 422);
     let body: serde_json::Value = r.json().await.unwrap();
     assert_eq!(body["field"], "cross_validation_epochs", "{body}");
+    // Named test sets must be other campaigns that exist, with records of this length;
+    // the sensor model's figures are checked by name.
+    for (test, field) in [
+        (
+            serde_json::json!({"name": "self", "campaign_id": id}),
+            "test_campaigns[0].campaign_id",
+        ),
+        (
+            serde_json::json!({"name": "none", "campaign_id": 999}),
+            "test_campaigns[0].campaign_id",
+        ),
+        (
+            serde_json::json!({"name": " ", "campaign_id": 999}),
+            "test_campaigns[0].name",
+        ),
+    ] {
+        let r = start(&url, id, serde_json::json!({"test_campaigns": [test]})).await;
+        assert_eq!(r.status(), 422);
+        let body: serde_json::Value = r.json().await.unwrap();
+        assert_eq!(body["field"], field, "{body}");
+    }
+    let r = start(
+        &url,
+        id,
+        serde_json::json!({"sensor": {"noise_fraction": -1}}),
+    )
+    .await;
+    assert_eq!(r.status(), 422);
+    let body: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(body["field"], "sensor.noise_fraction", "{body}");
     let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
     wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
     assert!(wait_exit(&mut w, Duration::from_secs(60)).success());

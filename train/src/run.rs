@@ -81,6 +81,7 @@ pub fn run(
         validation: validation_metrics,
         test_lhs,
         test_lhs_by_sea: seas.map_or_else(Vec::new, |s| crate::metrics::by_sea_state(&s)),
+        test_sets: Vec::new(),
     };
     write_json(&out.join("predictions.json"), &predictions)?;
     write_json(&out.join("metrics.json"), &summary)?;

@@ -60,6 +60,20 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
                 other => ApiError::invalid_field(format!("{at}sensor"), other.to_string()),
             })?;
     }
+    if request.test_campaigns.len() > proto::training::MAX_TEST_CAMPAIGNS {
+        return Err(ApiError::invalid_field(
+            format!("{at}test_campaigns"),
+            format!("at most {} test sets", proto::training::MAX_TEST_CAMPAIGNS),
+        ));
+    }
+    for (i, test) in request.test_campaigns.iter().enumerate() {
+        if test.name.trim().is_empty() || test.name.len() > 100 {
+            return Err(ApiError::invalid_field(
+                format!("{at}test_campaigns[{i}].name"),
+                "must be 1–100 characters",
+            ));
+        }
+    }
     if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
         return Err(ApiError::invalid_field(
             format!("{at}validation_fraction"),
@@ -99,6 +113,30 @@ pub async fn start(
         .campaign(campaign)
         .await?
         .ok_or_else(|| ApiError::not_found("campaign"))?;
+    for (i, test) in request.test_campaigns.iter().enumerate() {
+        let field = format!("test_campaigns[{i}].campaign_id");
+        if test.campaign_id == campaign {
+            return Err(ApiError::invalid_field(
+                field,
+                "is the campaign the model trains on",
+            ));
+        }
+        let other = state
+            .store
+            .campaign(test.campaign_id)
+            .await?
+            .ok_or_else(|| ApiError::invalid_field(&field, "no such campaign"))?;
+        let (theirs, ours) = (
+            other.spec.settings.sample_count(),
+            info.spec.settings.sample_count(),
+        );
+        if theirs != ours {
+            return Err(ApiError::invalid_field(
+                field,
+                format!("its records have {theirs} samples, the training campaign's {ours}"),
+            ));
+        }
+    }
     let unfinished = info.counts.queued + info.counts.leased + info.counts.failed;
     if unfinished > 0 && !request.allow_incomplete {
         return Err(ApiError::new(

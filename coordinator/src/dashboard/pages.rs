@@ -370,6 +370,7 @@ mod tests {
             validation: metrics,
             test_lhs: Some(metrics),
             test_lhs_by_sea: Vec::new(),
+            test_sets: Vec::new(),
         };
         let mut partial = CrossValidationState::planned(5);
         partial.add_fold(fold.clone());

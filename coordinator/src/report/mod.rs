@@ -547,6 +547,46 @@ fn training(
             }
         }
     }
+    if let Some(m) = metrics.filter(|m| !m.test_sets.is_empty()) {
+        blocks.push(Block::Heading(2, "Named test sets".into()));
+        blocks.push(Block::Para(
+            "The trained model on campaigns it never saw (docs/evaluation.md): their damage states, wave trains and seas are all new. Outside the envelope is a stress test, reported, not a target.".into(),
+        ));
+        let rows = m
+            .test_sets
+            .iter()
+            .map(|t| {
+                let d10 = t.metrics.detection.map(|d| d[0]);
+                let rate = |x: Option<f64>| {
+                    x.filter(|x| x.is_finite())
+                        .map_or_else(|| "—".into(), |x| format!("{:.1} %", 100.0 * x))
+                };
+                vec![
+                    t.name.clone(),
+                    t.cases.to_string(),
+                    fmt4(t.metrics.lines[0].r2),
+                    fmt4(t.metrics.lines[1].r2),
+                    fmt4(t.metrics.lines[2].r2),
+                    fmt4(t.metrics.overall.mae),
+                    rate(d10.map(|d| d.recall)),
+                    rate(d10.map(|d| d.false_alarm_rate)),
+                ]
+            })
+            .collect();
+        blocks.push(Block::Table(
+            vec![
+                "test set".into(),
+                "cases".into(),
+                "R² line 1".into(),
+                "R² line 2".into(),
+                "R² line 3".into(),
+                "MAE [%]".into(),
+                "recall ≥ 10 %".into(),
+                "false alarms".into(),
+            ],
+            rows,
+        ));
+    }
     // Only a finished cross-validation (a running one has no mean yet).
     let cv: Option<CrossValidation> = run
         .metrics

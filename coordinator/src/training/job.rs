@@ -24,8 +24,71 @@ pub struct Job {
     pub request: TrainingRequest,
     /// The campaign's done cases, each with its trace file.
     pub cases: Vec<proto::CaseRecord>,
+    /// The named test sets: each test campaign's done cases.
+    #[serde(default)]
+    pub test_sets: Vec<JobTestSet>,
     /// The run folder (config, checkpoints, model, `cv/`).
     pub out: std::path::PathBuf,
+}
+
+/// One named test set of a job.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobTestSet {
+    /// Its name and campaign.
+    pub test: proto::training::TestCampaign,
+    /// The campaign's done cases, each with its trace file.
+    pub cases: Vec<proto::CaseRecord>,
+}
+
+/// Reads the traces of `cases` through the request's instruments (never stored): the
+/// same errors for a record in every run with the request's sensor seed.
+fn dataset(
+    request: &TrainingRequest,
+    cases: &[proto::CaseRecord],
+) -> Result<train::data::Dataset, String> {
+    let mut traces = Vec::with_capacity(cases.len());
+    for c in cases {
+        let trace = proto::trace_file::read(std::path::Path::new(&c.trace))
+            .map_err(|e| format!("{}: {e}", c.trace))?;
+        traces.push(match &request.sensor {
+            Some(sensor) => sensor.apply(
+                &trace,
+                proto::sensor::record_seed(request.sensor_seed, c.kind, c.index),
+            ),
+            None => trace,
+        });
+    }
+    let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
+    train::data::Dataset::from_traces(&traces, &labels).map_err(|e| e.to_string())
+}
+
+/// Scores `trained` on every case of one named test set.
+fn score_test_set(
+    trained: &train::trained::Trained,
+    request: &TrainingRequest,
+    set: &JobTestSet,
+) -> Result<proto::training::TestSetScores, String> {
+    let data =
+        dataset(request, &set.cases).map_err(|e| format!("test set {}: {e}", set.test.name))?;
+    let ids: Vec<usize> = (0..set.cases.len()).collect();
+    let (metrics, predictions) = train::run::evaluate(trained, &data, &set.cases, &ids)
+        .map_err(|e| format!("test set {}: {e}", set.test.name))?;
+    let seas: Option<Vec<_>> = set
+        .cases
+        .iter()
+        .zip(&predictions)
+        .map(|(c, p)| {
+            c.sea_state
+                .map(|s| (s.hs_m, s.tp_s, p.actual_percent, p.predicted_percent))
+        })
+        .collect();
+    Ok(proto::training::TestSetScores {
+        name: set.test.name.clone(),
+        campaign_id: set.test.campaign_id,
+        cases: set.cases.len(),
+        metrics,
+        by_sea: seas.map_or_else(Vec::new, |s| train::metrics::by_sea_state(&s)),
+    })
 }
 
 /// Progress of a run, in the order it happens.
@@ -139,7 +202,20 @@ fn run_inner(
         control.go_on()
     });
     let metrics = match result {
-        Ok((_, metrics, _)) => metrics,
+        Ok((trained, mut metrics, _)) => {
+            for set in &job.test_sets {
+                emit(Event::Phase(format!("testing on {}", set.test.name)));
+                metrics
+                    .test_sets
+                    .push(score_test_set(&trained, request, set).map_err(|e| failed(&e))?);
+            }
+            if !job.test_sets.is_empty() {
+                // The run folder's metrics carry the test sets too.
+                train::artifacts::write_json(&out.join("metrics.json"), &metrics)
+                    .map_err(|e| failed(&e))?;
+            }
+            metrics
+        }
         Err(train::fit::FitError::Cancelled(epoch)) => return Err(control.ended(epoch)),
         Err(e) => return Err(failed(&e)),
     };

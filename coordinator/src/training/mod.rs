@@ -252,10 +252,21 @@ async fn execute_inner(
         .done_cases(run.campaign_id)
         .await
         .map_err(|e| other(&e))?;
+    let mut test_sets = Vec::with_capacity(request.test_campaigns.len());
+    for test in &request.test_campaigns {
+        test_sets.push(job::JobTestSet {
+            test: test.clone(),
+            cases: store
+                .done_cases(test.campaign_id)
+                .await
+                .map_err(|e| other(&e))?,
+        });
+    }
     let job = Job {
         id,
         request,
         cases,
+        test_sets,
         out: store.data_dir().join(&run.dir),
     };
     tracing::info!(

@@ -183,6 +183,7 @@ mod tests {
                 validation: m,
                 test_lhs: Some(m),
                 test_lhs_by_sea: Vec::new(),
+                test_sets: Vec::new(),
             },
             cross_validation: Some(proto::training::CrossValidationState::planned(5)),
         }
