@@ -120,6 +120,22 @@ pub fn record_seed(seed: u64, kind: crate::CaseKind, index: u32) -> u64 {
     )
 }
 
+/// `trace` as `sensor` measures it — the errors of record `(kind, index)` under the
+/// run's `seed` ([`record_seed`]) — or unchanged without a sensor model.
+#[must_use]
+pub fn measured(
+    sensor: Option<&SensorModel>,
+    seed: u64,
+    trace: Trace,
+    kind: crate::CaseKind,
+    index: u32,
+) -> Trace {
+    match sensor {
+        Some(model) => model.apply(&trace, record_seed(seed, kind, index)),
+        None => trace,
+    }
+}
+
 /// Salt that separates the instruments' seeds from the sea's.
 const SENSOR_SALT: u64 = 0x5E_4507;
 

@@ -73,12 +73,8 @@ pub fn read_through(
                 }
             }
         })?;
-        traces.push(match sensor {
-            Some((model, seed)) => {
-                model.apply(&trace, proto::sensor::record_seed(seed, c.kind, c.index))
-            }
-            None => trace,
-        });
+        let (model, seed) = sensor.map_or((None, 0), |(m, s)| (Some(m), s));
+        traces.push(proto::sensor::measured(model, seed, trace, c.kind, c.index));
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     let data = Dataset::from_traces(&traces, &labels).map_err(|e| ArtifactError::Corrupt {

@@ -50,13 +50,13 @@ fn dataset(
     for c in cases {
         let trace = proto::trace_file::read(std::path::Path::new(&c.trace))
             .map_err(|e| format!("{}: {e}", c.trace))?;
-        traces.push(match &request.sensor {
-            Some(sensor) => sensor.apply(
-                &trace,
-                proto::sensor::record_seed(request.sensor_seed, c.kind, c.index),
-            ),
-            None => trace,
-        });
+        traces.push(proto::sensor::measured(
+            request.sensor.as_ref(),
+            request.sensor_seed,
+            trace,
+            c.kind,
+            c.index,
+        ));
     }
     let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
     train::data::Dataset::from_traces(&traces, &labels).map_err(|e| e.to_string())
@@ -166,23 +166,7 @@ fn run_inner(
 ) -> Result<TrainingMetrics, Outcome> {
     let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
-    let mut traces = Vec::with_capacity(cases.len());
-    for c in cases {
-        let trace =
-            proto::trace_file::read(std::path::Path::new(&c.trace)).map_err(|e| failed(&e))?;
-        // The instruments' errors, never stored: the same for a record in every run with
-        // this seed.
-        traces.push(match &request.sensor {
-            Some(sensor) => sensor.apply(
-                &trace,
-                proto::sensor::record_seed(request.sensor_seed, c.kind, c.index),
-            ),
-            None => trace,
-        });
-    }
-    let labels: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
-    let data = train::data::Dataset::from_traces(&traces, &labels).map_err(|e| failed(&e))?;
-    drop(traces);
+    let data = dataset(request, cases).map_err(|e| failed(&e))?;
     let grid = cases
         .iter()
         .filter(|c| c.kind == proto::CaseKind::Grid)
