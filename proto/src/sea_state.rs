@@ -82,7 +82,24 @@ impl Default for SeaState {
     }
 }
 
+/// How many numbers [`SeaState::parameters`] gives.
+pub const SEA_PARAMETERS: usize = 6;
+
 impl SeaState {
+    /// Hs [m], Tp [s], γ, wave heading [deg], current speed [m/s] and current heading
+    /// [deg], in that order (the exports' sea-state columns).
+    #[must_use]
+    pub fn parameters(&self) -> [f64; SEA_PARAMETERS] {
+        [
+            self.hs_m,
+            self.tp_s,
+            self.gamma,
+            self.heading_deg,
+            self.current_m_s,
+            self.current_heading_deg,
+        ]
+    }
+
     /// The wave realisations in words, for reports: "one wave train for every case
     /// (seed N)" or "a wave train per case (seeds drawn from N)".
     #[must_use]

@@ -24,22 +24,6 @@
 pub mod npy;
 pub mod parquet;
 
-/// Columns of a case's sea state in the exports.
-const SEA_COLUMNS: usize = 6;
-
-/// A case's sea state as export columns: Hs, Tp, γ, wave heading, current speed and
-/// heading.
-fn sea_columns(sea: &proto::SeaState) -> [f64; SEA_COLUMNS] {
-    [
-        sea.hs_m,
-        sea.tp_s,
-        sea.gamma,
-        sea.heading_deg,
-        sea.current_m_s,
-        sea.current_heading_deg,
-    ]
-}
-
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -190,9 +174,9 @@ fn write_npz(
     zip.start_file("sea_state.npy", options)?;
     let seas: Vec<f64> = cases
         .iter()
-        .flat_map(|c| sea_columns(&c.sea_state))
+        .flat_map(|c| c.sea_state.parameters())
         .collect();
-    npy::write_f64(&mut zip, &[n, SEA_COLUMNS], &seas)?;
+    npy::write_f64(&mut zip, &[n, proto::sea_state::SEA_PARAMETERS], &seas)?;
     zip.start_file("sim_wall_s.npy", options)?;
     npy::write_f64(
         &mut zip,

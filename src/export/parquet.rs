@@ -101,7 +101,7 @@ pub fn write(
                     None,
                 )?,
                 _ => col.typed::<DoubleType>().write_batch(
-                    &vec![super::sea_columns(&c.sea_state)[column - 17]; n],
+                    &vec![c.sea_state.parameters()[column - 17]; n],
                     None,
                     None,
                 )?,

@@ -413,15 +413,7 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         spread > 30.0,
         "the cases cover the heading range: {spread}°"
     );
-    let runs: Vec<proto::training::TrainingRun> = http()
-        .get(format!("{}/v1/campaigns/1/training-runs", c.url))
-        .bearer_auth(WORKER_TOKEN)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let runs = client(&c.url, WORKER_TOKEN).training_runs(1).await.unwrap();
     assert_eq!(
         runs[0].request.sensor,
         Some(proto::sensor::SensorModel::default()),

@@ -199,20 +199,20 @@ fn case_row(k: &CaseInfo) -> String {
 
 /// One case with its trace viewer.
 pub fn case(k: &CaseInfo) -> String {
-    let sea = &k.sea_state;
+    let [hs, tp, gamma, heading, current, current_heading] = k.sea_state.parameters();
     let mut b = format!(
         "<p><a href=\"/campaigns/{}\">campaign {}</a></p><table>{}</table>\
          <p id=\"sea\">Sea: JONSWAP Hs {:.3} m, Tp {:.3} s, γ {:.3}, heading {:.2}°, current {:.3} m/s towards {:.2}°; wave train seed {}.</p>",
         k.campaign_id,
         k.campaign_id,
         case_row(k),
-        sea.hs_m,
-        sea.tp_s,
-        sea.gamma,
-        sea.heading_deg,
-        sea.current_m_s,
-        sea.current_heading_deg,
-        sea.seed,
+        hs,
+        tp,
+        gamma,
+        heading,
+        current,
+        current_heading,
+        k.sea_state.seed,
     );
     if !k.failures.is_empty() {
         b.push_str("<h3>Failures</h3><ul>");
