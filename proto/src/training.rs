@@ -215,6 +215,24 @@ pub struct Metrics {
     /// was scored).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detection: Option<[Detection; 2]>,
+    /// How the model's intervals and out-of-distribution flag behaved (models that
+    /// give intervals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty>,
+}
+
+/// How well a model's intervals cover the truths of a set, how wide they are, and how
+/// many records it flagged as outside what it was trained on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Uncertainty {
+    /// The intervals' nominal coverage (0.9).
+    pub nominal_coverage: f64,
+    /// Share of truths inside the interval, lines 1–3.
+    pub coverage: [f64; LINE_COUNT],
+    /// Mean interval width, lines 1–3 [points of reduction].
+    pub mean_width: [f64; LINE_COUNT],
+    /// Share of records flagged out of distribution.
+    pub out_of_distribution_share: f64,
 }
 
 /// One cross-validation fold's result.
@@ -647,6 +665,7 @@ mod tests {
                 r2: 0.5,
             },
             detection: None,
+            uncertainty: None,
         };
         let mut cv = CrossValidationState::planned(3);
         for fold in [2, 1] {

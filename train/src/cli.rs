@@ -10,6 +10,11 @@
 //! - `train evaluate --model RUN --dataset DIR [--cases lhs|grid|all] [--json]`: a
 //!   trained model's scores on another dataset's cases (e.g. `coordinator export
 //!   --format dir` of a campaign in other wave trains).
+//! - `train physics --dataset DIR --out RUN [--calibration 200 --seed S --model-spec
+//!   FILE.toml]`: the physics-guided identifier ([`crate::physics`]): trains on the
+//!   grid cases, calibrates its intervals on held-out damage states, tests on the LHS
+//!   cases. `predict` and `evaluate` recognise its run folder (`identifier.json`) and
+//!   add the 90 % intervals, the verdict and the out-of-distribution flag.
 //!
 //! `--sensor perfect|default|FILE.json` (with `--sensor-seed S`) reads every record of
 //! a dataset through modelled instruments (docs/sensors.md) for `fit`, `cv` and
@@ -154,6 +159,33 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Train the physics-guided identifier (per-line signatures + a Gaussian process
+    /// per line, calibrated 90 % intervals) on the grid cases; test on the LHS cases.
+    Physics {
+        /// Dataset folder (cases.json + traces/).
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Run folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Grid cases (whole damage states) held out to calibrate the intervals.
+        #[arg(long, default_value_t = 200)]
+        calibration: usize,
+        /// Seed of the calibration split.
+        #[arg(long, default_value_t = 2024)]
+        seed: u64,
+        /// The floating system's model file (TOML; default: the OC4 system) for the
+        /// lines' geometry.
+        #[arg(long = "model-spec")]
+        model_spec: Option<PathBuf>,
+        /// Iterations of the GPs' likelihood climb.
+        #[arg(long, default_value_t = crate::physics::gp::FitConfig::default().iterations)]
+        iterations: usize,
+        /// Leave out the extended sea descriptors (offset variance and coherence per
+        /// band): the 37 features of docs/identification.md's data point.
+        #[arg(long)]
+        basic_features: bool,
+    },
     /// Predict the reductions of one trace.
     Predict {
         /// Run folder of `train fit`.
@@ -245,6 +277,48 @@ pub fn main() -> anyhow::Result<()> {
                 write_json(&path, &cv)?;
             }
         }
+        Command::Physics {
+            dataset,
+            out,
+            calibration,
+            seed,
+            model_spec,
+            iterations,
+            basic_features,
+        } => {
+            let lines = geometry(model_spec.as_deref())?;
+            let (data, cases) = read(&dataset)?;
+            let mut config = crate::physics::PhysicsConfig::default();
+            config.gp.iterations = iterations;
+            config.features.extended = !basic_features;
+            let started = std::time::Instant::now();
+            let (_, summary, _) =
+                crate::physics::run::run(&data, &cases, &config, &lines, calibration, seed, &out)?;
+            eprintln!(
+                "trained and scored in {:.1} s",
+                started.elapsed().as_secs_f64()
+            );
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+        }
+        Command::Evaluate {
+            model,
+            dataset,
+            cases: which,
+            json,
+        } if model.join(crate::physics::run::IDENTIFIER_FILE).exists() => {
+            let identifier = load_identifier(&model)?;
+            let (data, cases) = read(&dataset)?;
+            let ids = select(&cases, which)?;
+            let (m, predictions) = crate::physics::run::evaluate(&identifier, &data, &cases, &ids)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({"cases": ids.len(), "metrics": m, "predictions": predictions})
+                );
+            } else {
+                print_metrics(ids.len(), &m);
+            }
+        }
         Command::Evaluate {
             model,
             dataset,
@@ -253,14 +327,7 @@ pub fn main() -> anyhow::Result<()> {
         } => {
             let trained = load_trained(&model).context("model")?;
             let (data, cases) = read(&dataset)?;
-            let ids: Vec<usize> = (0..cases.len())
-                .filter(|&i| match which {
-                    Cases::Lhs => cases[i].kind == CaseKind::Lhs,
-                    Cases::Grid => cases[i].kind == CaseKind::Grid,
-                    Cases::All => true,
-                })
-                .collect();
-            anyhow::ensure!(!ids.is_empty(), "the dataset has no {which:?} case");
+            let ids = select(&cases, which)?;
             let (m, predictions) = crate::run::evaluate(&trained, &data, &cases, &ids)?;
             if json {
                 println!(
@@ -268,32 +335,55 @@ pub fn main() -> anyhow::Result<()> {
                     serde_json::json!({"cases": ids.len(), "metrics": m, "predictions": predictions})
                 );
             } else {
-                println!("{} cases", ids.len());
-                println!("| line | MSE [%²] | MAE [%] | R² |\n|---|---|---|---|");
-                let rows = [
-                    ("1", &m.lines[0]),
-                    ("2", &m.lines[1]),
-                    ("3", &m.lines[2]),
-                    ("overall", &m.overall),
-                ];
-                for (name, s) in rows {
-                    println!("| {name} | {:.4} | {:.4} | {:.5} |", s.mse, s.mae, s.r2);
+                print_metrics(ids.len(), &m);
+            }
+        }
+        Command::Predict { model, trace, json }
+            if model.join(crate::physics::run::IDENTIFIER_FILE).exists() =>
+        {
+            let identifier = load_identifier(&model)?;
+            let t = read_trace(&trace)?;
+            let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
+            let id = identifier.identify(&channels, t.dt_s)?;
+            if json {
+                let of = |f: fn(&crate::physics::identifier::LineIdentification) -> f64| {
+                    id.lines.iter().map(f).collect::<Vec<_>>()
+                };
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "percent": of(|l| l.percent),
+                        "lower": of(|l| l.lower),
+                        "upper": of(|l| l.upper),
+                        "p_damaged": of(|l| l.p_damaged),
+                        "verdict": id.verdict,
+                        "out_of_distribution": id.out_of_distribution,
+                        "ood_score": id.ood_score,
+                    })
+                );
+            } else {
+                for (i, l) in id.lines.iter().enumerate() {
+                    println!(
+                        "line {}: {:.1} %  (90 %: {:.1} … {:.1})  P(damaged) {:.3}",
+                        i + 1,
+                        l.percent,
+                        l.lower,
+                        l.upper,
+                        l.p_damaged
+                    );
+                }
+                println!("verdict: {}", serde_json::to_string(&id.verdict)?);
+                if id.out_of_distribution {
+                    println!(
+                        "out of distribution (score {:.2}): the record is unlike the training records",
+                        id.ood_score
+                    );
                 }
             }
         }
         Command::Predict { model, trace, json } => {
             let trained = load_trained(&model).context("model")?;
-            let bytes = std::fs::read(&trace).with_context(|| trace.display().to_string())?;
-            let binary = proto::packed::is_packed(&bytes)
-                || matches!(
-                    trace.extension().and_then(|e| e.to_str()),
-                    Some("bin" | "mftr")
-                );
-            let t = if binary {
-                proto::Trace::from_bytes(&proto::trace_file::binary_of(bytes, &trace)?)?
-            } else {
-                proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?
-            };
+            let t = read_trace(&trace)?;
             let p = predict(&trained, &t)?;
             if json {
                 println!(
@@ -309,6 +399,89 @@ pub fn main() -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A trace file: binary (`.bin`/`.mftr`), packed (`.mftz`) or CSV.
+fn read_trace(trace: &std::path::Path) -> anyhow::Result<proto::Trace> {
+    let bytes = std::fs::read(trace).with_context(|| trace.display().to_string())?;
+    let binary = proto::packed::is_packed(&bytes)
+        || matches!(
+            trace.extension().and_then(|e| e.to_str()),
+            Some("bin" | "mftr")
+        );
+    Ok(if binary {
+        proto::Trace::from_bytes(&proto::trace_file::binary_of(bytes, trace)?)?
+    } else {
+        proto::Trace::from_csv(&String::from_utf8_lossy(&bytes))?
+    })
+}
+
+/// The cases of `cases` that `which` names.
+fn select(cases: &[crate::dataset_dir::DatasetCase], which: Cases) -> anyhow::Result<Vec<usize>> {
+    let ids: Vec<usize> = (0..cases.len())
+        .filter(|&i| match which {
+            Cases::Lhs => cases[i].kind == CaseKind::Lhs,
+            Cases::Grid => cases[i].kind == CaseKind::Grid,
+            Cases::All => true,
+        })
+        .collect();
+    anyhow::ensure!(!ids.is_empty(), "the dataset has no {which:?} case");
+    Ok(ids)
+}
+
+/// Prints the scores as a Markdown table (and the intervals' where there are).
+fn print_metrics(cases: usize, m: &crate::metrics::Metrics) {
+    println!("{cases} cases");
+    println!("| line | MSE [%²] | MAE [%] | R² |\n|---|---|---|---|");
+    let rows = [
+        ("1", &m.lines[0]),
+        ("2", &m.lines[1]),
+        ("3", &m.lines[2]),
+        ("overall", &m.overall),
+    ];
+    for (name, s) in rows {
+        println!("| {name} | {:.4} | {:.4} | {:.5} |", s.mse, s.mae, s.r2);
+    }
+    if let Some(u) = &m.uncertainty {
+        println!(
+            "90 % intervals: coverage {:.3} / {:.3} / {:.3}, mean width {:.2} / {:.2} / {:.2} points; out of distribution {:.1} %",
+            u.coverage[0],
+            u.coverage[1],
+            u.coverage[2],
+            u.mean_width[0],
+            u.mean_width[1],
+            u.mean_width[2],
+            100.0 * u.out_of_distribution_share
+        );
+    }
+}
+
+/// The lines' geometry of a model file (default: the OC4 system).
+fn geometry(
+    model_spec: Option<&std::path::Path>,
+) -> anyhow::Result<Vec<crate::physics::LineGeometry>> {
+    use sim::model::ModelFile;
+    let spec = match model_spec {
+        Some(path) => proto::model::ModelSpec::load(path)
+            .map_err(|e| anyhow::anyhow!("--model-spec {}: {e}", path.display()))?,
+        None => proto::model::ModelSpec::oc4(),
+    };
+    spec.mooring
+        .lines
+        .iter()
+        .map(|l| {
+            crate::physics::LineGeometry::from_spec(l)
+                .context("a line's anchor lies vertically below its fairlead")
+        })
+        .collect()
+}
+
+/// A physics identifier from its run folder.
+fn load_identifier(dir: &std::path::Path) -> anyhow::Result<crate::physics::Identifier> {
+    let file: crate::physics::IdentifierFile =
+        crate::artifacts::read_json(&dir.join(crate::physics::run::IDENTIFIER_FILE))
+            .context("identifier")?;
+    Ok(crate::physics::Identifier::from_file(file)?)
 }
 
 #[cfg(test)]

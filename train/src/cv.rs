@@ -267,6 +267,7 @@ pub fn cross_validate(
         // Detection is scored per held-out set; a mean of rates over folds of
         // different sizes would not be a rate of anything.
         detection: None,
+        uncertainty: None,
     };
     Ok(CrossValidation {
         folds: results,

@@ -41,6 +41,8 @@ pub struct Example {
 pub struct Dataset {
     /// Samples per channel.
     pub samples: usize,
+    /// Sampling step [s].
+    pub dt_s: f64,
     /// The cases.
     pub examples: Vec<Example>,
 }
@@ -69,7 +71,11 @@ impl Dataset {
                 label: r.map(|f| (f * 100.0) as f32),
             });
         }
-        Ok(Self { samples, examples })
+        Ok(Self {
+            samples,
+            dt_s: traces.first().map_or(0.0, |t| t.dt_s),
+            examples,
+        })
     }
 
     /// Number of cases.
@@ -285,6 +291,7 @@ pub(crate) fn random_dataset(n: usize, samples: usize) -> Dataset {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     Dataset {
         samples,
+        dt_s: 0.05,
         examples: (0..n)
             .map(|i| Example {
                 input: (0..CHANNELS * samples)
@@ -303,6 +310,7 @@ mod tests {
     fn dataset(n: usize, samples: usize) -> Dataset {
         Dataset {
             samples,
+            dt_s: 0.05,
             examples: (0..n)
                 .map(|i| Example {
                     input: (0..CHANNELS * samples)

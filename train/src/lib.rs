@@ -14,6 +14,8 @@
 //! - [`trained`]: a trained network with its standardisation and history.
 //! - [`infer`]: the inference forward pass in this crate's own cache-blocked kernels.
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
+//! - [`physics`]: the physics-guided identifier (per-line signatures, a Gaussian
+//!   process per line, calibrated intervals, verdict, out-of-distribution signal).
 //! - [`cv`]: k-fold cross-validation and the Table-3 layout.
 //! - [`dataset_dir`]: a dataset folder (cases.json + binary traces).
 //! - [`run`]: a whole run (split, train, test on LHS, artifacts), shared by the CLI
@@ -31,5 +33,6 @@ pub mod fit;
 pub mod infer;
 pub mod metrics;
 pub mod model;
+pub mod physics;
 pub mod run;
 pub mod trained;

@@ -9,7 +9,7 @@
 
 pub use proto::training::{
     DETECTION_LEVELS_PERCENT, Detection, INTACT_BELOW_PERCENT, Metrics, SEA_BIN_HS_M, SEA_BIN_TP_S,
-    Scores, SeaBin,
+    Scores, SeaBin, Uncertainty,
 };
 
 use crate::model::OUTPUTS;
@@ -46,6 +46,7 @@ pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metri
         detection: Some(
             DETECTION_LEVELS_PERCENT.map(|level| detection((0..OUTPUTS).flat_map(pairs), level)),
         ),
+        uncertainty: None,
     }
 }
 

@@ -77,6 +77,7 @@ fn fit_trains_on_wgpu() {
     let mut k = 0u32;
     let data = Dataset {
         samples: 40,
+        dt_s: 0.05,
         examples: (0..4)
             .map(|i| Example {
                 input: (0..9 * 40)

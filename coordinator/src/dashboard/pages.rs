@@ -359,6 +359,7 @@ mod tests {
             lines: [scores; 3],
             overall: scores,
             detection: None,
+            uncertainty: None,
         };
         let fold = FoldResult {
             fold: 1,

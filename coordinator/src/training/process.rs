@@ -176,6 +176,7 @@ mod tests {
             lines: [s; 3],
             overall: s,
             detection: None,
+            uncertainty: None,
         };
         proto::training::TrainingMetrics {
             run: proto::training::RunMetrics {

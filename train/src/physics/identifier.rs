@@ -1,0 +1,687 @@
+//! The physics-guided identifier: per-record features ([`super::features`]), one
+//! Gaussian process per line ([`super::gp`]), split-conformal calibration of its
+//! intervals, a detection verdict and an out-of-distribution signal.
+//!
+//! - **Intervals.** A GP's own `μ ± 1.645σ` is right only when its kernel and noise
+//!   model are; the instruments' bias and the envelope's corners make that doubtful.
+//!   So each line's σ is rescaled by the factor `q` that makes `μ ± qσ` cover the
+//!   nominal share of a calibration set of whole damage states the GP never saw
+//!   (split-conformal prediction with a normalised score `|y − μ|/σ`; Lei et al. 2018,
+//!   doi:10.1080/01621459.2017.1307116, §5.2): coverage holds in expectation over
+//!   records exchangeable with the calibration set, whatever the model got wrong.
+//! - **Verdict.** A line is damaged when its reduction is at least the detection level
+//!   (10 %); its probability is `P(r ≥ level)` under `N(μ, (qσ/z₉₀)²)`, and the
+//!   verdict names the lines whose probability is at least one half.
+//! - **Out of distribution.** The squared Mahalanobis distance of the standardised
+//!   features from the training set (covariance shrunk towards the identity so that a
+//!   rank-deficient one stays invertible), against the 99th percentile of the same
+//!   distance over the calibration set: beyond it the record is flagged. The GP's
+//!   intervals widen there too, since far from the data its variance returns to the
+//!   prior's.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::features::{FeatureConfig, FeatureError, LineGeometry};
+use super::gp::{FitConfig, Gp, GpError, Hyper};
+use crate::model::OUTPUTS;
+
+/// Format tag of an identifier file.
+pub const FORMAT: &str = "moorfarm physics identifier 1";
+/// Nominal coverage of the intervals.
+pub const NOMINAL_COVERAGE: f64 = 0.90;
+/// The standard normal quantile of a central 90 % interval.
+const Z90: f64 = 1.644_853_626_951_472_2;
+/// Reduction from which a line counts as damaged [%].
+pub const DAMAGE_LEVEL_PERCENT: f64 = 10.0;
+/// Shrinkage of the feature covariance towards the identity (standardised features).
+const COVARIANCE_SHRINKAGE: f64 = 0.05;
+/// Share of calibration records below the out-of-distribution threshold.
+const OOD_QUANTILE: f64 = 0.99;
+
+/// How an identifier is trained.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Features.
+    pub features: FeatureConfig,
+    /// The GPs' hyper-parameter fit.
+    pub gp: FitConfig,
+}
+
+/// One line's fitted GP as stored: hyper-parameters and standardised targets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineModel {
+    /// Kernel hyper-parameters.
+    pub hyper: Hyper,
+    /// Standardised training targets.
+    pub y: Vec<f64>,
+    /// Target mean [%].
+    pub mean: f64,
+    /// Target standard deviation [%].
+    pub std: f64,
+    /// Conformal factor: the interval is `μ ± interval_scale·σ`.
+    pub interval_scale: f64,
+}
+
+/// A trained identifier on disk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IdentifierFile {
+    /// [`FORMAT`].
+    pub format: String,
+    /// How it was trained.
+    pub config: PhysicsConfig,
+    /// The lines' geometry.
+    pub lines: Vec<LineGeometry>,
+    /// Sampling step of the records it was trained on [s].
+    pub dt_s: f64,
+    /// The features' names.
+    pub feature_names: Vec<String>,
+    /// Feature means and standard deviations of the training set.
+    pub feature_mean: Vec<f64>,
+    /// See `feature_mean`.
+    pub feature_std: Vec<f64>,
+    /// Standardised training features, `[record][feature]`.
+    pub x: Vec<Vec<f64>>,
+    /// One GP per line.
+    pub line_models: Vec<LineModel>,
+    /// Inverse shrunk covariance of the standardised features, row-major.
+    pub precision: Vec<f64>,
+    /// Squared Mahalanobis distance above which a record is out of distribution.
+    pub ood_threshold: f64,
+}
+
+/// Why an identifier cannot be trained or used.
+#[derive(Debug, thiserror::Error)]
+pub enum PhysicsError {
+    /// A record gives no features.
+    #[error("record {index}: {source}")]
+    Features {
+        /// Which record.
+        index: usize,
+        /// Why.
+        source: FeatureError,
+    },
+    /// A GP cannot be fitted.
+    #[error("line {line}: {source}")]
+    Gp {
+        /// Which line (1-based).
+        line: usize,
+        /// Why.
+        source: GpError,
+    },
+    /// Inconsistent inputs.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// One line's identification.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LineIdentification {
+    /// Predicted stiffness reduction [%].
+    pub percent: f64,
+    /// Lower end of the 90 % interval [%].
+    pub lower: f64,
+    /// Upper end of the 90 % interval [%].
+    pub upper: f64,
+    /// Probability that the reduction is at least the damage level.
+    pub p_damaged: f64,
+}
+
+/// Whether the platform's lines are intact, and if not which.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(tag = "state", rename_all = "snake_case")]
+pub enum Verdict {
+    /// No line is damaged; `probability`: that every line is below the damage level.
+    Intact {
+        /// Probability.
+        probability: f64,
+    },
+    /// These lines (1-based) are damaged; `probability`: of exactly this set.
+    Damaged {
+        /// Lines.
+        lines: Vec<usize>,
+        /// Probability.
+        probability: f64,
+    },
+}
+
+/// A record's identification.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Identification {
+    /// Per line.
+    pub lines: Vec<LineIdentification>,
+    /// The verdict at [`DAMAGE_LEVEL_PERCENT`].
+    pub verdict: Verdict,
+    /// Squared Mahalanobis distance of the record's features from the training set,
+    /// over the out-of-distribution threshold (> 1: flagged).
+    pub ood_score: f64,
+    /// The record lies outside what the identifier was trained on.
+    pub out_of_distribution: bool,
+}
+
+/// A trained identifier, ready to predict.
+pub struct Identifier {
+    file: IdentifierFile,
+    gps: Vec<Gp>,
+}
+
+fn standard_normal_cdf(x: f64) -> f64 {
+    0.5 * (1.0 + erf(x / std::f64::consts::SQRT_2))
+}
+
+/// Error function (Abramowitz & Stegun 7.1.26, |error| < 1.5e-7).
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let y = 1.0 - poly * (-x * x).exp();
+    if x >= 0.0 { y } else { -y }
+}
+
+/// The `q`-quantile of the conformal scores as split-conformal prediction takes it:
+/// the ⌈(n + 1) q⌉-th smallest (the largest when that exceeds n).
+fn conformal_quantile(mut scores: Vec<f64>, q: f64) -> f64 {
+    scores.sort_by(f64::total_cmp);
+    let n = scores.len();
+    let rank = (((n + 1) as f64) * q).ceil() as usize;
+    scores[rank.clamp(1, n) - 1]
+}
+
+/// Inverse of a symmetric positive-definite `p × p` matrix, row-major.
+fn spd_inverse(a: &[f64], p: usize) -> Option<Vec<f64>> {
+    use faer::linalg::solvers::DenseSolveCore;
+    let m = faer::Mat::from_fn(p, p, |i, j| a[i * p + j]);
+    let inv = m.llt(faer::Side::Lower).ok()?.inverse();
+    Some((0..p * p).map(|k| inv[(k / p, k % p)]).collect())
+}
+
+fn mahalanobis2(precision: &[f64], x: &[f64]) -> f64 {
+    let p = x.len();
+    (0..p)
+        .map(|i| x[i] * (0..p).map(|j| precision[i * p + j] * x[j]).sum::<f64>())
+        .sum()
+}
+
+impl Identifier {
+    /// The features of every record of `channels_of` (one closure call per record).
+    fn features_of(
+        config: &FeatureConfig,
+        records: &[Vec<&[f32]>],
+        dt_s: f64,
+        lines: &[LineGeometry],
+    ) -> Result<Vec<Vec<f64>>, PhysicsError> {
+        records
+            .par_iter()
+            .enumerate()
+            .map(|(index, ch)| {
+                config
+                    .features(ch, dt_s, lines)
+                    .map_err(|source| PhysicsError::Features { index, source })
+            })
+            .collect()
+    }
+
+    /// Trains on `train` records with reductions `train_labels` [%], calibrates the
+    /// intervals and the out-of-distribution threshold on `calibration` (records of
+    /// damage states not in `train`).
+    ///
+    /// # Errors
+    /// Records without features, a GP that cannot be fitted, empty sets.
+    pub fn fit(
+        config: &PhysicsConfig,
+        lines: &[LineGeometry],
+        dt_s: f64,
+        train: (&[Vec<&[f32]>], &[[f32; OUTPUTS]]),
+        calibration: (&[Vec<&[f32]>], &[[f32; OUTPUTS]]),
+    ) -> Result<Self, PhysicsError> {
+        if lines.len() != OUTPUTS {
+            return Err(PhysicsError::Invalid(format!(
+                "the identifier needs {OUTPUTS} lines, the model has {}",
+                lines.len()
+            )));
+        }
+        if train.0.len() < 2 || calibration.0.is_empty() {
+            return Err(PhysicsError::Invalid(format!(
+                "{} training and {} calibration records: need at least 2 and 1",
+                train.0.len(),
+                calibration.0.len()
+            )));
+        }
+        let raw = Self::features_of(&config.features, train.0, dt_s, lines)?;
+        let p = raw[0].len();
+        let n = raw.len();
+        let mut mean = vec![0.0; p];
+        let mut std = vec![0.0; p];
+        for r in &raw {
+            for j in 0..p {
+                mean[j] += r[j] / n as f64;
+            }
+        }
+        for r in &raw {
+            for j in 0..p {
+                std[j] += (r[j] - mean[j]).powi(2) / n as f64;
+            }
+        }
+        let std: Vec<f64> = std
+            .iter()
+            .map(|v| if v.sqrt() > 0.0 { v.sqrt() } else { 1.0 })
+            .collect();
+        let x: Vec<Vec<f64>> = raw
+            .iter()
+            .map(|r| (0..p).map(|j| (r[j] - mean[j]) / std[j]).collect())
+            .collect();
+        let fitted: Vec<Result<(LineModel, Gp), PhysicsError>> = (0..OUTPUTS)
+            .into_par_iter()
+            .map(|l| {
+                let targets: Vec<f64> = train.1.iter().map(|y| f64::from(y[l])).collect();
+                let tm = targets.iter().sum::<f64>() / n as f64;
+                let ts = (targets.iter().map(|t| (t - tm).powi(2)).sum::<f64>() / n as f64)
+                    .sqrt()
+                    .max(f64::MIN_POSITIVE);
+                let y: Vec<f64> = targets.iter().map(|t| (t - tm) / ts).collect();
+                let (gp, _) = Gp::fit(&x, &y, &config.gp).map_err(|source| PhysicsError::Gp {
+                    line: l + 1,
+                    source,
+                })?;
+                Ok((
+                    LineModel {
+                        hyper: gp.hyper().clone(),
+                        y,
+                        mean: tm,
+                        std: ts,
+                        interval_scale: Z90,
+                    },
+                    gp,
+                ))
+            })
+            .collect();
+        let (mut line_models, gps): (Vec<LineModel>, Vec<Gp>) = fitted
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .unzip();
+        // Feature covariance, shrunk, and its inverse.
+        let mut cov = vec![0.0; p * p];
+        for r in &x {
+            for i in 0..p {
+                for j in 0..p {
+                    cov[i * p + j] += r[i] * r[j] / n as f64;
+                }
+            }
+        }
+        for i in 0..p {
+            for j in 0..p {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                cov[i * p + j] =
+                    (1.0 - COVARIANCE_SHRINKAGE) * cov[i * p + j] + COVARIANCE_SHRINKAGE * identity;
+            }
+        }
+        let precision = spd_inverse(&cov, p)
+            .ok_or_else(|| PhysicsError::Invalid("the feature covariance is singular".into()))?;
+        let mut identifier = Self {
+            file: IdentifierFile {
+                format: FORMAT.into(),
+                config: config.clone(),
+                lines: lines.to_vec(),
+                dt_s,
+                feature_names: config.features.names(lines.len()),
+                feature_mean: mean,
+                feature_std: std,
+                x,
+                line_models: Vec::new(),
+                precision,
+                ood_threshold: 1.0,
+            },
+            gps,
+        };
+        // Calibration: conformal scale per line and the distance threshold.
+        let cal = Self::features_of(&config.features, calibration.0, dt_s, lines)?;
+        let standardised: Vec<Vec<f64>> = cal.iter().map(|f| identifier.standardise(f)).collect();
+        for (l, model) in line_models.iter_mut().enumerate() {
+            let scores: Vec<f64> = standardised
+                .iter()
+                .zip(calibration.1)
+                .map(|(z, y)| {
+                    let (m, s) = identifier.gps[l].predict(z);
+                    let mu = model.mean + model.std * m;
+                    let sigma = (model.std * s).max(f64::MIN_POSITIVE);
+                    (f64::from(y[l]) - mu).abs() / sigma
+                })
+                .collect();
+            model.interval_scale = conformal_quantile(scores, NOMINAL_COVERAGE);
+        }
+        let distances: Vec<f64> = standardised
+            .iter()
+            .map(|z| mahalanobis2(&identifier.file.precision, z))
+            .collect();
+        identifier.file.ood_threshold = conformal_quantile(distances, OOD_QUANTILE);
+        identifier.file.line_models = line_models;
+        Ok(identifier)
+    }
+
+    /// An identifier from its file (the GPs re-conditioned on the stored points).
+    ///
+    /// # Errors
+    /// A file of another format, or inconsistent contents.
+    pub fn from_file(file: IdentifierFile) -> Result<Self, PhysicsError> {
+        if file.format != FORMAT {
+            return Err(PhysicsError::Invalid(format!(
+                "not a {FORMAT} file (format {:?})",
+                file.format
+            )));
+        }
+        if file.line_models.len() != OUTPUTS || file.lines.len() != OUTPUTS {
+            return Err(PhysicsError::Invalid(format!(
+                "{} line models for {} lines: need {OUTPUTS}",
+                file.line_models.len(),
+                file.lines.len()
+            )));
+        }
+        let gps = file
+            .line_models
+            .iter()
+            .enumerate()
+            .map(|(l, m)| {
+                Gp::condition(m.hyper.clone(), file.x.clone(), &m.y).map_err(|source| {
+                    PhysicsError::Gp {
+                        line: l + 1,
+                        source,
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { file, gps })
+    }
+
+    /// The identifier as stored.
+    pub fn file(&self) -> &IdentifierFile {
+        &self.file
+    }
+
+    fn standardise(&self, raw: &[f64]) -> Vec<f64> {
+        raw.iter()
+            .zip(self.file.feature_mean.iter().zip(&self.file.feature_std))
+            .map(|(v, (m, s))| (v - m) / s)
+            .collect()
+    }
+
+    /// Identifies one record (`channels` in the trace layout).
+    ///
+    /// # Errors
+    /// A record without features (too short, too few channels).
+    pub fn identify(&self, channels: &[&[f32]], dt_s: f64) -> Result<Identification, FeatureError> {
+        let raw = self
+            .file
+            .config
+            .features
+            .features(channels, dt_s, &self.file.lines)?;
+        let z = self.standardise(&raw);
+        let lines: Vec<LineIdentification> = self
+            .gps
+            .iter()
+            .zip(&self.file.line_models)
+            .map(|(gp, model)| {
+                let (m, s) = gp.predict(&z);
+                let percent = model.mean + model.std * m;
+                let half = model.interval_scale * model.std * s;
+                let sigma = (half / Z90).max(f64::MIN_POSITIVE);
+                LineIdentification {
+                    percent,
+                    lower: percent - half,
+                    upper: percent + half,
+                    p_damaged: 1.0 - standard_normal_cdf((DAMAGE_LEVEL_PERCENT - percent) / sigma),
+                }
+            })
+            .collect();
+        let damaged: Vec<usize> = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.p_damaged >= 0.5)
+            .map(|(i, _)| i + 1)
+            .collect();
+        let probability: f64 = lines
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                if damaged.contains(&(i + 1)) {
+                    l.p_damaged
+                } else {
+                    1.0 - l.p_damaged
+                }
+            })
+            .product();
+        let verdict = if damaged.is_empty() {
+            Verdict::Intact { probability }
+        } else {
+            Verdict::Damaged {
+                lines: damaged,
+                probability,
+            }
+        };
+        let ood_score = mahalanobis2(&self.file.precision, &z) / self.file.ood_threshold;
+        Ok(Identification {
+            lines,
+            verdict,
+            ood_score,
+            out_of_distribution: ood_score > 1.0,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_error_function_matches_tabulated_values() {
+        // Abramowitz & Stegun table 7.1: erf(0.5) = 0.520499878, erf(1) = 0.842700793,
+        // erf(2) = 0.995322265.
+        for (x, v) in [
+            (0.5, 0.520_499_878),
+            (1.0, 0.842_700_793),
+            (2.0, 0.995_322_265),
+        ] {
+            assert!((erf(x) - v).abs() < 2e-7, "erf({x})");
+            assert!((erf(-x) + v).abs() < 2e-7, "erf(-{x})");
+        }
+    }
+
+    #[test]
+    fn the_conformal_quantile_is_the_finite_sample_rank() {
+        // n = 9, q = 0.9: rank ⌈10 · 0.9⌉ = 9, the largest; n = 19: rank 18.
+        let nine: Vec<f64> = (1..=9).map(f64::from).collect();
+        assert_eq!(conformal_quantile(nine, 0.9), 9.0);
+        let nineteen: Vec<f64> = (1..=19).map(f64::from).collect();
+        assert_eq!(conformal_quantile(nineteen, 0.9), 18.0);
+    }
+}
+
+#[cfg(test)]
+mod synthetic {
+    //! A synthetic problem with a known answer: the platform surges and sways in a
+    //! random sea; each line's tension responds to its along-line fairlead motion with
+    //! a stiffness `k₀(1 − r/2)` [kN/m]; measurement noise on tension. The reduction
+    //! is a smooth function of the measured gain, so the identifier must find it to
+    //! the noise, and its intervals must cover the nominal share.
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    const DT_S: f64 = 0.5;
+    const SAMPLES: usize = 2400;
+    const K0_N_PER_M: f64 = 80e3;
+
+    fn oc4_lines() -> Vec<LineGeometry> {
+        let anchors = [
+            [418.8, 725.383, -200.0],
+            [-837.6, 0.0, -200.0],
+            [418.8, -725.383, -200.0],
+        ];
+        let fairleads = [
+            [20.434, 35.393, -14.0],
+            [-40.868, 0.0, -14.0],
+            [20.434, -35.393, -14.0],
+        ];
+        (0..3)
+            .map(|i| {
+                LineGeometry::from_spec(&proto::model::LineSpec {
+                    anchor_m: anchors[i],
+                    fairlead_m: fairleads[i],
+                    length_m: 835.5,
+                })
+                .unwrap()
+            })
+            .collect()
+    }
+
+    fn config() -> PhysicsConfig {
+        PhysicsConfig {
+            features: FeatureConfig {
+                skip_s: 0.0,
+                segment: 256,
+                bands_hz: vec![[0.01, 0.05], [0.05, 0.15], [0.15, 0.3]],
+                extended: true,
+            },
+            gp: FitConfig {
+                iterations: 120,
+                ..FitConfig::default()
+            },
+        }
+    }
+
+    /// A record of reductions `r` [%] in a sea of random phases and amplitude.
+    fn record(rng: &mut ChaCha8Rng, r: [f32; 3], lines: &[LineGeometry]) -> Vec<Vec<f32>> {
+        let amplitude = 0.5 + rng.random::<f64>();
+        let comps: Vec<(f64, f64, f64, f64)> = (0..30)
+            .map(|k| {
+                let f = 0.01 + 0.01 * k as f64;
+                (
+                    f,
+                    rng.random::<f64>() * std::f64::consts::TAU,
+                    rng.random::<f64>() * std::f64::consts::TAU,
+                    amplitude / (1.0 + k as f64 / 10.0),
+                )
+            })
+            .collect();
+        let mut ch = vec![Vec::with_capacity(SAMPLES); 9];
+        for s in 0..SAMPLES {
+            let t = s as f64 * DT_S;
+            let (mut x, mut y) = (0.0, 0.0);
+            for (f, px, py, a) in &comps {
+                x += a * (std::f64::consts::TAU * f * t + px).sin();
+                y += 0.7 * a * (std::f64::consts::TAU * f * t + py).sin();
+            }
+            ch[0].push(x as f32);
+            ch[1].push(y as f32);
+            for c in &mut ch[2..6] {
+                c.push(0.0);
+            }
+            for (i, line) in lines.iter().enumerate() {
+                let d = x * line.outward[0] + y * line.outward[1];
+                let k = K0_N_PER_M * (1.0 - 0.005 * f64::from(r[i]));
+                let noise = 2e3 * (rng.random::<f64>() - 0.5);
+                ch[6 + i].push((1.0e6 + k * d + noise) as f32);
+            }
+        }
+        ch
+    }
+
+    fn set(seed: u64, n: usize, lines: &[LineGeometry]) -> (Vec<Vec<Vec<f32>>>, Vec<[f32; 3]>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let labels: Vec<[f32; 3]> = (0..n)
+            .map(|_| std::array::from_fn(|_| 90.0 * rng.random::<f32>()))
+            .collect();
+        let records = labels.iter().map(|r| record(&mut rng, *r, lines)).collect();
+        (records, labels)
+    }
+
+    fn views(records: &[Vec<Vec<f32>>]) -> Vec<Vec<&[f32]>> {
+        records
+            .iter()
+            .map(|r| r.iter().map(Vec::as_slice).collect())
+            .collect()
+    }
+
+    #[test]
+    fn the_identifier_recovers_the_reduction_with_calibrated_intervals() {
+        let lines = oc4_lines();
+        let (train, train_y) = set(1, 120, &lines);
+        let (cal, cal_y) = set(2, 60, &lines);
+        let (test, test_y) = set(3, 200, &lines);
+        let id = Identifier::fit(
+            &config(),
+            &lines,
+            DT_S,
+            (&views(&train), &train_y),
+            (&views(&cal), &cal_y),
+        )
+        .unwrap();
+        let mut covered = [0usize; 3];
+        let mut abs = [0.0f64; 3];
+        for (rec, y) in views(&test).iter().zip(&test_y) {
+            let out = id.identify(rec, DT_S).unwrap();
+            for l in 0..3 {
+                let truth = f64::from(y[l]);
+                abs[l] += (out.lines[l].percent - truth).abs() / test_y.len() as f64;
+                if (out.lines[l].lower..=out.lines[l].upper).contains(&truth) {
+                    covered[l] += 1;
+                }
+            }
+        }
+        for l in 0..3 {
+            // The tension noise (±1 kN uniform) against a 0.4 kN/m-per-point gain over
+            // ≈ 19 segments resolves the reduction to well under 2 points.
+            assert!(abs[l] < 2.0, "line {}: MAE {}", l + 1, abs[l]);
+            // Split-conformal coverage with 60 calibration records is ≥ 90 % in
+            // expectation, spread ±4 % (binomial over 200 test records, 2σ) plus the
+            // calibration set's own spread (Beta, ±4 % at 2σ): 80–99 %.
+            let c = covered[l] as f64 / test_y.len() as f64;
+            assert!((0.80..=0.99).contains(&c), "line {}: coverage {c}", l + 1);
+        }
+    }
+
+    #[test]
+    fn a_record_from_a_shifted_sea_is_flagged_out_of_distribution() {
+        let lines = oc4_lines();
+        let (train, train_y) = set(4, 80, &lines);
+        let (cal, cal_y) = set(5, 40, &lines);
+        let id = Identifier::fit(
+            &config(),
+            &lines,
+            DT_S,
+            (&views(&train), &train_y),
+            (&views(&cal), &cal_y),
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let normal = record(&mut rng, [30.0; 3], &lines);
+        // The same platform in a sea ten times rougher than any it trained on.
+        let mut rough = record(&mut rng, [30.0; 3], &lines);
+        for c in 0..2 {
+            for v in &mut rough[c] {
+                *v *= 10.0;
+            }
+        }
+        let (motions, tensions) = rough.split_at_mut(6);
+        for (line, tension) in lines.iter().zip(tensions) {
+            let k = K0_N_PER_M * 0.85;
+            for (s, v) in tension.iter_mut().enumerate() {
+                let d = f64::from(motions[0][s]) * line.outward[0]
+                    + f64::from(motions[1][s]) * line.outward[1];
+                *v = (1.0e6 + k * d) as f32;
+            }
+        }
+        let inside = id.identify(&views(&[normal])[0], DT_S).unwrap();
+        let outside = id.identify(&views(&[rough])[0], DT_S).unwrap();
+        assert!(
+            outside.ood_score > 5.0 * inside.ood_score.max(0.1),
+            "{} vs {}",
+            outside.ood_score,
+            inside.ood_score
+        );
+        assert!(outside.out_of_distribution, "{}", outside.ood_score);
+    }
+}
