@@ -219,6 +219,130 @@ pub fn svg_string(
     Ok(out)
 }
 
+/// One cell of a heat map: its x and y ranges, its value and the text written in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    /// x range `[from, to)`.
+    pub x: [f64; 2],
+    /// y range `[from, to)`.
+    pub y: [f64; 2],
+    /// The value that sets its colour.
+    pub value: f64,
+    /// Written at its centre.
+    pub label: String,
+}
+
+/// Pale yellow (the smallest value) to dark red (the largest): ColorBrewer's YlOrRd
+/// end points.
+const HEAT_LOW: (u8, u8, u8) = (255, 255, 204);
+const HEAT_HIGH: (u8, u8, u8) = (189, 0, 38);
+/// Font size of the cell labels [px].
+const CELL_LABEL_PX: u32 = 14;
+
+fn heat_colour(share: f64) -> RGBColor {
+    let t = if share.is_finite() {
+        share.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mix = |a: u8, b: u8| (f64::from(a) + t * (f64::from(b) - f64::from(a))).round() as u8;
+    RGBColor(
+        mix(HEAT_LOW.0, HEAT_HIGH.0),
+        mix(HEAT_LOW.1, HEAT_HIGH.1),
+        mix(HEAT_LOW.2, HEAT_HIGH.2),
+    )
+}
+
+/// A heat map as SVG text: each cell a rectangle coloured by its value from the
+/// smallest (pale) to the largest (dark red), its label at its centre; `title` should
+/// say what the colour means.
+///
+/// # Errors
+/// No cells, or plotters cannot lay the figure out.
+pub fn heat_map_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    cells: &[Cell],
+    width: u32,
+    height: u32,
+) -> Result<String, PlotError> {
+    if cells.is_empty() {
+        return Err(PlotError("a heat map needs at least one cell".into()));
+    }
+    let fold = |f: fn(&Cell) -> f64, min: bool| {
+        cells.iter().map(f).fold(
+            if min {
+                f64::INFINITY
+            } else {
+                f64::NEG_INFINITY
+            },
+            |a, b| {
+                if min { a.min(b) } else { a.max(b) }
+            },
+        )
+    };
+    let (x0, x1) = (fold(|c| c.x[0], true), fold(|c| c.x[1], false));
+    let (y0, y1) = (fold(|c| c.y[0], true), fold(|c| c.y[1], false));
+    let finite: Vec<f64> = cells
+        .iter()
+        .map(|c| c.value)
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", TITLE_PX))
+            .margin(10)
+            .x_label_area_size(38)
+            .y_label_area_size(62)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(cells.iter().map(|c| {
+                Rectangle::new(
+                    [(c.x[0], c.y[0]), (c.x[1], c.y[1])],
+                    heat_colour((c.value - lo) / span).filled(),
+                )
+            }))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(cells.iter().map(|c| {
+                Rectangle::new([(c.x[0], c.y[0]), (c.x[1], c.y[1])], WHITE.stroke_width(2))
+            }))
+            .map_err(plot_err)?;
+        let font = ("sans-serif", CELL_LABEL_PX).into_font().color(&BLACK).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ),
+        );
+        chart
+            .draw_series(cells.iter().map(|c| {
+                Text::new(
+                    c.label.clone(),
+                    (0.5 * (c.x[0] + c.x[1]), 0.5 * (c.y[0] + c.y[1])),
+                    font.clone(),
+                )
+            }))
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(out)
+}
+
 /// Writes the figure of [`svg_string`] to `path`.
 ///
 /// # Errors
@@ -264,6 +388,42 @@ mod tests {
         assert!(!svg.contains("NaN"));
         assert!(svg.contains("ideal"), "legend of the second panel");
         assert!(svg.matches("<polyline").count() >= 2, "two lines drawn");
+    }
+
+    #[test]
+    fn a_heat_map_colours_its_cells_from_pale_to_dark_and_labels_them() {
+        let cells = vec![
+            Cell {
+                x: [6.0, 8.0],
+                y: [2.0, 4.0],
+                value: 0.5,
+                label: "0.50 (3)".into(),
+            },
+            Cell {
+                x: [8.0, 10.0],
+                y: [2.0, 4.0],
+                value: 2.5,
+                label: "2.50 (7)".into(),
+            },
+            Cell {
+                x: [8.0, 10.0],
+                y: [4.0, 6.0],
+                value: 1.5,
+                label: "1.50 (1)".into(),
+            },
+        ];
+        let svg = heat_map_svg("MAE [%]", "Tp [s]", "Hs [m]", &cells, 600, 400).unwrap();
+        assert!(svg.starts_with("<svg"));
+        for c in &cells {
+            assert!(svg.contains(&c.label), "{}", c.label);
+        }
+        // The smallest value gets the pale end, the largest the dark end, the middle
+        // one halfway.
+        let hex = |c: RGBColor| format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+        assert!(svg.contains(&hex(RGBColor(HEAT_LOW.0, HEAT_LOW.1, HEAT_LOW.2))));
+        assert!(svg.contains(&hex(RGBColor(HEAT_HIGH.0, HEAT_HIGH.1, HEAT_HIGH.2))));
+        assert!(svg.contains(&hex(heat_colour(0.5))));
+        assert!(heat_map_svg("t", "x", "y", &[], 600, 400).is_err());
     }
 
     #[test]

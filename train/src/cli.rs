@@ -17,8 +17,9 @@
 //!   add the 90 % intervals, the verdict and the out-of-distribution flag.
 //!
 //! `--sensor perfect|default|FILE.json` (with `--sensor-seed S`) reads every record of
-//! a dataset through modelled instruments (docs/sensors.md) for `fit`, `cv` and
-//! `evaluate`, as a training request's `sensor` does in the coordinator.
+//! a dataset through modelled instruments (docs/sensors.md) for `fit`, `cv`,
+//! `physics` and `evaluate`, as a training request's `sensor` does in the coordinator,
+//! and the trace of `predict` (a simulated record measured as the model was trained).
 
 use std::path::PathBuf;
 
@@ -182,9 +183,21 @@ enum Command {
         #[arg(long, default_value_t = crate::physics::gp::FitConfig::default().iterations)]
         iterations: usize,
         /// Leave out the extended sea descriptors (offset variance and coherence per
-        /// band): the 37 features of docs/identification.md's data point.
+        /// band).
         #[arg(long)]
         basic_features: bool,
+        /// How tension per unit motion is read per band (`siso` with
+        /// `--basic-features` and `--target reduction`: docs/identification.md's data
+        /// point).
+        #[arg(long, value_enum, default_value_t = crate::physics::features::Transfer::Mimo)]
+        transfer: crate::physics::features::Transfer,
+        /// The scale the GPs regress on.
+        #[arg(long, value_enum, default_value_t = crate::physics::identifier::Target::LogStiffness)]
+        target: crate::physics::identifier::Target,
+        /// Leave out the quasi-static signature (mean tension and offsets), which the
+        /// instruments' constant biases shift.
+        #[arg(long)]
+        no_quasi_static: bool,
     },
     /// Predict the reductions of one trace.
     Predict {
@@ -285,12 +298,18 @@ pub fn main() -> anyhow::Result<()> {
             model_spec,
             iterations,
             basic_features,
+            transfer,
+            target,
+            no_quasi_static,
         } => {
             let lines = geometry(model_spec.as_deref())?;
             let (data, cases) = read(&dataset)?;
             let mut config = crate::physics::PhysicsConfig::default();
             config.gp.iterations = iterations;
             config.features.extended = !basic_features;
+            config.features.transfer = transfer;
+            config.target = target;
+            config.features.quasi_static = !no_quasi_static;
             let started = std::time::Instant::now();
             let (_, summary, _) =
                 crate::physics::run::run(&data, &cases, &config, &lines, calibration, seed, &out)?;
@@ -343,6 +362,10 @@ pub fn main() -> anyhow::Result<()> {
         {
             let identifier = load_identifier(&model)?;
             let t = read_trace(&trace)?;
+            let t = match sensor {
+                Some(s) => s.apply(&t, cli.sensor_seed),
+                None => t,
+            };
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
             let id = identifier.identify(&channels, t.dt_s)?;
             if json {
@@ -384,6 +407,10 @@ pub fn main() -> anyhow::Result<()> {
         Command::Predict { model, trace, json } => {
             let trained = load_trained(&model).context("model")?;
             let t = read_trace(&trace)?;
+            let t = match sensor {
+                Some(s) => s.apply(&t, cli.sensor_seed),
+                None => t,
+            };
             let p = predict(&trained, &t)?;
             if json {
                 println!(

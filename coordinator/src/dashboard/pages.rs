@@ -248,6 +248,61 @@ fn score_cells(scores: Option<&Scores>) -> [String; 3] {
     ]
 }
 
+/// A share as a percentage, or a dash when it is undefined.
+fn percent_cell(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.1} %", 100.0 * x)
+    } else {
+        "—".into()
+    }
+}
+
+/// Detection of damaged lines on the LHS test cases (docs/evaluation.md).
+fn detection_table(b: &mut String, m: &proto::training::RunMetrics) {
+    let Some(detection) = m.test_lhs.as_ref().and_then(|t| t.detection) else {
+        return;
+    };
+    b.push_str("<h3>Detection (LHS test cases)</h3><table id=\"detection\"><tr><th class=\"l\">damaged if ≥</th><th>damaged / intact lines</th><th>recall</th><th>false alarms</th><th>ROC AUC</th></tr>");
+    for d in detection {
+        let _ = write!(
+            b,
+            "<tr><td class=\"l\">{} %</td><td>{} / {}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            d.level_percent,
+            d.damaged,
+            d.intact,
+            percent_cell(d.recall),
+            percent_cell(d.false_alarm_rate),
+            fmt_score(Some(d.roc_auc)),
+        );
+    }
+    b.push_str("</table>");
+}
+
+/// The named test sets' scores: campaigns the model never saw.
+fn test_sets_table(b: &mut String, m: &proto::training::RunMetrics) {
+    if m.test_sets.is_empty() {
+        return;
+    }
+    b.push_str("<h3>Named test sets</h3><table id=\"test-sets\"><tr><th class=\"l\">test set</th><th>cases</th><th>R² line 1</th><th>R² line 2</th><th>R² line 3</th><th>MAE [%]</th><th>recall ≥ 10 %</th><th>false alarms</th></tr>");
+    for t in &m.test_sets {
+        let d10 = t.metrics.detection.map(|d| d[0]);
+        let _ = write!(
+            b,
+            "<tr><td class=\"l\"><a href=\"/campaigns/{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            t.campaign_id,
+            escape(&t.name),
+            t.cases,
+            fmt_score(Some(t.metrics.lines[0].r2)),
+            fmt_score(Some(t.metrics.lines[1].r2)),
+            fmt_score(Some(t.metrics.lines[2].r2)),
+            fmt_score(Some(t.metrics.overall.mae)),
+            d10.map_or_else(|| "—".into(), |d| percent_cell(d.recall)),
+            d10.map_or_else(|| "—".into(), |d| percent_cell(d.false_alarm_rate)),
+        );
+    }
+    b.push_str("</table>");
+}
+
 /// One training run: live curves, metrics, predicted vs actual, predict form.
 pub fn training_run(r: &TrainingRun) -> String {
     let mut b = format!(
@@ -276,6 +331,8 @@ pub fn training_run(r: &TrainingRun) -> String {
             }
         }
         b.push_str("</table>");
+        detection_table(&mut b, &m.run);
+        test_sets_table(&mut b, &m.run);
         match &m.cross_validation {
             Some(cv @ CrossValidationState { mean: None, .. }) => {
                 // Still running: the folds finished so far (a paper-scale CV takes hours).
@@ -399,5 +456,54 @@ mod tests {
         );
         // A NaN score (constant labels) shows as a dash.
         assert_eq!(fmt_score(Some(f64::NAN)), "—");
+    }
+
+    #[test]
+    fn detection_and_named_test_sets_are_shown_with_escaped_names() {
+        let scores = Scores {
+            mse: 4.0,
+            mae: 1.5,
+            r2: 0.99,
+        };
+        let detection = proto::training::Detection {
+            level_percent: 10.0,
+            decision_percent: 5.0,
+            damaged: 80,
+            intact: 20,
+            recall: 0.975,
+            false_alarm_rate: 0.05,
+            roc_auc: 0.99,
+        };
+        let metrics = Metrics {
+            lines: [scores; 3],
+            overall: scores,
+            detection: Some([detection, detection]),
+            uncertainty: None,
+        };
+        let page = training_run(&run(TrainingMetrics {
+            run: RunMetrics {
+                best_epoch: 3,
+                validation: metrics,
+                test_lhs: Some(metrics),
+                test_lhs_by_sea: Vec::new(),
+                test_sets: vec![proto::training::TestSetScores {
+                    name: "<outside>".into(),
+                    campaign_id: 3,
+                    cases: 100,
+                    metrics,
+                    by_sea: Vec::new(),
+                }],
+            },
+            cross_validation: None,
+        }));
+        assert!(
+            page.contains("<td>80 / 20</td><td>97.5 %</td><td>5.0 %</td>"),
+            "{page}"
+        );
+        assert!(
+            page.contains("&lt;outside&gt;") && !page.contains("<outside>"),
+            "{page}"
+        );
+        assert!(page.contains("href=\"/campaigns/3\""), "{page}");
     }
 }

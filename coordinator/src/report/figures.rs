@@ -1,11 +1,12 @@
 //! The paper's figures regenerated from a campaign's data (SVG, plotters):
 //! Fig. 5 (responses for several stiffness combinations), Fig. 6 (training history),
-//! Fig. 7 (predicted vs actual on the LHS cases), Fig. 8 (cross-validation per fold).
+//! Fig. 7 (predicted vs actual on the LHS cases), Fig. 8 (cross-validation per fold),
+//! and the test error by sea state as a heat map over Hs × Tp.
 
 use proto::Trace;
 use proto::trace::CHANNEL_NAMES;
-use proto::training::CasePrediction;
-use sim::plot::{Panel, PlotError, Series, Style, svg_string};
+use proto::training::{CasePrediction, SeaBin};
+use sim::plot::{Cell, Panel, PlotError, Series, Style, heat_map_svg, svg_string};
 use train::cv::CrossValidation;
 use train::fit::EpochRecord;
 
@@ -49,6 +50,24 @@ pub fn responses(cases: &[(String, &Trace)]) -> Result<String, PlotError> {
         })
         .collect();
     svg_string(&panels, 3, 1200, 900)
+}
+
+/// The test error by sea state: one cell per Hs × Tp bin, coloured by the MAE over
+/// the lines, labelled `MAE (cases)`.
+///
+/// # Errors
+/// No bins, or a layout failure.
+pub fn sea_heat_map(bins: &[SeaBin], title: &str) -> Result<String, PlotError> {
+    let cells: Vec<Cell> = bins
+        .iter()
+        .map(|b| Cell {
+            x: b.tp_s,
+            y: b.hs_m,
+            value: b.mae,
+            label: format!("{:.2} ({})", b.mae, b.cases),
+        })
+        .collect();
+    heat_map_svg(title, "Tp [s]", "Hs [m]", &cells, 720, 480)
 }
 
 /// Fig. 6: training and validation loss per epoch (log10 of the MSE in %²).

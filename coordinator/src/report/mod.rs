@@ -539,8 +539,10 @@ fn training(
         }
         if let Some(m) = &metrics {
             if !m.test_lhs_by_sea.is_empty() {
-                blocks.push(Block::Para(
-                    "LHS test error by the sea state each case was simulated in (MAE over the lines [%], cases in brackets; rows Hs, columns Tp):".into(),
+                blocks.push(Block::Figure(
+                    "lhs-by-sea.svg".into(),
+                    "LHS test error by the sea state each case was simulated in: MAE over the lines [%], cases in brackets.".into(),
+                    figures::sea_heat_map(&m.test_lhs_by_sea, "LHS test MAE [%] by sea state")?,
                 ));
                 let (header, rows) = sea_bin_grid(&m.test_lhs_by_sea);
                 blocks.push(Block::Table(header, rows));
@@ -586,6 +588,21 @@ fn training(
             ],
             rows,
         ));
+        for (k, t) in m
+            .test_sets
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| !t.by_sea.is_empty())
+        {
+            blocks.push(Block::Figure(
+                format!("test-set-{}-by-sea.svg", k + 1),
+                format!(
+                    "{}: MAE over the lines [%] by sea state, cases in brackets.",
+                    t.name
+                ),
+                figures::sea_heat_map(&t.by_sea, &format!("{}: MAE [%] by sea state", t.name))?,
+            ));
+        }
     }
     // Only a finished cross-validation (a running one has no mean yet).
     let cv: Option<CrossValidation> = run

@@ -62,7 +62,7 @@ impl LineGeometry {
 
 /// How features are taken from a record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct FeatureConfig {
     /// Seconds dropped at the start of a record (the start-up transient) [s].
     pub skip_s: f64,
@@ -70,9 +70,37 @@ pub struct FeatureConfig {
     pub segment: usize,
     /// Frequency bands `[low, high)` [Hz].
     pub bands_hz: Vec<[f64; 2]>,
-    /// Add per band the log variance of `dᵢ` and the `dᵢ`–`Tᵢ` coherence.
+    /// Add per band the log variance of `dᵢ` and the coherence of the tension with
+    /// the motion.
     pub extended: bool,
+    /// How tension per unit motion is read per band.
+    pub transfer: Transfer,
+    /// Include the quasi-static signature (mean tension and offsets): the strongest
+    /// with exact instruments, and exactly what a load cell's or a position
+    /// reference's constant bias shifts.
+    pub quasi_static: bool,
 }
+
+/// How a band's tension-per-motion is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Transfer {
+    /// One input at a time: the gain `Σ|S_dT| / Σ S_dd` and phase `arg Σ S_dT`
+    /// along the line, the gain `Σ|S_zT| / Σ S_zz` vertically (docs/identification.md's
+    /// data point). Where the sea moves `dᵢ` and `zᵢ` together, each gain carries part
+    /// of the other's response, in a share that depends on the sea.
+    Siso,
+    /// Both inputs at once: `T = H_d d + H_z z` per frequency, `H` from the band's
+    /// summed 2 × 2 spectral matrix of (d, z) and the cross-spectra with T
+    /// (least squares in the frequency domain, Bendat & Piersol 2010, *Random Data*,
+    /// ch. 7): the line's own transfer functions, whatever the mix of motions.
+    #[default]
+    Mimo,
+}
+
+/// Relative regularisation of a band's 2 × 2 motion spectral matrix: keeps `H`
+/// finite where the sea moves d and z almost in proportion.
+const MIMO_RIDGE: f64 = 1e-9;
 
 impl Default for FeatureConfig {
     fn default() -> Self {
@@ -81,6 +109,8 @@ impl Default for FeatureConfig {
             segment: 2048,
             bands_hz: vec![[0.004, 0.03], [0.07, 0.12], [0.12, 0.2]],
             extended: true,
+            transfer: Transfer::Mimo,
+            quasi_static: true,
         }
     }
 }
@@ -90,22 +120,32 @@ impl FeatureConfig {
     pub fn names(&self, lines: usize) -> Vec<String> {
         let mut names = Vec::new();
         for i in 1..=lines {
-            names.extend([
-                format!("line {i} mean tension [kN]"),
-                format!("line {i} mean along-line offset [m]"),
-                format!("line {i} mean vertical offset [m]"),
-            ]);
+            if self.quasi_static {
+                names.extend([
+                    format!("line {i} mean tension [kN]"),
+                    format!("line {i} mean along-line offset [m]"),
+                    format!("line {i} mean vertical offset [m]"),
+                ]);
+            }
             for [lo, hi] in &self.bands_hz {
                 let band = format!("{lo}–{hi} Hz");
-                names.extend([
-                    format!("line {i} tension/offset gain {band} [kN/m]"),
-                    format!("line {i} tension/offset phase {band} [rad]"),
-                    format!("line {i} tension/vertical gain {band} [kN/m]"),
-                ]);
+                match self.transfer {
+                    Transfer::Siso => names.extend([
+                        format!("line {i} tension/offset gain {band} [kN/m]"),
+                        format!("line {i} tension/offset phase {band} [rad]"),
+                        format!("line {i} tension/vertical gain {band} [kN/m]"),
+                    ]),
+                    Transfer::Mimo => names.extend([
+                        format!("line {i} |H_d| {band} [kN/m]"),
+                        format!("line {i} arg H_d {band} [rad]"),
+                        format!("line {i} |H_z| {band} [kN/m]"),
+                        format!("line {i} arg H_z {band} [rad]"),
+                    ]),
+                }
                 if self.extended {
                     names.extend([
                         format!("line {i} log10 offset variance {band} [log m²]"),
-                        format!("line {i} offset–tension coherence {band} [-]"),
+                        format!("line {i} motion–tension coherence {band} [-]"),
                     ]);
                 }
             }
@@ -162,10 +202,13 @@ impl FeatureConfig {
                 z.push(vertical);
                 t.push(at(6 + i, k) / N_PER_KN);
             }
-            out.extend([mean(&t), mean(&d), mean(&z)]);
+            if self.quasi_static {
+                out.extend([mean(&t), mean(&d), mean(&z)]);
+            }
             let (sd, sz, st) = (welch.segments(&d), welch.segments(&z), welch.segments(&t));
             let sdd = welch.cross(&sd, &sd);
             let sdt = welch.cross(&sd, &st);
+            let sdz = welch.cross(&sd, &sz);
             let szz = welch.cross(&sz, &sz);
             let szt = welch.cross(&sz, &st);
             let stt = welch.cross(&st, &st);
@@ -180,12 +223,27 @@ impl FeatureConfig {
                     s[band.clone()].iter().sum::<num_complex::Complex64>()
                 };
                 let (dd, zz, tt) = (sum_re(&sdd), sum_re(&szz), sum_re(&stt));
-                out.push(sum_abs(&sdt) / dd.max(f64::MIN_POSITIVE));
-                out.push(sum(&sdt).arg());
-                out.push(sum_abs(&szt) / zz.max(f64::MIN_POSITIVE));
+                let coherence = match self.transfer {
+                    Transfer::Siso => {
+                        out.push(sum_abs(&sdt) / dd.max(f64::MIN_POSITIVE));
+                        out.push(sum(&sdt).arg());
+                        out.push(sum_abs(&szt) / zz.max(f64::MIN_POSITIVE));
+                        sum(&sdt).norm_sqr() / (dd * tt).max(f64::MIN_POSITIVE)
+                    }
+                    Transfer::Mimo => {
+                        let ridge = MIMO_RIDGE * (dd + zz);
+                        let (a11, a22, a12) = (dd + ridge, zz + ridge, sum(&sdz));
+                        let (b1, b2) = (sum(&sdt), sum(&szt));
+                        let det = (a11 * a22 - a12.norm_sqr()).max(f64::MIN_POSITIVE);
+                        let hd = (b1 * a22 - a12 * b2) / det;
+                        let hz = (b2 * a11 - a12.conj() * b1) / det;
+                        out.extend([hd.norm(), hd.arg(), hz.norm(), hz.arg()]);
+                        (hd.conj() * b1 + hz.conj() * b2).re / tt.max(f64::MIN_POSITIVE)
+                    }
+                };
                 if self.extended {
                     out.push((dd * df).max(f64::MIN_POSITIVE).log10());
-                    out.push(sum(&sdt).norm_sqr() / (dd * tt).max(f64::MIN_POSITIVE));
+                    out.push(coherence);
                 }
             }
         }
@@ -279,9 +337,19 @@ mod tests {
             })
             .collect();
         let zero = vec![0.0f32; n];
+        let heave: Vec<f32> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (0.4 * (2.0 * std::f64::consts::PI * 0.012 * t + 1.0).sin()
+                    + 0.5 * (2.0 * std::f64::consts::PI * 0.085 * t + 2.0).sin()
+                    + 0.3 * (2.0 * std::f64::consts::PI * 0.16 * t + 0.5).sin()
+                    + 0.01 * noise()) as f32
+            })
+            .collect();
         let t2: Vec<f32> = surge
             .iter()
-            .map(|s| (1.1e6 + 80e3 * f64::from(*s)) as f32)
+            .zip(&heave)
+            .map(|(s, h)| (1.1e6 + 80e3 * f64::from(*s) + 30e3 * f64::from(*h)) as f32)
             .collect();
         let line2 = LineGeometry::from_spec(&proto::model::LineSpec {
             anchor_m: [-837.6, 0.0, -200.0],
@@ -290,27 +358,41 @@ mod tests {
         })
         .unwrap();
         let config = FeatureConfig::default();
-        let channels: Vec<&[f32]> = vec![&surge, &zero, &zero, &zero, &zero, &zero, &t2];
+        let channels: Vec<&[f32]> = vec![&surge, &zero, &heave, &zero, &zero, &zero, &t2];
         let f = config.features(&channels, dt, &[line2]).unwrap();
         assert_eq!(f.len(), config.names(1).len());
-        // The record holds 8.4 periods of the slow component, so its mean offset is
-        // not zero; the mean tension sits on the line through it.
+        // The record holds a non-integer number of periods of the slow components, so
+        // its mean offsets are not zero; the mean tension sits on the plane through
+        // them.
         assert!(
-            (f[0] - (1100.0 + 80.0 * f[1])).abs() < 0.01,
-            "mean tension {} at {}",
+            (f[0] - (1100.0 + 80.0 * f[1] + 30.0 * f[2])).abs() < 0.01,
+            "mean tension {} at {}, {}",
             f[0],
-            f[1]
+            f[1],
+            f[2]
         );
         for b in 0..3 {
-            let gain = f[3 + 5 * b];
-            let phase = f[4 + 5 * b];
-            let coherence = f[7 + 5 * b];
-            // f32 storage of a 1.1 MN tension quantises it to 0.06 N, far below the
-            // response (80 kN/m × 0.2 m).
-            assert!((gain - 80.0).abs() < 0.08, "band {b}: gain {gain}");
-            assert!(phase.abs() < 1e-3, "band {b}: phase {phase}");
+            let [hd, phase_d, hz, phase_z, _, coherence] =
+                std::array::from_fn(|k| f[3 + 6 * b + k]);
+            // Both transfer functions come back although d and z move together in
+            // every band; f32 storage of a 1.1 MN tension quantises it to 0.06 N, far
+            // below the response (tens of kN).
+            assert!((hd - 80.0).abs() < 0.05, "band {b}: |H_d| {hd}");
+            assert!((hz - 30.0).abs() < 0.05, "band {b}: |H_z| {hz}");
+            assert!(
+                phase_d.abs() < 1e-3 && phase_z.abs() < 1e-3,
+                "band {b}: phases {phase_d} {phase_z}"
+            );
             assert!(coherence > 0.999, "band {b}: coherence {coherence}");
         }
+        // One input at a time, the along-line gain picks up part of the vertical
+        // response wherever the two motions are correlated within the band.
+        let siso = FeatureConfig {
+            transfer: Transfer::Siso,
+            ..FeatureConfig::default()
+        };
+        let g = siso.features(&channels, dt, &[line2]).unwrap();
+        assert_eq!(g.len(), siso.names(1).len());
     }
 
     #[test]

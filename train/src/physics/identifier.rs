@@ -47,6 +47,43 @@ pub struct PhysicsConfig {
     pub features: FeatureConfig,
     /// The GPs' hyper-parameter fit.
     pub gp: FitConfig,
+    /// The scale the GPs regress on.
+    pub target: Target,
+}
+
+/// The scale a line's GP regresses on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Target {
+    /// The reduction r [%] itself.
+    Reduction,
+    /// The log of the remaining stiffness, `u = −ln(1 − r)`: what the line's
+    /// responses scale with (EA(1 − r)), so equal steps of u change the record
+    /// about equally, from an intact line to one that has lost 90 % of its
+    /// stiffness, where r itself crowds its largest effects into its last steps.
+    #[default]
+    LogStiffness,
+}
+
+/// Largest reduction the log-stiffness scale maps [%] (keeps u finite).
+const MAX_REDUCTION_PERCENT: f64 = 99.9;
+
+impl Target {
+    /// The regression scale of a reduction [%].
+    pub fn forward(self, percent: f64) -> f64 {
+        match self {
+            Self::Reduction => percent,
+            Self::LogStiffness => -(1.0 - percent.min(MAX_REDUCTION_PERCENT) / 100.0).ln(),
+        }
+    }
+
+    /// The reduction [%] of a value on the regression scale.
+    pub fn inverse(self, value: f64) -> f64 {
+        match self {
+            Self::Reduction => value,
+            Self::LogStiffness => 100.0 * (1.0 - (-value).exp()),
+        }
+    }
 }
 
 /// One line's fitted GP as stored: hyper-parameters and standardised targets.
@@ -276,7 +313,11 @@ impl Identifier {
         let fitted: Vec<Result<(LineModel, Gp), PhysicsError>> = (0..OUTPUTS)
             .into_par_iter()
             .map(|l| {
-                let targets: Vec<f64> = train.1.iter().map(|y| f64::from(y[l])).collect();
+                let targets: Vec<f64> = train
+                    .1
+                    .iter()
+                    .map(|y| config.target.forward(f64::from(y[l])))
+                    .collect();
                 let tm = targets.iter().sum::<f64>() / n as f64;
                 let ts = (targets.iter().map(|t| (t - tm).powi(2)).sum::<f64>() / n as f64)
                     .sqrt()
@@ -348,7 +389,7 @@ impl Identifier {
                     let (m, s) = identifier.gps[l].predict(z);
                     let mu = model.mean + model.std * m;
                     let sigma = (model.std * s).max(f64::MIN_POSITIVE);
-                    (f64::from(y[l]) - mu).abs() / sigma
+                    (config.target.forward(f64::from(y[l])) - mu).abs() / sigma
                 })
                 .collect();
             model.interval_scale = conformal_quantile(scores, NOMINAL_COVERAGE);
@@ -424,15 +465,18 @@ impl Identifier {
             .iter()
             .zip(&self.file.line_models)
             .map(|(gp, model)| {
+                let target = self.file.config.target;
                 let (m, s) = gp.predict(&z);
-                let percent = model.mean + model.std * m;
+                let mu = model.mean + model.std * m;
                 let half = model.interval_scale * model.std * s;
                 let sigma = (half / Z90).max(f64::MIN_POSITIVE);
+                let level = target.forward(DAMAGE_LEVEL_PERCENT);
+                // The scale is monotone: the interval's ends map to the reduction's.
                 LineIdentification {
-                    percent,
-                    lower: percent - half,
-                    upper: percent + half,
-                    p_damaged: 1.0 - standard_normal_cdf((DAMAGE_LEVEL_PERCENT - percent) / sigma),
+                    percent: target.inverse(mu),
+                    lower: target.inverse(mu - half),
+                    upper: target.inverse(mu + half),
+                    p_damaged: 1.0 - standard_normal_cdf((level - mu) / sigma),
                 }
             })
             .collect();
@@ -490,6 +534,17 @@ mod tests {
     }
 
     #[test]
+    fn the_log_stiffness_scale_inverts_and_is_monotone() {
+        let t = Target::LogStiffness;
+        for r in [0.0, 10.0, 50.0, 90.0] {
+            assert!((t.inverse(t.forward(r)) - r).abs() < 1e-9, "{r}");
+        }
+        assert!((t.forward(90.0) - 10f64.ln()).abs() < 1e-12);
+        assert!(t.forward(99.99).is_finite());
+        assert_eq!(Target::Reduction.forward(42.0), 42.0);
+    }
+
+    #[test]
     fn the_conformal_quantile_is_the_finite_sample_rank() {
         // n = 9, q = 0.9: rank ⌈10 · 0.9⌉ = 9, the largest; n = 19: rank 18.
         let nine: Vec<f64> = (1..=9).map(f64::from).collect();
@@ -544,11 +599,14 @@ mod synthetic {
                 segment: 256,
                 bands_hz: vec![[0.01, 0.05], [0.05, 0.15], [0.15, 0.3]],
                 extended: true,
+                transfer: super::super::features::Transfer::Mimo,
+                quasi_static: true,
             },
             gp: FitConfig {
                 iterations: 120,
                 ..FitConfig::default()
             },
+            target: Target::LogStiffness,
         }
     }
 
