@@ -198,6 +198,10 @@ enum Command {
         /// instruments' constant biases shift.
         #[arg(long)]
         no_quasi_static: bool,
+        /// The whole configuration as JSON (`PhysicsConfig`: features, gp, target;
+        /// missing fields take their defaults); the flags above are then ignored.
+        #[arg(long)]
+        config: Option<PathBuf>,
     },
     /// Predict the reductions of one trace.
     Predict {
@@ -301,6 +305,7 @@ pub fn main() -> anyhow::Result<()> {
             transfer,
             target,
             no_quasi_static,
+            config: config_file,
         } => {
             let lines = geometry(model_spec.as_deref())?;
             let (data, cases) = read(&dataset)?;
@@ -310,6 +315,9 @@ pub fn main() -> anyhow::Result<()> {
             config.features.transfer = transfer;
             config.target = target;
             config.features.quasi_static = !no_quasi_static;
+            if let Some(path) = config_file {
+                config = crate::artifacts::read_json(&path).context("--config")?;
+            }
             let started = std::time::Instant::now();
             let (_, summary, _) =
                 crate::physics::run::run(&data, &cases, &config, &lines, calibration, seed, &out)?;

@@ -74,7 +74,7 @@ impl Hyper {
 
 /// How hyper-parameters are fitted.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct FitConfig {
     /// Adam iterations.
     pub iterations: usize,

@@ -472,10 +472,12 @@ impl Identifier {
                 let sigma = (half / Z90).max(f64::MIN_POSITIVE);
                 let level = target.forward(DAMAGE_LEVEL_PERCENT);
                 // The scale is monotone: the interval's ends map to the reduction's.
+                // A reduction is never negative: clamping the ends at 0 moves no truth
+                // out of an interval.
                 LineIdentification {
-                    percent: target.inverse(mu),
-                    lower: target.inverse(mu - half),
-                    upper: target.inverse(mu + half),
+                    percent: target.inverse(mu).max(0.0),
+                    lower: target.inverse(mu - half).max(0.0),
+                    upper: target.inverse(mu + half).max(0.0),
                     p_damaged: 1.0 - standard_normal_cdf((level - mu) / sigma),
                 }
             })
