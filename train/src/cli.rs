@@ -10,6 +10,8 @@
 //! - `train evaluate --model RUN --dataset DIR [--cases lhs|grid|all] [--json]`: a
 //!   trained model's scores on another dataset's cases (e.g. `coordinator export
 //!   --format dir` of a campaign in other wave trains).
+//! - `train monitor --model RUN --trace LONG [--window S --step 300] [--json]`: a
+//!   physics identifier on every window of a long record, and each line's onset.
 //! - `train physics --dataset DIR --out RUN [--calibration 200 --seed S --model-spec
 //!   FILE.toml]`: the physics-guided identifier ([`crate::physics`]): trains on the
 //!   grid cases, calibrates its intervals on held-out damage states, tests on the LHS
@@ -203,6 +205,25 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
+    /// Identify a long record window by window (a physics identifier's run folder):
+    /// when did a line start to lose stiffness?
+    Monitor {
+        /// Run folder of `train physics` (or `models/NAME`).
+        #[arg(long)]
+        model: PathBuf,
+        /// The long record (.bin/.mftr binary, packed .mftz or CSV).
+        #[arg(long)]
+        trace: PathBuf,
+        /// Window length [s] (default: the identifier's training record length).
+        #[arg(long)]
+        window: Option<f64>,
+        /// Seconds between window starts.
+        #[arg(long, default_value_t = 300.0)]
+        step: f64,
+        /// Print JSON (every window, and each line's onset).
+        #[arg(long)]
+        json: bool,
+    },
     /// Predict the reductions of one trace.
     Predict {
         /// Run folder of `train fit`.
@@ -365,6 +386,67 @@ pub fn main() -> anyhow::Result<()> {
                 print_metrics(ids.len(), &m);
             }
         }
+        Command::Monitor {
+            model,
+            trace,
+            window,
+            step,
+            json,
+        } => {
+            let identifier = load_identifier(&model)?;
+            let t = read_trace(&trace)?;
+            let t = match sensor {
+                Some(s) => s.apply(&t, cli.sensor_seed),
+                None => t,
+            };
+            let file = identifier.file();
+            let window = window.unwrap_or(if file.record_samples > 0 {
+                file.record_samples as f64 * file.dt_s
+            } else {
+                DEFAULT_MONITOR_WINDOW_S
+            });
+            let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
+            let windows =
+                crate::physics::monitor::monitor(&identifier, &channels, t.dt_s, window, step)?;
+            let onsets: Vec<Option<f64>> = (1..=3)
+                .map(|l| crate::physics::monitor::onset(&windows, l).map(|w| w.start_s))
+                .collect();
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({"windows": windows, "onset_s": onsets})
+                );
+            } else {
+                println!(
+                    "| window [s] | line 1 [%] | line 2 [%] | line 3 [%] | verdict | out of distribution |\n|---|---|---|---|---|---|"
+                );
+                for w in &windows {
+                    let cell = |l: usize| {
+                        let x = &w.identification.lines[l];
+                        format!("{:.1} ({:.1}–{:.1})", x.percent, x.lower, x.upper)
+                    };
+                    println!(
+                        "| {:.0}–{:.0} | {} | {} | {} | {} | {} |",
+                        w.start_s,
+                        w.end_s,
+                        cell(0),
+                        cell(1),
+                        cell(2),
+                        serde_json::to_string(&w.identification.verdict)?,
+                        w.identification.out_of_distribution
+                    );
+                }
+                for (l, o) in onsets.iter().enumerate() {
+                    match o {
+                        Some(s) => println!(
+                            "line {}: damaged from the window starting at {s:.0} s",
+                            l + 1
+                        ),
+                        None => println!("line {}: not damaged at the end of the record", l + 1),
+                    }
+                }
+            }
+        }
         Command::Predict { model, trace, json }
             if model.join(crate::physics::run::IDENTIFIER_FILE).exists() =>
         {
@@ -435,6 +517,10 @@ pub fn main() -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// Window of `train monitor` when the identifier does not record its training
+/// record length [s]: the field preset's.
+const DEFAULT_MONITOR_WINDOW_S: f64 = 900.0;
 
 /// A trace file: binary (`.bin`/`.mftr`), packed (`.mftz`) or CSV.
 fn read_trace(trace: &std::path::Path) -> anyhow::Result<proto::Trace> {

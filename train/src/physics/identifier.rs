@@ -112,6 +112,9 @@ pub struct IdentifierFile {
     pub lines: Vec<LineGeometry>,
     /// Sampling step of the records it was trained on [s].
     pub dt_s: f64,
+    /// Samples per channel of the records it was trained on (0: not recorded).
+    #[serde(default)]
+    pub record_samples: usize,
     /// The features' names.
     pub feature_names: Vec<String>,
     /// Feature means and standard deviations of the training set.
@@ -368,6 +371,7 @@ impl Identifier {
                 config: config.clone(),
                 lines: lines.to_vec(),
                 dt_s,
+                record_samples: train.0[0].iter().map(|c| c.len()).min().unwrap_or(0),
                 feature_names: config.features.names(lines.len()),
                 feature_mean: mean,
                 feature_std: std,
@@ -614,6 +618,16 @@ mod synthetic {
 
     /// A record of reductions `r` [%] in a sea of random phases and amplitude.
     fn record(rng: &mut ChaCha8Rng, r: [f32; 3], lines: &[LineGeometry]) -> Vec<Vec<f32>> {
+        record_with(rng, |_| r, SAMPLES, lines)
+    }
+
+    /// A record of `samples` samples whose reductions at time t [s] are `r(t)`.
+    fn record_with(
+        rng: &mut ChaCha8Rng,
+        r: impl Fn(f64) -> [f32; 3],
+        samples: usize,
+        lines: &[LineGeometry],
+    ) -> Vec<Vec<f32>> {
         let amplitude = 0.5 + rng.random::<f64>();
         let comps: Vec<(f64, f64, f64, f64)> = (0..30)
             .map(|k| {
@@ -626,9 +640,10 @@ mod synthetic {
                 )
             })
             .collect();
-        let mut ch = vec![Vec::with_capacity(SAMPLES); 9];
-        for s in 0..SAMPLES {
+        let mut ch: Vec<Vec<f32>> = (0..9).map(|_| Vec::with_capacity(samples)).collect();
+        for s in 0..samples {
             let t = s as f64 * DT_S;
+            let r = r(t);
             let (mut x, mut y) = (0.0, 0.0);
             for (f, px, py, a) in &comps {
                 x += a * (std::f64::consts::TAU * f * t + px).sin();
@@ -704,6 +719,71 @@ mod synthetic {
     }
 
     #[test]
+    fn the_monitor_finds_a_step_in_stiffness_at_the_right_window() {
+        use super::super::monitor::{monitor, onset};
+        let lines = oc4_lines();
+        let (train, train_y) = set(7, 120, &lines);
+        let (cal, cal_y) = set(8, 60, &lines);
+        let id = Identifier::fit(
+            &config(),
+            &lines,
+            DT_S,
+            (&views(&train), &train_y),
+            (&views(&cal), &cal_y),
+        )
+        .unwrap();
+        // 80 minutes of one sea; line 1 goes from 5 % to 50 % at 2,100 s.
+        let step_s = 2100.0;
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let long = record_with(
+            &mut rng,
+            |t| {
+                if t < step_s {
+                    [5.0, 20.0, 0.0]
+                } else {
+                    [50.0, 20.0, 0.0]
+                }
+            },
+            4 * SAMPLES,
+            &lines,
+        );
+        let window_s = SAMPLES as f64 * DT_S;
+        let windows = monitor(&id, &views(&[long])[0], DT_S, window_s, 150.0).unwrap();
+        assert_eq!(windows.len(), 25);
+        for w in &windows {
+            let l1 = &w.identification.lines[0];
+            if w.end_s <= step_s {
+                assert!(l1.p_damaged < 0.5 && l1.percent < 10.0, "before: {w:?}");
+            } else if w.start_s >= step_s {
+                assert!(
+                    l1.p_damaged >= 0.5 && (l1.percent - 50.0).abs() < 5.0,
+                    "after: {w:?}"
+                );
+            }
+            // Line 2 stays at 20 % in every window the step does not cut.
+            if w.end_s <= step_s || w.start_s >= step_s {
+                let l2 = w.identification.lines[1].percent;
+                assert!((l2 - 20.0).abs() < 5.0, "{w:?}");
+            }
+        }
+        // A window the step cuts in two is unlike any stationary record.
+        assert!(windows.iter().any(|w| {
+            w.start_s < step_s && step_s < w.end_s && w.identification.out_of_distribution
+        }));
+        let first = onset(&windows, 1).expect("line 1 is damaged at the end");
+        assert!(
+            first.start_s <= step_s && step_s <= first.end_s,
+            "onset window {} – {} s, step at {step_s} s",
+            first.start_s,
+            first.end_s
+        );
+        // Line 2 was damaged from the start; line 3 never is (only windows that the
+        // step cuts, flagged, say otherwise).
+        assert_eq!(onset(&windows, 2).map(|w| w.start_s), Some(0.0));
+        assert!(onset(&windows, 3).is_none());
+    }
+
+    #[test]
     fn a_record_from_a_shifted_sea_is_flagged_out_of_distribution() {
         let lines = oc4_lines();
         let (train, train_y) = set(4, 80, &lines);
@@ -720,8 +800,8 @@ mod synthetic {
         let normal = record(&mut rng, [30.0; 3], &lines);
         // The same platform in a sea ten times rougher than any it trained on.
         let mut rough = record(&mut rng, [30.0; 3], &lines);
-        for c in 0..2 {
-            for v in &mut rough[c] {
+        for channel in rough.iter_mut().take(2) {
+            for v in channel {
                 *v *= 10.0;
             }
         }

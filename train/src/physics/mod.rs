@@ -7,10 +7,13 @@
 //! - [`features`]: a record's per-line quasi-static and dynamic signatures.
 //! - [`gp`]: Gaussian-process regression, hyper-parameters by marginal likelihood.
 //! - [`identifier`]: training, calibration, verdict, out-of-distribution signal.
+//! - [`monitor`]: a long record identified window by window, and a line's onset.
+//! - [`run`]: a whole run on a dataset folder.
 
 pub mod features;
 pub mod gp;
 pub mod identifier;
+pub mod monitor;
 pub mod run;
 pub mod spectra;
 

@@ -1,0 +1,111 @@
+//! Monitoring: a long record (hours of a platform's life) cut into overlapping windows,
+//! each identified on its own, so an operator sees when a line started to lose
+//! stiffness.
+//!
+//! Each window is as long as the records the identifier was trained on (its features
+//! are only calibrated for that length); consecutive windows start `step_s` apart. A
+//! line's onset is the first window from which its probability of damage stays at or
+//! above ½ in every later window, so a single noisy window does not raise an alarm
+//! that the next one withdraws. Windows flagged out of distribution do not count: a
+//! window that a change cuts in two is no stationary record, and says so (in the tests
+//! its score is thousands of times the threshold), so the onset is the first clean
+//! window that holds the damaged platform — one starting within a step of the change.
+
+use serde::{Deserialize, Serialize};
+
+use super::features::FeatureError;
+use super::identifier::{Identification, Identifier};
+
+/// One window's identification.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct WindowIdentification {
+    /// Start of the window in the record [s].
+    pub start_s: f64,
+    /// End of the window [s].
+    pub end_s: f64,
+    /// What the identifier said about it.
+    pub identification: Identification,
+}
+
+/// Why a record cannot be monitored.
+#[derive(Debug, thiserror::Error)]
+pub enum MonitorError {
+    /// Window or step not positive, or the record shorter than one window.
+    #[error("{0}")]
+    Invalid(String),
+    /// A window gives no features.
+    #[error("window at {start_s} s: {source}")]
+    Features {
+        /// The window's start [s].
+        start_s: f64,
+        /// Why.
+        source: FeatureError,
+    },
+}
+
+/// Identifies every window of `window_s` seconds, `step_s` apart, of a record
+/// (`channels` in the trace layout at `dt_s`).
+///
+/// # Errors
+/// A window or step that is not positive, a record shorter than one window, a window
+/// without features.
+pub fn monitor(
+    identifier: &Identifier,
+    channels: &[&[f32]],
+    dt_s: f64,
+    window_s: f64,
+    step_s: f64,
+) -> Result<Vec<WindowIdentification>, MonitorError> {
+    use rayon::prelude::*;
+    if !(window_s > 0.0 && step_s > 0.0 && dt_s > 0.0) {
+        return Err(MonitorError::Invalid(format!(
+            "window ({window_s} s), step ({step_s} s) and sampling step ({dt_s} s) must be > 0"
+        )));
+    }
+    let samples = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+    let window = (window_s / dt_s).round() as usize;
+    let step = ((step_s / dt_s).round() as usize).max(1);
+    if window == 0 || samples < window {
+        return Err(MonitorError::Invalid(format!(
+            "the record ({:.1} s) is shorter than one window ({window_s} s)",
+            samples as f64 * dt_s
+        )));
+    }
+    let starts: Vec<usize> = (0..=samples - window).step_by(step).collect();
+    starts
+        .par_iter()
+        .map(|&start| {
+            let view: Vec<&[f32]> = channels.iter().map(|c| &c[start..start + window]).collect();
+            let start_s = start as f64 * dt_s;
+            identifier
+                .identify(&view, dt_s)
+                .map(|identification| WindowIdentification {
+                    start_s,
+                    end_s: (start + window) as f64 * dt_s,
+                    identification,
+                })
+                .map_err(|source| MonitorError::Features { start_s, source })
+        })
+        .collect()
+}
+
+/// The window from which `line` (1-based) is judged damaged for good among the windows
+/// inside the training distribution (see the module documentation), or `None` when
+/// the last such window does not judge it damaged.
+pub fn onset(windows: &[WindowIdentification], line: usize) -> Option<&WindowIdentification> {
+    let clean: Vec<&WindowIdentification> = windows
+        .iter()
+        .filter(|w| !w.identification.out_of_distribution)
+        .collect();
+    let damaged = |w: &WindowIdentification| {
+        w.identification
+            .lines
+            .get(line.wrapping_sub(1))
+            .is_some_and(|l| l.p_damaged >= 0.5)
+    };
+    let healthy_after = clean.iter().rposition(|w| !damaged(w));
+    match healthy_after {
+        None => clean.first().copied(),
+        Some(k) => clean.get(k + 1).copied(),
+    }
+}
