@@ -539,11 +539,14 @@ fn training(
         }
         if let Some(m) = &metrics {
             if !m.test_lhs_by_sea.is_empty() {
-                blocks.push(Block::Figure(
-                    "lhs-by-sea.svg".into(),
-                    "LHS test error by the sea state each case was simulated in: MAE over the lines [%], cases in brackets.".into(),
-                    figures::sea_heat_map(&m.test_lhs_by_sea, "LHS test MAE [%] by sea state")?,
-                ));
+                // A campaign in one sea state has one bin: the table says it all.
+                if m.test_lhs_by_sea.len() > 1 {
+                    blocks.push(Block::Figure(
+                        "lhs-by-sea.svg".into(),
+                        "LHS test error by the sea state each case was simulated in: MAE over the lines [%], cases in brackets.".into(),
+                        figures::sea_heat_map(&m.test_lhs_by_sea, "LHS test MAE [%] by sea state")?,
+                    ));
+                }
                 let (header, rows) = sea_bin_grid(&m.test_lhs_by_sea);
                 blocks.push(Block::Table(header, rows));
             }
@@ -592,7 +595,7 @@ fn training(
             .test_sets
             .iter()
             .enumerate()
-            .filter(|(_, t)| !t.by_sea.is_empty())
+            .filter(|(_, t)| t.by_sea.len() > 1)
         {
             blocks.push(Block::Figure(
                 format!("test-set-{}-by-sea.svg", k + 1),
