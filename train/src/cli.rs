@@ -358,14 +358,7 @@ pub fn main() -> anyhow::Result<()> {
             let (data, cases) = read(&dataset)?;
             let ids = select(&cases, which)?;
             let (m, predictions) = crate::physics::run::evaluate(&identifier, &data, &cases, &ids)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::json!({"cases": ids.len(), "metrics": m, "predictions": predictions})
-                );
-            } else {
-                print_metrics(ids.len(), &m);
-            }
+            print_evaluation(json, &m, &predictions);
         }
         Command::Evaluate {
             model,
@@ -377,14 +370,7 @@ pub fn main() -> anyhow::Result<()> {
             let (data, cases) = read(&dataset)?;
             let ids = select(&cases, which)?;
             let (m, predictions) = crate::run::evaluate(&trained, &data, &cases, &ids)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::json!({"cases": ids.len(), "metrics": m, "predictions": predictions})
-                );
-            } else {
-                print_metrics(ids.len(), &m);
-            }
+            print_evaluation(json, &m, &predictions);
         }
         Command::Monitor {
             model,
@@ -548,6 +534,23 @@ fn select(cases: &[crate::dataset_dir::DatasetCase], which: Cases) -> anyhow::Re
         .collect();
     anyhow::ensure!(!ids.is_empty(), "the dataset has no {which:?} case");
     Ok(ids)
+}
+
+/// Prints an evaluation: JSON (case count, metrics, per-case predictions) or the
+/// scores' table.
+fn print_evaluation(
+    json: bool,
+    m: &crate::metrics::Metrics,
+    predictions: &[impl serde::Serialize],
+) {
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({"cases": predictions.len(), "metrics": m, "predictions": predictions})
+        );
+    } else {
+        print_metrics(predictions.len(), m);
+    }
 }
 
 /// Prints the scores as a Markdown table (and the intervals' where there are).

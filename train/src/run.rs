@@ -29,18 +29,12 @@ pub fn run(
     out: &Path,
     on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<(Trained, RunMetrics, Vec<CasePrediction>), FitError> {
-    let grid: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].kind == CaseKind::Grid)
-        .collect();
-    let lhs: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].kind == CaseKind::Lhs)
-        .collect();
-    // Replicates of one damage state (several seas) stay on one side of the split.
-    let groups = damage_groups(data, &grid);
-    let (tr, va) = grouped_split(&groups, validation, config.seed)
+    let Split {
+        train,
+        held_out: val,
+        lhs,
+    } = split(data, cases, validation, config.seed)
         .map_err(|e| FitError::Invalid(e.to_string()))?;
-    let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
-    let val: Vec<usize> = va.iter().map(|&k| grid[k]).collect();
     save_config(
         out,
         &RunConfig {
@@ -86,6 +80,43 @@ pub fn run(
     write_json(&out.join("predictions.json"), &predictions)?;
     write_json(&out.join("metrics.json"), &summary)?;
     Ok((trained, summary, predictions))
+}
+
+/// A run's cases: the grid cases split into training and held-out damage states, and
+/// the LHS (test) cases; positions in the dataset.
+pub(crate) struct Split {
+    /// Grid cases trained on.
+    pub train: Vec<usize>,
+    /// Grid cases held out (validation or calibration).
+    pub held_out: Vec<usize>,
+    /// The LHS cases.
+    pub lhs: Vec<usize>,
+}
+
+/// Splits `cases` as every run does: at least `held_out` grid cases, in whole damage
+/// states — replicates of one state (several seas) stay on one side, else a model is
+/// validated on the damage it trained on — seeded by `seed`.
+///
+/// # Errors
+/// Too few grid cases for the split.
+pub(crate) fn split(
+    data: &Dataset,
+    cases: &[DatasetCase],
+    held_out: usize,
+    seed: u64,
+) -> Result<Split, crate::data::DataError> {
+    let of_kind = |kind: CaseKind| -> Vec<usize> {
+        (0..cases.len())
+            .filter(|&i| cases[i].kind == kind)
+            .collect()
+    };
+    let grid = of_kind(CaseKind::Grid);
+    let (tr, ho) = grouped_split(&damage_groups(data, &grid), held_out, seed)?;
+    Ok(Split {
+        train: tr.iter().map(|&k| grid[k]).collect(),
+        held_out: ho.iter().map(|&k| grid[k]).collect(),
+        lhs: of_kind(CaseKind::Lhs),
+    })
 }
 
 /// Scores `trained` on cases `ids` of `data` (described by `cases`, same order): the

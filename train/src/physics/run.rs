@@ -10,7 +10,6 @@
 
 use std::path::Path;
 
-use proto::CaseKind;
 use serde::{Deserialize, Serialize};
 
 use super::features::LineGeometry;
@@ -18,7 +17,7 @@ use super::identifier::{
     Identification, Identifier, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError,
 };
 use crate::artifacts::{ArtifactError, write_json};
-use crate::data::{Dataset, damage_groups, grouped_split};
+use crate::data::Dataset;
 use crate::dataset_dir::DatasetCase;
 use crate::metrics::{Metrics, Uncertainty};
 use crate::model::OUTPUTS;
@@ -69,17 +68,12 @@ pub fn run(
     seed: u64,
     out: &Path,
 ) -> Result<(Identifier, RunMetrics, Vec<IdentifiedCase>), PhysicsRunError> {
-    let grid: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].kind == CaseKind::Grid)
-        .collect();
-    let lhs: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].kind == CaseKind::Lhs)
-        .collect();
-    let groups = damage_groups(data, &grid);
-    let (tr, ca) = grouped_split(&groups, calibration, seed)
+    let crate::run::Split {
+        train,
+        held_out: cal,
+        lhs,
+    } = crate::run::split(data, cases, calibration, seed)
         .map_err(|e| PhysicsError::Invalid(e.to_string()))?;
-    let train: Vec<usize> = tr.iter().map(|&k| grid[k]).collect();
-    let cal: Vec<usize> = ca.iter().map(|&k| grid[k]).collect();
     let views = |ids: &[usize]| ids.iter().map(|&i| channels(data, i)).collect::<Vec<_>>();
     let identifier = Identifier::fit(
         config,
