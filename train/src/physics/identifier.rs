@@ -680,20 +680,30 @@ mod synthetic {
             .collect()
     }
 
+    /// An identifier trained on `train.1` records of seed `train.0` and calibrated on
+    /// `calibration.1` records of seed `calibration.0`.
+    fn trained(
+        train: (u64, usize),
+        calibration: (u64, usize),
+        lines: &[LineGeometry],
+    ) -> Identifier {
+        let (records, labels) = set(train.0, train.1, lines);
+        let (cal, cal_labels) = set(calibration.0, calibration.1, lines);
+        Identifier::fit(
+            &config(),
+            lines,
+            DT_S,
+            (&views(&records), &labels),
+            (&views(&cal), &cal_labels),
+        )
+        .unwrap()
+    }
+
     #[test]
     fn the_identifier_recovers_the_reduction_with_calibrated_intervals() {
         let lines = oc4_lines();
-        let (train, train_y) = set(1, 120, &lines);
-        let (cal, cal_y) = set(2, 60, &lines);
+        let id = trained((1, 120), (2, 60), &lines);
         let (test, test_y) = set(3, 200, &lines);
-        let id = Identifier::fit(
-            &config(),
-            &lines,
-            DT_S,
-            (&views(&train), &train_y),
-            (&views(&cal), &cal_y),
-        )
-        .unwrap();
         let mut covered = [0usize; 3];
         let mut abs = [0.0f64; 3];
         for (rec, y) in views(&test).iter().zip(&test_y) {
@@ -722,16 +732,7 @@ mod synthetic {
     fn the_monitor_finds_a_step_in_stiffness_at_the_right_window() {
         use super::super::monitor::{monitor, onset};
         let lines = oc4_lines();
-        let (train, train_y) = set(7, 120, &lines);
-        let (cal, cal_y) = set(8, 60, &lines);
-        let id = Identifier::fit(
-            &config(),
-            &lines,
-            DT_S,
-            (&views(&train), &train_y),
-            (&views(&cal), &cal_y),
-        )
-        .unwrap();
+        let id = trained((7, 120), (8, 60), &lines);
         // 80 minutes of one sea; line 1 goes from 5 % to 50 % at 2,100 s.
         let step_s = 2100.0;
         let mut rng = ChaCha8Rng::seed_from_u64(9);
@@ -786,16 +787,7 @@ mod synthetic {
     #[test]
     fn a_record_from_a_shifted_sea_is_flagged_out_of_distribution() {
         let lines = oc4_lines();
-        let (train, train_y) = set(4, 80, &lines);
-        let (cal, cal_y) = set(5, 40, &lines);
-        let id = Identifier::fit(
-            &config(),
-            &lines,
-            DT_S,
-            (&views(&train), &train_y),
-            (&views(&cal), &cal_y),
-        )
-        .unwrap();
+        let id = trained((4, 80), (5, 40), &lines);
         let mut rng = ChaCha8Rng::seed_from_u64(6);
         let normal = record(&mut rng, [30.0; 3], &lines);
         // The same platform in a sea ten times rougher than any it trained on.
