@@ -159,8 +159,25 @@ function mfTraining(id) {
     const r = await fetch("/v1/models/" + id + "/predict", { method: "POST", credentials: "same-origin",
       headers: { "Content-Type": json ? "application/json" : "application/x-moorfarm-trace" }, body: await file.arrayBuffer() });
     const body = await r.json();
-    out.textContent = r.ok
-      ? body.percent.map((v, l) => "line " + (l + 1) + ": " + v.toFixed(1) + " %").join("   ")
-      : "error: " + body.reason;
+    out.textContent = r.ok ? mfPredictionText(body) : "error: " + body.reason;
   });
+}
+
+// A prediction in words: per line the reduction, and where the model gives them its
+// 90 % interval and probability of damage; the verdict; the out-of-distribution flag.
+function mfPredictionText(p) {
+  const lines = p.percent.map((v, l) => {
+    let t = "line " + (l + 1) + ": " + v.toFixed(1) + " %";
+    if (p.lower && p.upper) t += " (90 %: " + p.lower[l].toFixed(1) + " … " + p.upper[l].toFixed(1) + ")";
+    if (p.p_damaged) t += ", P(damaged) " + p.p_damaged[l].toFixed(3);
+    return t;
+  });
+  let text = lines.join("   ");
+  if (p.verdict) {
+    text += p.verdict.state === "intact"
+      ? " — verdict: intact (probability " + p.verdict.probability.toFixed(3) + ")"
+      : " — verdict: line(s) " + p.verdict.lines.join(", ") + " damaged (probability " + p.verdict.probability.toFixed(3) + ")";
+  }
+  if (p.out_of_distribution) text += " — out of distribution (score " + p.ood_score.toFixed(2) + "): unlike the training records";
+  return text;
 }

@@ -54,6 +54,7 @@ pub mod doe;
 pub mod envelope;
 pub mod error;
 pub mod hydro;
+pub mod identification;
 pub mod model;
 pub mod packed;
 pub mod reduction;

@@ -38,6 +38,36 @@ pub struct SimSettings {
     /// Lumped-mass segments per mooring line.
     #[schema(minimum = 1, maximum = 2000)]
     pub segments: u32,
+    /// A line losing stiffness part-way through the record (a monitoring scenario):
+    /// absent, every case keeps its reductions to the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damage_step: Option<DamageStep>,
+}
+
+/// From `at_s` on, each line's stiffness reduction is the larger of the case's and
+/// `reductions` (a damage event weakens lines; it never repairs one).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DamageStep {
+    /// When the lines lose their stiffness [s], inside the record.
+    #[schema(exclusive_minimum = 0.0)]
+    pub at_s: f64,
+    /// The reductions of lines 1–3 from then on (fractions).
+    pub reductions: crate::Reductions,
+}
+
+impl DamageStep {
+    /// The reductions from `at_s` on of a case that starts with `before`.
+    #[must_use]
+    pub fn after(&self, before: &crate::Reductions) -> crate::Reductions {
+        let mut out = *before;
+        for (o, s) in out.0.iter_mut().zip(&self.reductions.0) {
+            if s.fraction() > o.fraction() {
+                *o = *s;
+            }
+        }
+        out
+    }
 }
 
 impl Default for SimSettings {
@@ -46,6 +76,7 @@ impl Default for SimSettings {
             duration_s: DEFAULT_DURATION_S,
             dt_s: DEFAULT_OUTPUT_DT_S,
             segments: DEFAULT_SEGMENTS,
+            damage_step: None,
         }
     }
 }
@@ -74,6 +105,16 @@ impl SimSettings {
                 f64::from(self.segments),
                 "must be in [1, 2000]",
             ));
+        }
+        if let Some(step) = &self.damage_step {
+            finite("damage_step.at_s", step.at_s)?;
+            if !(step.at_s > 0.0 && step.at_s < self.duration_s) {
+                return Err(out_of_range(
+                    "damage_step.at_s",
+                    step.at_s,
+                    "must lie inside the record: in (0, duration_s)",
+                ));
+            }
         }
         let bytes = self.trace_bytes();
         if bytes > MAX_TRACE_BYTES {

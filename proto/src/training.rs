@@ -233,6 +233,22 @@ pub struct Uncertainty {
     pub mean_width: [f64; LINE_COUNT],
     /// Share of records flagged out of distribution.
     pub out_of_distribution_share: f64,
+    /// The reliability diagram: observed coverage at several nominal ones, from the
+    /// model's calibrated predictive distribution (absent in runs scored before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<[Reliability; crate::identification::RELIABILITY_LEVELS.len()]>,
+}
+
+/// One point of a reliability diagram: the share of truths inside the central
+/// intervals of one nominal coverage.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Reliability {
+    /// Nominal coverage of the intervals (0.5 … 0.99).
+    pub nominal: f64,
+    /// Observed coverage, lines 1–3.
+    pub observed: [f64; LINE_COUNT],
+    /// Mean interval width, lines 1–3 [points of reduction].
+    pub mean_width: [f64; LINE_COUNT],
 }
 
 /// One cross-validation fold's result.
@@ -367,6 +383,9 @@ pub struct CasePrediction {
     pub actual_percent: [f32; LINE_COUNT],
     /// Predicted reductions [%].
     pub predicted_percent: [f32; LINE_COUNT],
+    /// Intervals, verdict and out-of-distribution flag (models that give them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identification: Option<crate::identification::Identification>,
 }
 
 /// `POST /v1/campaigns/{id}/training-runs` answer.
@@ -378,12 +397,69 @@ pub struct TrainingRunCreated {
 
 /// `POST /v1/models/{id}/predict` answer: the three lines' stiffness reductions a
 /// trained model reads in a trace.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Prediction {
     /// Reductions of lines 1–3 as fractions.
     pub reductions: [f64; LINE_COUNT],
-    /// The same in percent, as the network outputs them.
+    /// The same in percent, as the model outputs them.
     pub percent: [f32; LINE_COUNT],
+    /// Lower ends of the 90 % intervals, lines 1–3 [%] (models that give intervals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<[f64; LINE_COUNT]>,
+    /// Upper ends of the 90 % intervals, lines 1–3 [%].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<[f64; LINE_COUNT]>,
+    /// Probability that each line's reduction is at least the damage level
+    /// ([`crate::identification::DAMAGE_LEVEL_PERCENT`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_damaged: Option<[f64; LINE_COUNT]>,
+    /// Intact, or which lines are damaged, with its probability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<crate::identification::Verdict>,
+    /// The record lies outside what the model was trained on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub out_of_distribution: Option<bool>,
+    /// Squared Mahalanobis distance of the record's features from the training set,
+    /// over the out-of-distribution threshold (> 1: flagged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ood_score: Option<f64>,
+}
+
+impl Prediction {
+    /// A point prediction [%] without intervals (the CNN's).
+    #[must_use]
+    pub fn point(percent: [f32; LINE_COUNT]) -> Self {
+        Self {
+            reductions: percent.map(|v| f64::from(v) / 100.0),
+            percent,
+            lower: None,
+            upper: None,
+            p_damaged: None,
+            verdict: None,
+            out_of_distribution: None,
+            ood_score: None,
+        }
+    }
+
+    /// A physics identifier's answer: the point prediction with its intervals,
+    /// probabilities, verdict and out-of-distribution flag.
+    #[must_use]
+    pub fn identified(id: &crate::identification::Identification) -> Self {
+        let line = |l: usize| id.lines.get(l).copied();
+        let each = |f: fn(&crate::identification::LineIdentification) -> f64| {
+            std::array::from_fn(|l| line(l).map_or(f64::NAN, |x| f(&x)))
+        };
+        let percent: [f64; LINE_COUNT] = each(|x| x.percent);
+        Self {
+            lower: Some(each(|x| x.lower)),
+            upper: Some(each(|x| x.upper)),
+            p_damaged: Some(each(|x| x.p_damaged)),
+            verdict: Some(id.verdict.clone()),
+            out_of_distribution: Some(id.out_of_distribution),
+            ood_score: Some(id.ood_score),
+            ..Self::point(percent.map(|v| v as f32))
+        }
+    }
 }
 
 /// Default share of the grid cases held out for validation (paper: 200 of 1,000).
@@ -448,6 +524,14 @@ pub struct TrainingRequest {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     #[schema(max_items = 16)]
     pub test_campaigns: Vec<TestCampaign>,
+    /// Train the physics-guided identifier (docs/identification.md) instead of the
+    /// paper's CNN: features per line, a Gaussian process per line, intervals
+    /// calibrated on held-out grid damage states (`validation_fraction` of the grid
+    /// cases), a verdict and an out-of-distribution flag. `{}` takes its defaults
+    /// (900 s records); `config`, the cross-validation and `concurrent_folds` do not
+    /// apply to it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physics: Option<crate::identification::PhysicsConfig>,
 }
 
 /// Most named test sets of one training run.
@@ -500,11 +584,22 @@ impl Default for TrainingRequest {
             sensor: None,
             sensor_seed: DEFAULT_SENSOR_SEED,
             test_campaigns: Vec::new(),
+            physics: None,
         }
     }
 }
 
 impl TrainingRequest {
+    /// Which identifier the run trains, for people: `CNN` or `physics`.
+    #[must_use]
+    pub fn identifier_name(&self) -> &'static str {
+        if self.physics.is_some() {
+            "physics"
+        } else {
+            "CNN"
+        }
+    }
+
     /// The hyper-parameters each cross-validation fold trains with: the main fit's,
     /// with [`Self::cross_validation_epochs`] epochs where it is set.
     pub fn fold_config(&self) -> TrainConfig {

@@ -6,7 +6,8 @@
 //! 3. Starts local worker processes that join over HTTP exactly as remote ones do
 //!    (remote workers may join too, with the printed worker token).
 //! 4. Waits for the dataset, then starts (or follows, or reuses) the training run with
-//!    cross-validation and the LHS test.
+//!    cross-validation and the LHS test — and, in the field presets, the physics
+//!    identifier's run beside it.
 //! 5. Writes the report and the model into `--out`.
 //!
 //! Every step goes through the public HTTP API with the admin token; the report reads
@@ -272,7 +273,17 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
             campaign_id: id,
         });
     }
-    let run = train(api, args, campaign, &info, tests, &mut progress).await?;
+    let mut request = args.training();
+    request.test_campaigns = tests.clone();
+    let run = train(api, campaign, &info, request, &mut progress).await?;
+    // The physics identifier beside the CNN, on the same records and test sets.
+    let physics = match args.preset.physics_training() {
+        Some(mut request) => {
+            request.test_campaigns = tests;
+            Some(train(api, campaign, &info, request, &mut progress).await?)
+        }
+        None => None,
+    };
     progress.say("writing the report");
     let store = coordinator::store::Store::open(
         db,
@@ -285,6 +296,8 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         "preset": args.preset,
         "campaign": campaign,
         "training_run": run.id,
+        "physics_run": physics.as_ref().map(|r| r.id),
+        "physics_model": written.companion_model,
         "cases_done": info.counts.done,
         "cases_failed": info.counts.failed,
         "report_html": written.html,
@@ -297,13 +310,16 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         tracing::info!(summary = %summary, "run finished");
     } else {
         println!(
-            "report: {}\n        {}\nmodel:  {}\npredict a trace: {}\nwall time {:.0} s",
+            "report: {}\n        {}\nmodel:  {}\npredict a trace: {}",
             written.html.display(),
             written.markdown.display(),
             written.model.display(),
             written.predict_command,
-            started.elapsed().as_secs_f64()
         );
+        if let Some(folder) = &written.companion_model {
+            println!("physics identifier: {}", folder.display());
+        }
+        println!("wall time {:.0} s", started.elapsed().as_secs_f64());
     }
     Ok(())
 }
@@ -405,23 +421,21 @@ async fn simulate(
     Ok(info)
 }
 
-/// Starts the preset's training run — or follows the one in progress, or reuses a
+/// Starts `request`'s training run — or follows the one in progress, or reuses a
 /// finished one — and waits for it.
 async fn train(
     api: &Client,
-    args: &RunArgs,
     campaign: i64,
     info: &CampaignInfo,
-    tests: Vec<proto::training::TestCampaign>,
+    mut request: TrainingRequest,
     progress: &mut Progress,
 ) -> anyhow::Result<TrainingRun> {
-    let mut request = args.training();
-    request.test_campaigns = tests;
     let runs = api.training_runs(campaign).await?;
-    // The same study: hyper-parameters and cross-validation (not how many folds train
-    // at once, nor whether incomplete data was allowed).
+    // The same study: identifier, hyper-parameters and cross-validation (not how many
+    // folds train at once, nor whether incomplete data was allowed).
     let same = |r: &TrainingRun| {
-        r.request.config == request.config
+        r.request.physics == request.physics
+            && r.request.config == request.config
             && r.request.cross_validation_folds == request.cross_validation_folds
             && r.request.cross_validation_epochs == request.cross_validation_epochs
             && r.request.test_campaigns == request.test_campaigns
@@ -442,7 +456,10 @@ async fn train(
                 request.allow_incomplete = true;
             }
             let id = api.start_training(campaign, &request).await?.id;
-            progress.say(&format!("training run {id} started"));
+            progress.say(&format!(
+                "training run {id} started ({})",
+                request.identifier_name()
+            ));
             id
         }
     };

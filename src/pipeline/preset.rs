@@ -1,5 +1,7 @@
 //! The setups `coordinator run --preset` knows: the paper's full study, the same with a
-//! CPU-practical training schedule, and a scaled-down pipeline that finishes in minutes.
+//! CPU-practical training schedule, a scaled-down pipeline that finishes in minutes,
+//! and the field study (seas drawn from an envelope, the paper's CNN and the
+//! physics-guided identifier side by side) with its minutes-long check.
 
 use proto::SimSettings;
 use proto::api::{CampaignSpec, DesignSpec};
@@ -36,6 +38,16 @@ pub const FIELD_QUICK_LHS_CASES: u32 = 6;
 pub const FIELD_QUICK_REPLICATES: u32 = 2;
 /// Field-quick preset: simulated record [s].
 pub const FIELD_QUICK_DURATION_S: f64 = 30.0;
+
+/// Field-quick preset, physics identifier: seconds dropped at the start of its 30 s
+/// records [s].
+pub const FIELD_QUICK_SKIP_S: f64 = 5.0;
+/// Field-quick preset, physics identifier: samples per Welch segment (12.8 s at
+/// 0.05 s: two half-overlapping segments in the 25 s kept).
+pub const FIELD_QUICK_SEGMENT: usize = 256;
+/// Field-quick preset, physics identifier: its bands [Hz] (a 12.8 s segment resolves
+/// 0.078 Hz: nothing of the slow drift, two bands of the wave range).
+pub const FIELD_QUICK_BANDS_HZ: [[f64; 2]; 2] = [[0.05, 0.13], [0.13, 0.3]];
 
 /// Seed of the test sets' Latin-hypercube damage states (not the campaign's: the
 /// test sets' damage states are new too).
@@ -238,6 +250,29 @@ impl Preset {
         ]
     }
 
+    /// The physics-guided identifier's training run it starts after the CNN's, on the
+    /// same records, instruments and test sets (the field presets only; 900 s
+    /// records take the identifier's defaults, the field-quick preset's 30 s ones
+    /// shorter segments and two wave bands).
+    pub fn physics_training(self) -> Option<TrainingRequest> {
+        let physics = match self {
+            Self::Field => proto::identification::PhysicsConfig::default(),
+            Self::FieldQuick => {
+                let mut c = proto::identification::PhysicsConfig::default();
+                c.features.skip_s = FIELD_QUICK_SKIP_S;
+                c.features.segment = FIELD_QUICK_SEGMENT;
+                c.features.bands_hz = FIELD_QUICK_BANDS_HZ.to_vec();
+                c
+            }
+            _ => return None,
+        };
+        Some(TrainingRequest {
+            physics: Some(physics),
+            cross_validation_folds: 0,
+            ..self.training()
+        })
+    }
+
     /// The training run it starts once the dataset is complete.
     pub fn training(self) -> TrainingRequest {
         let config = match self {
@@ -277,6 +312,7 @@ impl Preset {
             sensor,
             sensor_seed: proto::training::DEFAULT_SENSOR_SEED,
             test_campaigns: Vec::new(),
+            physics: None,
         }
     }
 }

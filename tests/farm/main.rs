@@ -232,6 +232,7 @@ pub fn small_spec(levels: u32, lhs: u32, duration_s: f64) -> CampaignSpec {
             duration_s,
             dt_s: 0.05,
             segments: 10,
+            damage_step: None,
         },
         design: DesignSpec {
             grid_levels: levels,

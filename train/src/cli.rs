@@ -191,10 +191,10 @@ enum Command {
         /// How tension per unit motion is read per band (`siso` with
         /// `--basic-features` and `--target reduction`: docs/identification.md's data
         /// point).
-        #[arg(long, value_enum, default_value_t = crate::physics::features::Transfer::Mimo)]
+        #[arg(long, value_parser = snake_case::<crate::physics::features::Transfer>, default_value = "mimo")]
         transfer: crate::physics::features::Transfer,
         /// The scale the GPs regress on.
-        #[arg(long, value_enum, default_value_t = crate::physics::identifier::Target::LogStiffness)]
+        #[arg(long, value_parser = snake_case::<crate::physics::identifier::Target>, default_value = "log_stiffness")]
         target: crate::physics::identifier::Target,
         /// Leave out the quasi-static signature (mean tension and offsets), which the
         /// instruments' constant biases shift.
@@ -339,6 +339,7 @@ pub fn main() -> anyhow::Result<()> {
             if let Some(path) = config_file {
                 config = crate::artifacts::read_json(&path).context("--config")?;
             }
+            config.validate().context("--config")?;
             let started = std::time::Instant::now();
             let (_, summary, _) =
                 crate::physics::run::run(&data, &cases, &config, &lines, calibration, seed, &out)?;
@@ -385,28 +386,20 @@ pub fn main() -> anyhow::Result<()> {
                 Some(s) => s.apply(&t, cli.sensor_seed),
                 None => t,
             };
-            let file = identifier.file();
-            let window = window.unwrap_or(if file.record_samples > 0 {
-                file.record_samples as f64 * file.dt_s
-            } else {
-                DEFAULT_MONITOR_WINDOW_S
-            });
+            let window =
+                window.unwrap_or_else(|| crate::physics::monitor::default_window_s(&identifier));
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
             let windows =
                 crate::physics::monitor::monitor(&identifier, &channels, t.dt_s, window, step)?;
-            let onsets: Vec<Option<f64>> = (1..=3)
-                .map(|l| crate::physics::monitor::onset(&windows, l).map(|w| w.start_s))
-                .collect();
+            let report = crate::physics::monitor::report(windows, window, step);
+            let (windows, onsets) = (&report.windows, &report.onset_s);
             if json {
-                println!(
-                    "{}",
-                    serde_json::json!({"windows": windows, "onset_s": onsets})
-                );
+                println!("{}", serde_json::to_string(&report)?);
             } else {
                 println!(
                     "| window [s] | line 1 [%] | line 2 [%] | line 3 [%] | verdict | out of distribution |\n|---|---|---|---|---|---|"
                 );
-                for w in &windows {
+                for w in windows {
                     let cell = |l: usize| {
                         let x = &w.identification.lines[l];
                         format!("{:.1} ({:.1}–{:.1})", x.percent, x.lower, x.upper)
@@ -445,21 +438,8 @@ pub fn main() -> anyhow::Result<()> {
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
             let id = identifier.identify(&channels, t.dt_s)?;
             if json {
-                let of = |f: fn(&crate::physics::identifier::LineIdentification) -> f64| {
-                    id.lines.iter().map(f).collect::<Vec<_>>()
-                };
-                println!(
-                    "{}",
-                    serde_json::json!({
-                        "percent": of(|l| l.percent),
-                        "lower": of(|l| l.lower),
-                        "upper": of(|l| l.upper),
-                        "p_damaged": of(|l| l.p_damaged),
-                        "verdict": id.verdict,
-                        "out_of_distribution": id.out_of_distribution,
-                        "ood_score": id.ood_score,
-                    })
-                );
+                let answer = proto::training::Prediction::identified(&id);
+                println!("{}", serde_json::to_string(&answer)?);
             } else {
                 for (i, l) in id.lines.iter().enumerate() {
                     println!(
@@ -489,10 +469,8 @@ pub fn main() -> anyhow::Result<()> {
             };
             let p = predict(&trained, &t)?;
             if json {
-                println!(
-                    "{}",
-                    serde_json::json!({"reductions": p.map(|v| f64::from(v) / 100.0), "percent": p})
-                );
+                let answer = proto::training::Prediction::point(p);
+                println!("{}", serde_json::to_string(&answer)?);
             } else {
                 println!(
                     "line 1: {:.1} %   line 2: {:.1} %   line 3: {:.1} %",
@@ -503,10 +481,6 @@ pub fn main() -> anyhow::Result<()> {
     }
     Ok(())
 }
-
-/// Window of `train monitor` when the identifier does not record its training
-/// record length [s]: the field preset's.
-const DEFAULT_MONITOR_WINDOW_S: f64 = 900.0;
 
 /// A trace file: binary (`.bin`/`.mftr`), packed (`.mftz`) or CSV.
 fn read_trace(trace: &std::path::Path) -> anyhow::Result<proto::Trace> {
@@ -580,6 +554,12 @@ fn print_metrics(cases: usize, m: &crate::metrics::Metrics) {
     }
 }
 
+/// A value of a serde enum by its snake-case name (`mimo`, `log_stiffness`).
+fn snake_case<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
+    serde_json::from_value(serde_json::Value::String(text.replace('-', "_")))
+        .map_err(|e| e.to_string())
+}
+
 /// The lines' geometry of a model file (default: the OC4 system).
 fn geometry(
     model_spec: Option<&std::path::Path>,
@@ -590,14 +570,8 @@ fn geometry(
             .map_err(|e| anyhow::anyhow!("--model-spec {}: {e}", path.display()))?,
         None => proto::model::ModelSpec::oc4(),
     };
-    spec.mooring
-        .lines
-        .iter()
-        .map(|l| {
-            crate::physics::LineGeometry::from_spec(l)
-                .context("a line's anchor lies vertically below its fairlead")
-        })
-        .collect()
+    crate::physics::LineGeometry::of_model(&spec)
+        .context("a line's anchor lies vertically below its fairlead")
 }
 
 /// A physics identifier from its run folder.

@@ -145,6 +145,7 @@ pub fn evaluate(
             id: cases[i].id,
             actual_percent: data.examples[i].label,
             predicted_percent: *p,
+            identification: None,
         })
         .collect();
     Ok((metrics, predictions))

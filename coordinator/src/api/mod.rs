@@ -412,6 +412,7 @@ pub fn routes() -> OpenApiRouter<AppState> {
     let uploads = OpenApiRouter::new()
         .routes(routes!(leases::upload))
         .routes(routes!(training::predict))
+        .routes(routes!(training::monitor))
         .layer(DefaultBodyLimit::disable());
     let json = OpenApiRouter::new()
         .routes(routes!(ops::healthz))

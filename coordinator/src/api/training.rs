@@ -80,6 +80,20 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             "must be in (0, 1)",
         ));
     }
+    if let Some(physics) = &request.physics {
+        physics.validate().map_err(|e| match e {
+            proto::ProtoError::Invalid { field, reason } => {
+                ApiError::invalid_field(format!("{at}{field}"), reason)
+            }
+            other => ApiError::invalid_field(format!("{at}physics"), other.to_string()),
+        })?;
+        if request.cross_validation_folds != 0 {
+            return Err(ApiError::invalid_field(
+                format!("{at}cross_validation_folds"),
+                "must be 0 with `physics`: its intervals are calibrated on held-out damage states instead",
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -130,7 +144,9 @@ pub async fn start(
             other.spec.settings.sample_count(),
             info.spec.settings.sample_count(),
         );
-        if theirs != ours {
+        // The CNN reads a fixed number of samples; the physics identifier's features
+        // come from spectra of any record longer than its segments.
+        if theirs != ours && request.physics.is_none() {
             return Err(ApiError::invalid_field(
                 field,
                 format!("its records have {theirs} samples, the training campaign's {ours}"),
@@ -291,7 +307,49 @@ pub async fn cancel(
     }
 }
 
-/// The three stiffness reductions a trained model reads in a 9 × N trace (the binary
+/// A done run's row (a model); 409 while it is not done.
+async fn done_model(state: &AppState, id: i64) -> Result<TrainingRun, ApiError> {
+    let run = run_of(state, id).await?;
+    if run.status != TrainingStatus::Done {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_done",
+            format!("model {id} is {}", run.status),
+        ));
+    }
+    Ok(run)
+}
+
+/// A trace in a request body: the binary upload layout (packed or not), or JSON
+/// `{"dt_s", "channels"}`; 422 naming `trace` when it is not one.
+async fn trace_body(
+    state: &AppState,
+    headers: &HeaderMap,
+    body: axum::body::Body,
+) -> Result<proto::Trace, ApiError> {
+    let body =
+        super::body::read_limited(state, body, crate::config::TRACE_BODY_LIMIT_BYTES).await?;
+    let json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if json {
+        let t: proto::Trace = serde_json::from_slice(&body)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        t.validate()
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        Ok(t)
+    } else {
+        let binary = proto::packed::binary_of(body.to_vec(), crate::config::TRACE_BODY_LIMIT_BYTES)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
+        proto::Trace::from_bytes(&binary)
+            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))
+    }
+}
+
+/// The three stiffness reductions a trained model reads in a 9 × N trace — with a
+/// physics identifier also their 90 % intervals, the probabilities of damage, the
+/// verdict and the out-of-distribution flag (the binary
 /// upload layout, packed or not, or JSON `{"dt_s", "channels"}`); 422 for a wrong
 /// shape or a non-finite value. The model is looked up before the body is read
 /// (404/409 cost the client its upload, not the server its memory), and the body has
@@ -318,46 +376,122 @@ pub async fn predict(
     headers: HeaderMap,
     body: axum::body::Body,
 ) -> Result<axum::Json<Prediction>, ApiError> {
-    let run = run_of(&state, id).await?;
-    if run.status != TrainingStatus::Done {
-        return Err(ApiError::new(
-            StatusCode::CONFLICT,
-            "not_done",
-            format!("model {id} is {}", run.status),
-        ));
-    }
-    let body =
-        super::body::read_limited(&state, body, crate::config::TRACE_BODY_LIMIT_BYTES).await?;
-    let json = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.starts_with("application/json"));
-    let trace = if json {
-        let t: proto::Trace = serde_json::from_slice(&body)
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
-        t.validate()
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
-        t
-    } else {
-        let binary = proto::packed::binary_of(body.to_vec(), crate::config::TRACE_BODY_LIMIT_BYTES)
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?;
-        proto::Trace::from_bytes(&binary)
-            .map_err(|e| ApiError::invalid_field("trace", e.to_string()))?
-    };
+    let run = done_model(&state, id).await?;
+    let trace = trace_body(&state, &headers, body).await?;
     let dir = state.store.data_dir().join(&run.dir);
     let training = state.training.clone();
     let result = tokio::task::spawn_blocking(move || {
         let model = training.model(id, &dir)?;
-        train::fit::predict(&model, &trace).map_err(|e| format!("422:{e}"))
+        model.predict(&trace).map_err(|e| format!("422:{e}"))
     })
     .await
     .map_err(|e| ApiError::internal(&e))?;
     match result {
-        Ok(p) => Ok(axum::Json(Prediction {
-            reductions: p.map(|v| f64::from(v) / 100.0),
-            percent: p,
-        })),
+        Ok(p) => Ok(axum::Json(p)),
         Err(e) if e.starts_with("422:") => Err(ApiError::invalid_field("trace", &e[4..])),
+        Err(e) => Err(ApiError::internal(&e)),
+    }
+}
+
+/// Most windows one monitoring request may ask for (each costs a few milliseconds).
+pub const MAX_MONITOR_WINDOWS: usize = 5_000;
+/// Default step between monitoring windows [s].
+pub const DEFAULT_MONITOR_STEP_S: f64 = 300.0;
+
+/// Query of `POST /v1/models/{id}/monitor`.
+#[derive(Debug, serde::Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct MonitorQuery {
+    /// Window length [s] (default: the length of the records the identifier trained
+    /// on, which its features are calibrated for).
+    #[param(exclusive_minimum = 0.0)]
+    window_s: Option<f64>,
+    /// Step between window starts [s] (default 300).
+    #[param(exclusive_minimum = 0.0)]
+    step_s: Option<f64>,
+}
+
+/// A long record (hours of a platform's life) identified window by window by a
+/// physics identifier: per window the reductions with their 90 % intervals, the
+/// verdict and the out-of-distribution flag, and per line the start of the window from
+/// which it is judged damaged for good. The body is a trace as for `predict`; 409 for
+/// a CNN model (it gives no probabilities to follow) or a run not done; 422 for a
+/// window longer than the record, or more than 5,000 windows.
+#[utoipa::path(post, path = "/v1/models/{id}/monitor", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Model id: the id of a done physics training run", example = 1), MonitorQuery),
+    request_body(description = "The long record", content(
+        (super::openapi::Binary = "application/x-moorfarm-trace"),
+        (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
+        (super::openapi::Binary = "application/octet-stream"),
+        (proto::Trace = "application/json"),
+    )),
+    responses(
+        (status = 200, description = "Every window, and each line's onset", body = proto::identification::Monitoring),
+        ByIdErrors,
+        (status = 403, response = Forbidden),
+        (status = 409, description = "The run is not done, or its model is not a physics identifier", body = proto::api::ErrorBody),
+        TraceBodyErrors,
+    ))]
+pub async fn monitor(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    ApiPath(id): ApiPath<i64>,
+    query: Result<axum::extract::Query<MonitorQuery>, axum::extract::rejection::QueryRejection>,
+    headers: HeaderMap,
+    body: axum::body::Body,
+) -> Result<axum::Json<proto::identification::Monitoring>, ApiError> {
+    let axum::extract::Query(q) = query.map_err(|e| super::query_rejection(&e))?;
+    for (field, v) in [("window_s", q.window_s), ("step_s", q.step_s)] {
+        if v.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+            return Err(ApiError::invalid_field(field, "must be a number > 0 [s]"));
+        }
+    }
+    let run = done_model(&state, id).await?;
+    if run.request.physics.is_none() {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_physics",
+            format!("model {id} is the CNN: monitoring needs a physics identifier"),
+        ));
+    }
+    let trace = trace_body(&state, &headers, body).await?;
+    let dir = state.store.data_dir().join(&run.dir);
+    let training = state.training.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let model = training.model(id, &dir)?;
+        let crate::training::Model::Physics(identifier) = model.as_ref() else {
+            return Err("the run folder holds no physics identifier".to_owned());
+        };
+        let window = q
+            .window_s
+            .unwrap_or_else(|| train::physics::monitor::default_window_s(identifier));
+        let step = q.step_s.unwrap_or(DEFAULT_MONITOR_STEP_S);
+        let record_s = trace.len() as f64 * trace.dt_s;
+        if window > record_s {
+            return Err(format!(
+                "422:window_s:the window ({window} s) is longer than the record ({record_s:.1} s)"
+            ));
+        }
+        let windows = ((record_s - window) / step).floor() + 1.0;
+        if windows > MAX_MONITOR_WINDOWS as f64 {
+            return Err(format!(
+                "422:step_s:{windows:.0} windows; at most {MAX_MONITOR_WINDOWS} (a longer step)"
+            ));
+        }
+        let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
+        train::physics::monitor::monitor(identifier, &channels, trace.dt_s, window, step)
+            .map(|w| train::physics::monitor::report(w, window, step))
+            .map_err(|e| format!("422:trace:{e}"))
+    })
+    .await
+    .map_err(|e| ApiError::internal(&e))?;
+    match result {
+        Ok(m) => Ok(axum::Json(m)),
+        Err(e) if e.starts_with("422:") => {
+            let (field, reason) = e[4..].split_once(':').unwrap_or(("trace", &e[4..]));
+            Err(ApiError::invalid_field(field, reason))
+        }
         Err(e) => Err(ApiError::internal(&e)),
     }
 }

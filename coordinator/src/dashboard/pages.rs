@@ -303,11 +303,52 @@ fn test_sets_table(b: &mut String, m: &proto::training::RunMetrics) {
     b.push_str("</table>");
 }
 
+/// How a model's 90 % intervals did, where it gives them: coverage and mean width
+/// per line, and the share of records flagged out of distribution, per split.
+fn uncertainty_table(b: &mut String, m: &proto::training::RunMetrics) {
+    let mut splits: Vec<(String, proto::training::Uncertainty)> = Vec::new();
+    let mut add = |name: String, metrics: Option<&proto::training::Metrics>| {
+        if let Some(u) = metrics.and_then(|x| x.uncertainty) {
+            splits.push((name, u));
+        }
+    };
+    add("calibration".into(), Some(&m.validation));
+    add("test_lhs".into(), m.test_lhs.as_ref());
+    for t in &m.test_sets {
+        add(t.name.clone(), Some(&t.metrics));
+    }
+    if splits.is_empty() {
+        return;
+    }
+    b.push_str(
+        "<h3>Intervals (90 %)</h3><table id=\"uncertainty\"><tr><th class=\"l\">split</th>\
+         <th>coverage L1</th><th>coverage L2</th><th>coverage L3</th>\
+         <th>width L1 [%]</th><th>width L2 [%]</th><th>width L3 [%]</th><th>flagged</th></tr>",
+    );
+    for (name, u) in splits {
+        let _ = write!(b, "<tr><td class=\"l\">{}</td>", escape(&name));
+        for c in u.coverage {
+            let _ = write!(b, "<td>{c:.3}</td>");
+        }
+        for w in u.mean_width {
+            let _ = write!(b, "<td>{w:.2}</td>");
+        }
+        let _ = write!(
+            b,
+            "<td>{}</td></tr>",
+            percent_cell(u.out_of_distribution_share)
+        );
+    }
+    b.push_str("</table>");
+}
+
 /// One training run: live curves, metrics, predicted vs actual, predict form.
 pub fn training_run(r: &TrainingRun) -> String {
     let mut b = format!(
-        "<p><a href=\"/campaigns/{c}\">campaign {c}</a></p><div class=\"nums\"><span>status <b id=\"run-status\">{}</b></span>\
+        "<p><a href=\"/campaigns/{c}\">campaign {c}</a></p><div class=\"nums\"><span>identifier <b id=\"run-identifier\">{}</b></span>\
+         <span>status <b id=\"run-status\">{}</b></span>\
          <span>epoch <b id=\"run-epoch\">{}</b></span></div><canvas id=\"history\" width=\"760\" height=\"320\"></canvas>",
+        r.request.identifier_name(),
         r.status,
         r.epoch,
         c = r.campaign_id
@@ -332,6 +373,7 @@ pub fn training_run(r: &TrainingRun) -> String {
         }
         b.push_str("</table>");
         detection_table(&mut b, &m.run);
+        uncertainty_table(&mut b, &m.run);
         test_sets_table(&mut b, &m.run);
         match &m.cross_validation {
             Some(cv @ CrossValidationState { mean: None, .. }) => {
@@ -373,7 +415,9 @@ pub fn training_run(r: &TrainingRun) -> String {
         b.push_str(
             "<h3>Predict</h3><form id=\"predict-form\"><input type=\"file\" id=\"predict-file\"> \
              <button type=\"submit\">Predict the stiffness reductions</button></form><p id=\"predict-result\"></p>\
-             <p>A 9-channel trace of the campaign's length: binary (<code>moorsim case --out x.bin</code>) or JSON.</p>",
+             <p>A 9-channel trace: binary (<code>moorsim case --out x.bin</code>) or JSON; of the campaign's length for the CNN, \
+             any length longer than its spectral segments for the physics identifier, which also gives 90 % intervals, a verdict \
+             and an out-of-distribution flag.</p>",
         );
     }
     let _ = write!(b, "<script>mfTraining({});</script>", r.id);

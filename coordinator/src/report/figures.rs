@@ -1,11 +1,12 @@
 //! The paper's figures regenerated from a campaign's data (SVG, plotters):
 //! Fig. 5 (responses for several stiffness combinations), Fig. 6 (training history),
 //! Fig. 7 (predicted vs actual on the LHS cases), Fig. 8 (cross-validation per fold),
-//! and the test error by sea state as a heat map over Hs × Tp.
+//! the test error by sea state as a heat map over Hs × Tp, and the reliability diagram
+//! of a model's intervals.
 
 use proto::Trace;
 use proto::trace::CHANNEL_NAMES;
-use proto::training::{CasePrediction, SeaBin};
+use proto::training::{CasePrediction, Reliability, SeaBin};
 use sim::plot::{Cell, Panel, PlotError, Series, Style, heat_map_svg, svg_string};
 use train::cv::CrossValidation;
 use train::fit::EpochRecord;
@@ -157,4 +158,47 @@ pub fn cross_validation(cv: &CrossValidation) -> Result<String, PlotError> {
         1200,
         400,
     )
+}
+
+/// The reliability diagram of a model's intervals on test sets: observed against
+/// nominal coverage per line (one series per `(set, points)`), beside the diagonal
+/// of perfect calibration; and the mean interval width per nominal coverage.
+///
+/// # Errors
+/// Layout failure.
+pub fn reliability(sets: &[(String, &[Reliability])]) -> Result<String, PlotError> {
+    let mut coverage = Panel::new(
+        "reliability: observed against nominal coverage",
+        "nominal coverage [-]",
+        "observed coverage [-]",
+    );
+    let mut width = Panel::new(
+        "interval width",
+        "nominal coverage [-]",
+        "mean width [points of reduction]",
+    );
+    for (name, points) in sets {
+        for l in 0..3 {
+            let label = format!("{name}, line {}", l + 1);
+            coverage = coverage.with(Series::new(
+                label.clone(),
+                points.iter().map(|p| (p.nominal, p.observed[l])).collect(),
+                Style::LineMarkers,
+            ));
+            width = width.with(Series::new(
+                label,
+                points
+                    .iter()
+                    .map(|p| (p.nominal, p.mean_width[l]))
+                    .collect(),
+                Style::LineMarkers,
+            ));
+        }
+    }
+    coverage = coverage.with(Series::new(
+        "perfect calibration",
+        vec![(0.0, 0.0), (1.0, 1.0)],
+        Style::Reference,
+    ));
+    svg_string(&[coverage, width], 2, 1200, 480)
 }

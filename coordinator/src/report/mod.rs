@@ -6,6 +6,7 @@
 //! on request at `/reports/{run}`); [`write`] also writes `report.md`, `report.html`,
 //! `figures/*.svg` and a copy of the model into a folder.
 
+mod compared;
 pub mod doc;
 pub mod figures;
 
@@ -21,7 +22,8 @@ use train::cv::{PAPER_TABLE_3, PAPER_TABLE_3_OVERALL};
 use crate::store::Store;
 
 /// Files of a run folder copied into the report's `model/`.
-const MODEL_FILES: [&str; 7] = [
+const MODEL_FILES: [&str; 8] = [
+    train::physics::run::IDENTIFIER_FILE,
     "config.json",
     "normalisation.json",
     "history.json",
@@ -51,6 +53,8 @@ pub struct Written {
     pub model: PathBuf,
     /// The command that predicts a trace with it.
     pub predict_command: String,
+    /// The other identifier's model folder, where the campaign has one.
+    pub companion_model: Option<PathBuf>,
 }
 
 fn fmt4(v: f64) -> String {
@@ -203,11 +207,41 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
     figure_5(&mut blocks, store, &cases).await?;
     let per_case_seas = info.spec.sea_state.seeds == proto::WaveSeeds::PerCase;
     training(&mut blocks, &run, &run_dir, per_case_seas)?;
+    if let Some(other) = companion(store, campaign, &run).await? {
+        let (cnn, physics) = if run.request.physics.is_some() {
+            (&other, &run)
+        } else {
+            (&run, &other)
+        };
+        compared::section(&mut blocks, cnn, physics)?;
+    }
     blocks.push(Block::Heading(2, "Convergence study (Fig. 4)".into()));
     blocks.push(Block::Para(
         "Not part of this pipeline run: `moorsim convergence --study dt|segments|panel-size --plot fig.svg` regenerates it (results and figures in BENCHMARKS.md and docs/figures/).".into(),
     ));
     Ok(Report { title, blocks })
+}
+
+/// The campaign's latest done run of the other identifier than `run`'s (the CNN's
+/// beside a physics identifier's, or the reverse).
+async fn companion(
+    store: &Store,
+    campaign: i64,
+    run: &TrainingRun,
+) -> anyhow::Result<Option<TrainingRun>> {
+    for id in store.training_runs_of(campaign).await? {
+        if id == run.id {
+            continue;
+        }
+        if let Some(r) = store.training_run(id).await? {
+            if r.status == proto::training::TrainingStatus::Done
+                && r.request.physics.is_some() != run.request.physics.is_some()
+            {
+                return Ok(Some(r));
+            }
+        }
+    }
+    Ok(None)
 }
 
 /// A campaign whose cases draw their seas from an envelope: the ranges the cases
@@ -405,6 +439,26 @@ async fn figure_5(
 
 /// The training request in words.
 fn schedule_summary(r: &TrainingRequest) -> String {
+    if let Some(p) = &r.physics {
+        return format!(
+            "physics identifier: {} bands, {} transfer functions, {} features; a Gaussian process per line ({} Adam iterations on at most {} points), {:?} target; {:.0} % of the grid cases calibrate the intervals; seed {}",
+            p.features.bands_hz.len(),
+            serde_json::to_value(p.features.transfer)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
+            if p.features.extended {
+                "extended"
+            } else {
+                "basic"
+            },
+            p.gp.iterations,
+            p.gp.max_fit_points,
+            p.target,
+            100.0 * r.validation_fraction,
+            r.config.seed
+        );
+    }
     let c = &r.config;
     let mut s = format!(
         "Adam lr {} (ε {:e}), batch {}, {} epochs at most, seed {}",
@@ -469,10 +523,14 @@ fn training(
     }
     let metrics = run.metrics.as_ref().map(|m| &m.run);
     if let Some(m) = &metrics {
-        blocks.push(Block::Para(format!(
-            "Model kept: epoch {} (lowest validation loss). Validation split:",
-            m.best_epoch
-        )));
+        blocks.push(Block::Para(if run.request.physics.is_some() {
+            "The physics identifier (docs/identification.md): no epochs; its intervals are calibrated on whole grid damage states held out of the fit. Calibration split:".to_owned()
+        } else {
+            format!(
+                "Model kept: epoch {} (lowest validation loss). Validation split:",
+                m.best_epoch
+            )
+        }));
         blocks.push(Block::Table(
             vec!["".into(), "MSE [%²]".into(), "MAE [%]".into(), "R²".into()],
             metrics_rows(&m.validation),
@@ -683,6 +741,22 @@ fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Copies the files of a run folder a model needs (and its scores) into `to`,
+/// replacing what was there.
+fn copy_model(run_dir: &Path, to: &Path) -> std::io::Result<()> {
+    let _ = std::fs::remove_dir_all(to);
+    std::fs::create_dir_all(to)?;
+    for f in MODEL_FILES {
+        let from = run_dir.join(f);
+        if from.is_dir() {
+            copy_dir(&from, &to.join(f))?;
+        } else if from.exists() {
+            std::fs::copy(&from, to.join(f))?;
+        }
+    }
+    Ok(())
+}
+
 /// Writes the report of `run` into `out`: `report.md`, `report.html`,
 /// `figures/*.svg`, and the model in `model/`.
 ///
@@ -695,17 +769,19 @@ pub async fn write(store: &Store, campaign: i64, run: i64, out: &Path) -> anyhow
         .await?
         .with_context(|| format!("training run {run}"))?;
     let model = out.join("model");
-    let _ = std::fs::remove_dir_all(&model);
-    std::fs::create_dir_all(&model)?;
-    let run_dir = store.data_dir().join(&row.dir);
-    for f in MODEL_FILES {
-        let from = run_dir.join(f);
-        if from.is_dir() {
-            copy_dir(&from, &model.join(f))?;
-        } else if from.exists() {
-            std::fs::copy(&from, model.join(f))?;
+    copy_model(&store.data_dir().join(&row.dir), &model)?;
+    let companion_model = match companion(store, campaign, &row).await? {
+        Some(other) => {
+            let folder = out.join(if other.request.physics.is_some() {
+                "physics-model"
+            } else {
+                "cnn-model"
+            });
+            copy_model(&store.data_dir().join(&other.dir), &folder)?;
+            Some(folder)
         }
-    }
+        None => None,
+    };
     let predict_command = format!(
         "cargo run --release --bin train -- predict --model {} --trace TRACE.bin",
         model.display()
@@ -716,6 +792,16 @@ pub async fn write(store: &Store, campaign: i64, run: i64, out: &Path) -> anyhow
         model.display()
     )));
     report.blocks.push(Block::Code(predict_command.clone()));
+    if let Some(folder) = &companion_model {
+        report.blocks.push(Block::Para(format!(
+            "The other identifier is in `{}`; the same command predicts with it (a physics identifier adds 90 % intervals, the verdict and the out-of-distribution flag; `--json` for all of it):",
+            folder.display()
+        )));
+        report.blocks.push(Block::Code(format!(
+            "cargo run --release --bin train -- predict --model {} --trace TRACE.bin --json",
+            folder.display()
+        )));
+    }
     let figures_dir = out.join("figures");
     std::fs::create_dir_all(&figures_dir)?;
     for b in &report.blocks {
@@ -732,6 +818,7 @@ pub async fn write(store: &Store, campaign: i64, run: i64, out: &Path) -> anyhow
         markdown,
         model,
         predict_command,
+        companion_model,
     })
 }
 

@@ -29,6 +29,10 @@ pub struct Job {
     pub test_sets: Vec<JobTestSet>,
     /// The run folder (config, checkpoints, model, `cv/`).
     pub out: std::path::PathBuf,
+    /// The campaign's floating system (absent: the built-in OC4 model): the physics
+    /// identifier reads each line's motion along the line from its geometry.
+    #[serde(default)]
+    pub model: Option<proto::model::ModelSpec>,
 }
 
 /// One named test set of a job.
@@ -62,16 +66,26 @@ fn dataset(
     train::data::Dataset::from_traces(&traces, &labels).map_err(|e| e.to_string())
 }
 
-/// Scores `trained` on every case of one named test set.
+/// The scores of a model on cases `ids` of a dataset, and its predictions of them.
+type Scored = (
+    proto::training::Metrics,
+    Vec<proto::training::CasePrediction>,
+);
+
+/// Scores a model (`evaluate`) on every case of one named test set.
 fn score_test_set(
-    trained: &train::trained::Trained,
+    evaluate: &dyn Fn(
+        &train::data::Dataset,
+        &[proto::CaseRecord],
+        &[usize],
+    ) -> Result<Scored, String>,
     request: &TrainingRequest,
     set: &JobTestSet,
 ) -> Result<proto::training::TestSetScores, String> {
     let data =
         dataset(request, &set.cases).map_err(|e| format!("test set {}: {e}", set.test.name))?;
     let ids: Vec<usize> = (0..set.cases.len()).collect();
-    let (metrics, predictions) = train::run::evaluate(trained, &data, &set.cases, &ids)
+    let (metrics, predictions) = evaluate(&data, &set.cases, &ids)
         .map_err(|e| format!("test set {}: {e}", set.test.name))?;
     let seas: Option<Vec<_>> = set
         .cases
@@ -88,6 +102,85 @@ fn score_test_set(
         cases: set.cases.len(),
         metrics,
         by_sea: seas.map_or_else(Vec::new, |s| train::metrics::by_sea_state(&s)),
+    })
+}
+
+/// Scores the main fit on the request's named test sets, and writes them into the
+/// run folder's metrics too.
+fn score_test_sets(
+    job: &Job,
+    metrics: &mut proto::training::RunMetrics,
+    evaluate: &dyn Fn(
+        &train::data::Dataset,
+        &[proto::CaseRecord],
+        &[usize],
+    ) -> Result<Scored, String>,
+    emit: &(dyn Fn(Event) + Sync),
+) -> Result<(), Outcome> {
+    for set in &job.test_sets {
+        emit(Event::Phase(format!("testing on {}", set.test.name)));
+        metrics
+            .test_sets
+            .push(score_test_set(evaluate, &job.request, set).map_err(Outcome::Failed)?);
+    }
+    if !job.test_sets.is_empty() {
+        train::artifacts::write_json(&job.out.join("metrics.json"), metrics)
+            .map_err(|e| Outcome::Failed(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The grid cases held out of the fit: `validation_fraction` of them, at least one,
+/// and at least one left to train on.
+fn held_out(job: &Job) -> usize {
+    let grid = job
+        .cases
+        .iter()
+        .filter(|c| c.kind == proto::CaseKind::Grid)
+        .count();
+    ((grid as f64 * job.request.validation_fraction).round() as usize)
+        .clamp(1, grid.saturating_sub(1).max(1))
+}
+
+/// A physics-identifier run: features, Gaussian processes, calibration on held-out
+/// grid damage states, the LHS test and the named test sets; minutes, not
+/// cancellable once the fit has begun (a restarted run fits again, to the same
+/// result: every step is seeded).
+fn run_physics(
+    job: &Job,
+    config: &proto::identification::PhysicsConfig,
+    data: &train::data::Dataset,
+    emit: &(dyn Fn(Event) + Sync),
+) -> Result<TrainingMetrics, Outcome> {
+    use sim::model::ModelFile as _;
+    let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
+    let spec = job
+        .model
+        .clone()
+        .unwrap_or_else(proto::model::ModelSpec::oc4);
+    let lines = train::physics::LineGeometry::of_model(&spec)
+        .ok_or_else(|| failed(&"a line's anchor lies vertically below its fairlead"))?;
+    emit(Event::Phase(
+        "physics identifier: features, Gaussian processes, calibration".into(),
+    ));
+    let (identifier, mut metrics, _) = train::physics::run::run(
+        data,
+        &job.cases,
+        config,
+        &lines,
+        held_out(job),
+        job.request.config.seed,
+        &job.out,
+    )
+    .map_err(|e| failed(&e))?;
+    let evaluate = |d: &train::data::Dataset, c: &[proto::CaseRecord], ids: &[usize]| {
+        train::physics::run::evaluate(&identifier, d, c, ids).map_err(|e| e.to_string())
+    };
+    score_test_sets(job, &mut metrics, &evaluate, emit)?;
+    emit(Event::Phase("done".into()));
+    Ok(TrainingMetrics {
+        run: metrics,
+        cross_validation: None,
     })
 }
 
@@ -167,12 +260,10 @@ fn run_inner(
     let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
     let data = dataset(request, cases).map_err(|e| failed(&e))?;
-    let grid = cases
-        .iter()
-        .filter(|c| c.kind == proto::CaseKind::Grid)
-        .count();
-    let validation = ((grid as f64 * request.validation_fraction).round() as usize)
-        .clamp(1, grid.saturating_sub(1).max(1));
+    if let Some(physics) = &request.physics {
+        return run_physics(job, physics, &data, emit);
+    }
+    let validation = held_out(job);
     emit(Event::Phase("training".into()));
     // A resumed run starts from the epochs its checkpoint holds (the database may lag
     // behind: epochs can finish while a stopping coordinator no longer records).
@@ -187,17 +278,10 @@ fn run_inner(
     });
     let metrics = match result {
         Ok((trained, mut metrics, _)) => {
-            for set in &job.test_sets {
-                emit(Event::Phase(format!("testing on {}", set.test.name)));
-                metrics
-                    .test_sets
-                    .push(score_test_set(&trained, request, set).map_err(|e| failed(&e))?);
-            }
-            if !job.test_sets.is_empty() {
-                // The run folder's metrics carry the test sets too.
-                train::artifacts::write_json(&out.join("metrics.json"), &metrics)
-                    .map_err(|e| failed(&e))?;
-            }
+            let evaluate = |d: &train::data::Dataset, c: &[proto::CaseRecord], ids: &[usize]| {
+                train::run::evaluate(&trained, d, c, ids).map_err(|e| e.to_string())
+            };
+            score_test_sets(job, &mut metrics, &evaluate, emit)?;
             metrics
         }
         Err(train::fit::FitError::Cancelled(epoch)) => return Err(control.ended(epoch)),

@@ -30,6 +30,46 @@ pub const CV_FILE: &str = "cv.json";
 /// folder.
 pub const CV_DIR: &str = "cv";
 
+/// A finished run's model, ready to predict.
+pub enum Model {
+    /// The paper's CNN.
+    Cnn(Trained),
+    /// The physics-guided identifier.
+    Physics(train::physics::Identifier),
+}
+
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Cnn(_) => "Model::Cnn",
+            Self::Physics(_) => "Model::Physics",
+        })
+    }
+}
+
+impl Model {
+    /// What the model reads in `trace`: the CNN's point prediction, or the physics
+    /// identifier's with intervals, verdict and out-of-distribution flag.
+    ///
+    /// # Errors
+    /// A trace the model cannot read (wrong length for the CNN, too short for the
+    /// identifier's spectra, too few channels).
+    pub fn predict(&self, trace: &proto::Trace) -> Result<proto::training::Prediction, String> {
+        match self {
+            Self::Cnn(trained) => train::fit::predict(trained, trace)
+                .map(proto::training::Prediction::point)
+                .map_err(|e| e.to_string()),
+            Self::Physics(identifier) => {
+                let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
+                identifier
+                    .identify(&channels, trace.dt_s)
+                    .map(|id| proto::training::Prediction::identified(&id))
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
+}
+
 /// Shared state of the training runner.
 #[derive(Debug)]
 pub struct Runner {
@@ -38,7 +78,7 @@ pub struct Runner {
     /// checkpoint written) and stay `running` in the database, to resume at the next
     /// start; they record nothing more (the database is closing).
     stopping: Arc<AtomicBool>,
-    models: Mutex<HashMap<i64, Arc<Trained>>>,
+    models: Mutex<HashMap<i64, Arc<Model>>>,
     permits: Arc<Semaphore>,
     /// The `coordinator` binary that trains each run in a process of its own
     /// ([`process`]); on a blocking thread when `None`.
@@ -75,12 +115,20 @@ impl Runner {
         self.stopping.store(true, Ordering::SeqCst);
     }
 
-    /// The trained model of a finished run (loaded once from its folder).
-    pub fn model(&self, id: i64, dir: &std::path::Path) -> Result<Arc<Trained>, String> {
+    /// The trained model of a finished run (loaded once from its folder): a physics
+    /// identifier where the folder holds one, else the CNN.
+    pub fn model(&self, id: i64, dir: &std::path::Path) -> Result<Arc<Model>, String> {
         if let Some(m) = self.models.lock().ok().and_then(|m| m.get(&id).cloned()) {
             return Ok(m);
         }
-        let trained = Arc::new(train::artifacts::load_trained(dir).map_err(|e| e.to_string())?);
+        let identifier = dir.join(train::physics::run::IDENTIFIER_FILE);
+        let trained = Arc::new(if identifier.exists() {
+            let file: train::physics::IdentifierFile =
+                train::artifacts::read_json(&identifier).map_err(|e| e.to_string())?;
+            Model::Physics(train::physics::Identifier::from_file(file).map_err(|e| e.to_string())?)
+        } else {
+            Model::Cnn(train::artifacts::load_trained(dir).map_err(|e| e.to_string())?)
+        });
         if let Ok(mut m) = self.models.lock() {
             m.insert(id, trained.clone());
         }
@@ -262,12 +310,18 @@ async fn execute_inner(
                 .map_err(|e| other(&e))?,
         });
     }
+    let model = store
+        .campaign(run.campaign_id)
+        .await
+        .map_err(|e| other(&e))?
+        .and_then(|c| c.spec.model);
     let job = Job {
         id,
         request,
         cases,
         test_sets,
         out: store.data_dir().join(&run.dir),
+        model,
     };
     tracing::info!(
         run = id,

@@ -289,6 +289,17 @@ impl LumpedLine {
         self.current = current;
     }
 
+    /// Multiplies the axial stiffness by `ratio` (in (0, 1]: the line loses
+    /// stiffness now, as a damage event part-way through a record). The internal
+    /// damping, `BA ∝ √EA`, follows it; the internal step stays: the axial stability
+    /// limit `∝ 1/√EA` only grows as EA falls. A ratio outside (0, 1] changes nothing.
+    pub fn weaken(&mut self, ratio: f64) {
+        if ratio > 0.0 && ratio <= 1.0 {
+            self.ea *= ratio;
+            self.ba *= ratio.sqrt();
+        }
+    }
+
     /// The internal integration step [s].
     pub fn internal_dt_s(&self) -> f64 {
         self.dt_max

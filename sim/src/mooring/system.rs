@@ -234,6 +234,14 @@ impl DynamicMooring {
         })
     }
 
+    /// Multiplies each line's axial stiffness by its `ratios` entry (in (0, 1]: a
+    /// line losing stiffness mid-record; lines beyond the ratios keep theirs).
+    pub fn weaken(&mut self, ratios: &[f64]) {
+        for (line, &ratio) in self.lines.iter_mut().zip(ratios) {
+            line.weaken(ratio);
+        }
+    }
+
     /// Advances every line to `t_end` with the body following `motion(t)`.
     ///
     /// The lines advance in lockstep with the smallest internal step among them, so

@@ -21,6 +21,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use proto::identification::{FeatureConfig, Transfer};
+
 use super::spectra::Welch;
 
 /// Newtons per kilonewton (tensions enter the features in kN, of order 10³).
@@ -49,6 +51,12 @@ impl LineGeometry {
         })
     }
 
+    /// Every line's geometry of a floating system's model (`None` when a line's
+    /// anchor lies vertically below its fairlead).
+    pub fn of_model(spec: &proto::model::ModelSpec) -> Option<Vec<Self>> {
+        spec.mooring.lines.iter().map(Self::from_spec).collect()
+    }
+
     /// Along-line and vertical displacement of the fairlead for platform motion
     /// `(surge, sway, heave)` [m] and rotations `(roll, pitch, yaw)` [rad].
     fn displacement(&self, x: [f64; 3], theta: [f64; 3]) -> (f64, f64) {
@@ -60,107 +68,28 @@ impl LineGeometry {
     }
 }
 
-/// How features are taken from a record.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FeatureConfig {
-    /// Seconds dropped at the start of a record (the start-up transient) [s].
-    pub skip_s: f64,
-    /// Samples per Welch segment.
-    pub segment: usize,
-    /// Frequency bands `[low, high)` [Hz].
-    pub bands_hz: Vec<[f64; 2]>,
-    /// Add per band the log variance of `dᵢ` and the coherence of the tension with
-    /// the motion.
-    pub extended: bool,
-    /// How tension per unit motion is read per band.
-    pub transfer: Transfer,
-    /// Include the quasi-static signature (mean tension and offsets): the strongest
-    /// with exact instruments, and exactly what a load cell's or a position
-    /// reference's constant bias shifts.
-    pub quasi_static: bool,
-}
-
-/// How a band's tension-per-motion is estimated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum Transfer {
-    /// One input at a time: the gain `Σ|S_dT| / Σ S_dd` and phase `arg Σ S_dT`
-    /// along the line, the gain `Σ|S_zT| / Σ S_zz` vertically (docs/identification.md's
-    /// data point). Where the sea moves `dᵢ` and `zᵢ` together, each gain carries part
-    /// of the other's response, in a share that depends on the sea.
-    Siso,
-    /// Both inputs at once: `T = H_d d + H_z z` per frequency, `H` from the band's
-    /// summed 2 × 2 spectral matrix of (d, z) and the cross-spectra with T
-    /// (least squares in the frequency domain, Bendat & Piersol 2010, *Random Data*,
-    /// ch. 7): the line's own transfer functions, whatever the mix of motions.
-    #[default]
-    Mimo,
-}
-
 /// Relative regularisation of a band's 2 × 2 motion spectral matrix: keeps `H`
 /// finite where the sea moves d and z almost in proportion.
 const MIMO_RIDGE: f64 = 1e-9;
 
-impl Default for FeatureConfig {
-    fn default() -> Self {
-        Self {
-            skip_s: 60.0,
-            segment: 2048,
-            bands_hz: vec![[0.004, 0.03], [0.07, 0.12], [0.12, 0.2]],
-            extended: true,
-            transfer: Transfer::Mimo,
-            quasi_static: true,
-        }
-    }
-}
-
-impl FeatureConfig {
-    /// The features' names, in order.
-    pub fn names(&self, lines: usize) -> Vec<String> {
-        let mut names = Vec::new();
-        for i in 1..=lines {
-            if self.quasi_static {
-                names.extend([
-                    format!("line {i} mean tension [kN]"),
-                    format!("line {i} mean along-line offset [m]"),
-                    format!("line {i} mean vertical offset [m]"),
-                ]);
-            }
-            for [lo, hi] in &self.bands_hz {
-                let band = format!("{lo}–{hi} Hz");
-                match self.transfer {
-                    Transfer::Siso => names.extend([
-                        format!("line {i} tension/offset gain {band} [kN/m]"),
-                        format!("line {i} tension/offset phase {band} [rad]"),
-                        format!("line {i} tension/vertical gain {band} [kN/m]"),
-                    ]),
-                    Transfer::Mimo => names.extend([
-                        format!("line {i} |H_d| {band} [kN/m]"),
-                        format!("line {i} arg H_d {band} [rad]"),
-                        format!("line {i} |H_z| {band} [kN/m]"),
-                        format!("line {i} arg H_z {band} [rad]"),
-                    ]),
-                }
-                if self.extended {
-                    names.extend([
-                        format!("line {i} log10 offset variance {band} [log m²]"),
-                        format!("line {i} motion–tension coherence {band} [-]"),
-                    ]);
-                }
-            }
-        }
-        names.push("heave standard deviation [m]".into());
-        names
-    }
-
+/// The features of a record, as a [`FeatureConfig`] takes them.
+pub trait RecordFeatures {
     /// The features of a record: `channels` in the trace layout (surge, sway, heave
     /// [m], roll, pitch, yaw [deg], tensions [N]) sampled at `dt_s`.
     ///
     /// # Errors
     /// Too few channels for the lines, or a record shorter than one segment after
     /// the skipped start.
-    pub fn features(
+    fn features(
+        &self,
+        channels: &[&[f32]],
+        dt_s: f64,
+        lines: &[LineGeometry],
+    ) -> Result<Vec<f64>, FeatureError>;
+}
+
+impl RecordFeatures for FeatureConfig {
+    fn features(
         &self,
         channels: &[&[f32]],
         dt_s: f64,

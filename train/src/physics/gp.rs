@@ -17,6 +17,8 @@ use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, Side};
 use serde::{Deserialize, Serialize};
 
+pub use proto::identification::FitConfig;
+
 /// Bounds of the log length scales (standardised inputs): from a hundredth of a
 /// standard deviation to a scale that switches the input off.
 const LOG_LENGTH_BOUNDS: (f64, f64) = (-4.6, 6.9);
@@ -68,30 +70,6 @@ impl Hyper {
                 .map(|l| l.clamp(LOG_LENGTH_BOUNDS.0, LOG_LENGTH_BOUNDS.1))
                 .collect(),
             log_noise: v[n - 1].clamp(LOG_NOISE_BOUNDS.0, LOG_NOISE_BOUNDS.1),
-        }
-    }
-}
-
-/// How hyper-parameters are fitted.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FitConfig {
-    /// Adam iterations.
-    pub iterations: usize,
-    /// Adam's step on the log hyper-parameters, decayed to a tenth by a cosine.
-    pub learning_rate: f64,
-    /// Most points the likelihood is climbed on (evenly spaced through the training
-    /// set; the final model conditions on all of them): the climb costs O(n³) per
-    /// iteration.
-    pub max_fit_points: usize,
-}
-
-impl Default for FitConfig {
-    fn default() -> Self {
-        Self {
-            iterations: 200,
-            learning_rate: 0.1,
-            max_fit_points: 600,
         }
     }
 }

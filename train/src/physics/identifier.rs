@@ -22,69 +22,21 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::features::{FeatureConfig, FeatureError, LineGeometry};
-use super::gp::{FitConfig, Gp, GpError, Hyper};
+pub use proto::identification::{
+    DAMAGE_LEVEL_PERCENT, Identification, LineIdentification, NOMINAL_COVERAGE, PhysicsConfig,
+    RELIABILITY_LEVELS, Target, Verdict, Z90,
+};
+
+use super::features::{FeatureConfig, FeatureError, LineGeometry, RecordFeatures};
+use super::gp::{Gp, GpError, Hyper};
 use crate::model::OUTPUTS;
 
 /// Format tag of an identifier file.
 pub const FORMAT: &str = "moorfarm physics identifier 1";
-/// Nominal coverage of the intervals.
-pub const NOMINAL_COVERAGE: f64 = 0.90;
-/// The standard normal quantile of a central 90 % interval.
-const Z90: f64 = 1.644_853_626_951_472_2;
-/// Reduction from which a line counts as damaged [%].
-pub const DAMAGE_LEVEL_PERCENT: f64 = 10.0;
 /// Shrinkage of the feature covariance towards the identity (standardised features).
 const COVARIANCE_SHRINKAGE: f64 = 0.05;
 /// Share of calibration records below the out-of-distribution threshold.
 const OOD_QUANTILE: f64 = 0.99;
-
-/// How an identifier is trained.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PhysicsConfig {
-    /// Features.
-    pub features: FeatureConfig,
-    /// The GPs' hyper-parameter fit.
-    pub gp: FitConfig,
-    /// The scale the GPs regress on.
-    pub target: Target,
-}
-
-/// The scale a line's GP regresses on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum Target {
-    /// The reduction r [%] itself.
-    Reduction,
-    /// The log of the remaining stiffness, `u = −ln(1 − r)`: what the line's
-    /// responses scale with (EA(1 − r)), so equal steps of u change the record
-    /// about equally, from an intact line to one that has lost 90 % of its
-    /// stiffness, where r itself crowds its largest effects into its last steps.
-    #[default]
-    LogStiffness,
-}
-
-/// Largest reduction the log-stiffness scale maps [%] (keeps u finite).
-const MAX_REDUCTION_PERCENT: f64 = 99.9;
-
-impl Target {
-    /// The regression scale of a reduction [%].
-    pub fn forward(self, percent: f64) -> f64 {
-        match self {
-            Self::Reduction => percent,
-            Self::LogStiffness => -(1.0 - percent.min(MAX_REDUCTION_PERCENT) / 100.0).ln(),
-        }
-    }
-
-    /// The reduction [%] of a value on the regression scale.
-    pub fn inverse(self, value: f64) -> f64 {
-        match self {
-            Self::Reduction => value,
-            Self::LogStiffness => 100.0 * (1.0 - (-value).exp()),
-        }
-    }
-}
 
 /// One line's fitted GP as stored: hyper-parameters and standardised targets.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -153,51 +105,6 @@ pub enum PhysicsError {
     /// Inconsistent inputs.
     #[error("{0}")]
     Invalid(String),
-}
-
-/// One line's identification.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct LineIdentification {
-    /// Predicted stiffness reduction [%].
-    pub percent: f64,
-    /// Lower end of the 90 % interval [%].
-    pub lower: f64,
-    /// Upper end of the 90 % interval [%].
-    pub upper: f64,
-    /// Probability that the reduction is at least the damage level.
-    pub p_damaged: f64,
-}
-
-/// Whether the platform's lines are intact, and if not which.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(tag = "state", rename_all = "snake_case")]
-pub enum Verdict {
-    /// No line is damaged; `probability`: that every line is below the damage level.
-    Intact {
-        /// Probability.
-        probability: f64,
-    },
-    /// These lines (1-based) are damaged; `probability`: of exactly this set.
-    Damaged {
-        /// Lines.
-        lines: Vec<usize>,
-        /// Probability.
-        probability: f64,
-    },
-}
-
-/// A record's identification.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct Identification {
-    /// Per line.
-    pub lines: Vec<LineIdentification>,
-    /// The verdict at [`DAMAGE_LEVEL_PERCENT`].
-    pub verdict: Verdict,
-    /// Squared Mahalanobis distance of the record's features from the training set,
-    /// over the out-of-distribution threshold (> 1: flagged).
-    pub ood_score: f64,
-    /// The record lies outside what the identifier was trained on.
-    pub out_of_distribution: bool,
 }
 
 /// A trained identifier, ready to predict.
@@ -458,30 +365,71 @@ impl Identifier {
     /// # Errors
     /// A record without features (too short, too few channels).
     pub fn identify(&self, channels: &[&[f32]], dt_s: f64) -> Result<Identification, FeatureError> {
+        Ok(self.identify_at(channels, dt_s, &[])?.0)
+    }
+
+    /// Identifies one record, and gives besides its central intervals at each of
+    /// `levels` (nominal coverage, standard normal quantile `z` of `(1 + coverage)/2`)
+    /// as `[lower, upper]` [%] per line: the calibrated predictive distribution
+    /// `N(μ, (qσ/z₉₀)²)` on the regression scale, of which the 90 % interval is the
+    /// conformal one. What a reliability diagram checks.
+    ///
+    /// # Errors
+    /// A record without features (too short, too few channels).
+    pub fn identify_at(
+        &self,
+        channels: &[&[f32]],
+        dt_s: f64,
+        levels: &[(f64, f64)],
+    ) -> Result<(Identification, Vec<[[f64; 2]; OUTPUTS]>), FeatureError> {
         let raw = self
             .file
             .config
             .features
             .features(channels, dt_s, &self.file.lines)?;
         let z = self.standardise(&raw);
-        let lines: Vec<LineIdentification> = self
+        let target = self.file.config.target;
+        // Per line (μ, σ) on the regression scale, σ such that μ ± z₉₀σ is the
+        // calibrated 90 % interval.
+        let predictive: Vec<(f64, f64)> = self
             .gps
             .iter()
             .zip(&self.file.line_models)
             .map(|(gp, model)| {
-                let target = self.file.config.target;
                 let (m, s) = gp.predict(&z);
                 let mu = model.mean + model.std * m;
                 let half = model.interval_scale * model.std * s;
-                let sigma = (half / Z90).max(f64::MIN_POSITIVE);
-                let level = target.forward(DAMAGE_LEVEL_PERCENT);
-                // The scale is monotone: the interval's ends map to the reduction's.
-                // A reduction is never negative: clamping the ends at 0 moves no truth
-                // out of an interval.
+                (mu, (half / Z90).max(f64::MIN_POSITIVE))
+            })
+            .collect();
+        // The scale is monotone: an interval's ends map to the reduction's. A
+        // reduction is never negative: clamping the ends at 0 moves no truth out of
+        // an interval.
+        let interval = |mu: f64, half: f64| {
+            [
+                target.inverse(mu - half).max(0.0),
+                target.inverse(mu + half).max(0.0),
+            ]
+        };
+        let at_levels = levels
+            .iter()
+            .map(|&(_, zq)| {
+                std::array::from_fn(|l| {
+                    predictive
+                        .get(l)
+                        .map_or([f64::NAN; 2], |&(mu, sigma)| interval(mu, zq * sigma))
+                })
+            })
+            .collect();
+        let level = target.forward(DAMAGE_LEVEL_PERCENT);
+        let lines: Vec<LineIdentification> = predictive
+            .iter()
+            .map(|&(mu, sigma)| {
+                let [lower, upper] = interval(mu, Z90 * sigma);
                 LineIdentification {
                     percent: target.inverse(mu).max(0.0),
-                    lower: target.inverse(mu - half).max(0.0),
-                    upper: target.inverse(mu + half).max(0.0),
+                    lower,
+                    upper,
                     p_damaged: 1.0 - standard_normal_cdf((level - mu) / sigma),
                 }
             })
@@ -512,12 +460,15 @@ impl Identifier {
             }
         };
         let ood_score = mahalanobis2(&self.file.precision, &z) / self.file.ood_threshold;
-        Ok(Identification {
-            lines,
-            verdict,
-            ood_score,
-            out_of_distribution: ood_score > 1.0,
-        })
+        Ok((
+            Identification {
+                lines,
+                verdict,
+                ood_score,
+                out_of_distribution: ood_score > 1.0,
+            },
+            at_levels,
+        ))
     }
 }
 
@@ -551,6 +502,14 @@ mod tests {
     }
 
     #[test]
+    fn the_reliability_levels_are_the_normal_quantiles_of_their_coverage() {
+        for (coverage, z) in RELIABILITY_LEVELS {
+            let central = 2.0 * standard_normal_cdf(z) - 1.0;
+            assert!((central - coverage).abs() < 1e-6, "{coverage}: {central}");
+        }
+    }
+
+    #[test]
     fn the_conformal_quantile_is_the_finite_sample_rank() {
         // n = 9, q = 0.9: rank ⌈10 · 0.9⌉ = 9, the largest; n = 19: rank 18.
         let nine: Vec<f64> = (1..=9).map(f64::from).collect();
@@ -567,6 +526,7 @@ mod synthetic {
     //! a stiffness `k₀(1 − r/2)` [kN/m]; measurement noise on tension. The reduction
     //! is a smooth function of the measured gain, so the identifier must find it to
     //! the noise, and its intervals must cover the nominal share.
+    use super::super::gp::FitConfig;
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;

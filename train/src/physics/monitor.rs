@@ -11,20 +11,23 @@
 //! its score is thousands of times the threshold), so the onset is the first clean
 //! window that holds the damaged platform — one starting within a step of the change.
 
-use serde::{Deserialize, Serialize};
-
 use super::features::FeatureError;
-use super::identifier::{Identification, Identifier};
+use super::identifier::Identifier;
 
-/// One window's identification.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct WindowIdentification {
-    /// Start of the window in the record [s].
-    pub start_s: f64,
-    /// End of the window [s].
-    pub end_s: f64,
-    /// What the identifier said about it.
-    pub identification: Identification,
+pub use proto::identification::WindowIdentification;
+
+/// Window when the identifier does not record its training record length [s]: the
+/// field preset's.
+pub const DEFAULT_WINDOW_S: f64 = 900.0;
+
+/// The window an identifier is calibrated for: the length of its training records.
+pub fn default_window_s(identifier: &Identifier) -> f64 {
+    let file = identifier.file();
+    if file.record_samples > 0 {
+        file.record_samples as f64 * file.dt_s
+    } else {
+        DEFAULT_WINDOW_S
+    }
 }
 
 /// Why a record cannot be monitored.
@@ -107,5 +110,20 @@ pub fn onset(windows: &[WindowIdentification], line: usize) -> Option<&WindowIde
     match healthy_after {
         None => clean.first().copied(),
         Some(k) => clean.get(k + 1).copied(),
+    }
+}
+
+/// A whole monitoring answer: every window, and each line's onset.
+pub fn report(
+    windows: Vec<WindowIdentification>,
+    window_s: f64,
+    step_s: f64,
+) -> proto::identification::Monitoring {
+    let onset_s = std::array::from_fn(|l| onset(&windows, l + 1).map(|w| w.start_s));
+    proto::identification::Monitoring {
+        window_s,
+        step_s,
+        onset_s,
+        windows,
     }
 }

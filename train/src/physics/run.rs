@@ -5,38 +5,26 @@
 //! ```text
 //! RUN/identifier.json   the trained identifier (IdentifierFile)
 //! RUN/metrics.json      RunMetrics: calibration set as `validation`, LHS as `test_lhs`
-//! RUN/predictions.json  per LHS case: truth, prediction, interval, verdict
+//! RUN/predictions.json  per LHS case: truth, prediction, interval, verdict (CasePrediction)
 //! ```
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
 use super::features::LineGeometry;
 use super::identifier::{
-    Identification, Identifier, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError,
+    Identifier, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError, RELIABILITY_LEVELS,
 };
 use crate::artifacts::{ArtifactError, write_json};
 use crate::data::Dataset;
 use crate::dataset_dir::DatasetCase;
 use crate::metrics::{Metrics, Uncertainty};
 use crate::model::OUTPUTS;
+use proto::training::{CasePrediction, Reliability};
 
 pub use proto::training::RunMetrics;
 
 /// The identifier file's name in a run folder.
 pub const IDENTIFIER_FILE: &str = "identifier.json";
-
-/// One scored case.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct IdentifiedCase {
-    /// Case id.
-    pub id: i64,
-    /// Actual reductions [%].
-    pub actual_percent: [f32; OUTPUTS],
-    /// What the identifier said.
-    pub identification: Identification,
-}
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -67,7 +55,7 @@ pub fn run(
     calibration: usize,
     seed: u64,
     out: &Path,
-) -> Result<(Identifier, RunMetrics, Vec<IdentifiedCase>), PhysicsRunError> {
+) -> Result<(Identifier, RunMetrics, Vec<CasePrediction>), PhysicsRunError> {
     let crate::run::Split {
         train,
         held_out: cal,
@@ -98,20 +86,9 @@ pub fn run(
         .iter()
         .zip(&predictions)
         .map(|(&i, p)| {
-            cases[i].sea_state.map(|s| {
-                (
-                    s.hs_m,
-                    s.tp_s,
-                    p.actual_percent,
-                    p.identification
-                        .lines
-                        .iter()
-                        .map(|l| l.percent as f32)
-                        .collect::<Vec<_>>()
-                        .try_into()
-                        .unwrap_or([f32::NAN; OUTPUTS]),
-                )
-            })
+            cases[i]
+                .sea_state
+                .map(|s| (s.hs_m, s.tp_s, p.actual_percent, p.predicted_percent))
         })
         .collect();
     let summary = RunMetrics {
@@ -127,8 +104,9 @@ pub fn run(
 }
 
 /// Scores `identifier` on cases `ids`: the regression and detection metrics of the
-/// point predictions, the intervals' coverage and width, the share flagged out of
-/// distribution; one [`IdentifiedCase`] per case in `ids` order.
+/// point predictions, the intervals' coverage and width, the reliability diagram, the
+/// share flagged out of distribution; one [`CasePrediction`] (with its
+/// identification) per case in `ids` order.
 ///
 /// # Errors
 /// A record without features.
@@ -137,47 +115,59 @@ pub fn evaluate(
     data: &Dataset,
     cases: &[DatasetCase],
     ids: &[usize],
-) -> Result<(Metrics, Vec<IdentifiedCase>), PhysicsError> {
+) -> Result<(Metrics, Vec<CasePrediction>), PhysicsError> {
     use rayon::prelude::*;
-    let scored: Vec<IdentifiedCase> = ids
+    let scored: Vec<(CasePrediction, Vec<[[f64; 2]; OUTPUTS]>)> = ids
         .par_iter()
         .map(|&i| {
-            let identification = identifier
-                .identify(&channels(data, i), data.dt_s)
+            let (identification, intervals) = identifier
+                .identify_at(&channels(data, i), data.dt_s, &RELIABILITY_LEVELS)
                 .map_err(|source| PhysicsError::Features { index: i, source })?;
-            Ok(IdentifiedCase {
-                id: cases[i].id,
-                actual_percent: data.examples[i].label,
-                identification,
-            })
+            let predicted_percent = std::array::from_fn(|l| identification.lines[l].percent as f32);
+            Ok((
+                CasePrediction {
+                    id: cases[i].id,
+                    actual_percent: data.examples[i].label,
+                    predicted_percent,
+                    identification: Some(identification),
+                },
+                intervals,
+            ))
         })
         .collect::<Result<_, PhysicsError>>()?;
-    let actual: Vec<[f32; OUTPUTS]> = scored.iter().map(|c| c.actual_percent).collect();
-    let predicted: Vec<[f32; OUTPUTS]> = scored
-        .iter()
-        .map(|c| std::array::from_fn(|l| c.identification.lines[l].percent as f32))
-        .collect();
+    let actual: Vec<[f32; OUTPUTS]> = scored.iter().map(|(c, _)| c.actual_percent).collect();
+    let predicted: Vec<[f32; OUTPUTS]> = scored.iter().map(|(c, _)| c.predicted_percent).collect();
     let mut metrics = crate::metrics::metrics(&actual, &predicted);
-    metrics.uncertainty = Some(uncertainty(&scored));
-    Ok((metrics, scored))
+    let mut u = uncertainty(scored.iter().map(|(c, _)| c));
+    u.reliability = Some(reliability(
+        &actual,
+        &scored.iter().map(|(_, i)| i.as_slice()).collect::<Vec<_>>(),
+    ));
+    metrics.uncertainty = Some(u);
+    Ok((metrics, scored.into_iter().map(|(c, _)| c).collect()))
 }
 
-/// Coverage and width of the intervals, and the out-of-distribution share.
-pub fn uncertainty(scored: &[IdentifiedCase]) -> Uncertainty {
-    let n = scored.len().max(1) as f64;
+/// Coverage and width of the 90 % intervals, and the out-of-distribution share, of
+/// the predictions that carry an identification.
+pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> Uncertainty {
+    let identified: Vec<(&CasePrediction, &proto::identification::Identification)> = scored
+        .into_iter()
+        .filter_map(|c| c.identification.as_ref().map(|i| (c, i)))
+        .collect();
+    let n = identified.len().max(1) as f64;
     let mut coverage = [0.0; OUTPUTS];
     let mut width = [0.0; OUTPUTS];
     let mut flagged = 0.0;
-    for c in scored {
+    for (c, id) in &identified {
         for l in 0..OUTPUTS {
-            let li = &c.identification.lines[l];
+            let li = &id.lines[l];
             let truth = f64::from(c.actual_percent[l]);
             if li.lower <= truth && truth <= li.upper {
                 coverage[l] += 1.0 / n;
             }
             width[l] += (li.upper - li.lower) / n;
         }
-        if c.identification.out_of_distribution {
+        if id.out_of_distribution {
             flagged += 1.0 / n;
         }
     }
@@ -186,5 +176,34 @@ pub fn uncertainty(scored: &[IdentifiedCase]) -> Uncertainty {
         coverage,
         mean_width: width,
         out_of_distribution_share: flagged,
+        reliability: None,
     }
+}
+
+/// The reliability diagram of intervals at [`RELIABILITY_LEVELS`]: `intervals[case]
+/// [level][line]` against the truths `actual[case][line]`.
+pub fn reliability(
+    actual: &[[f32; OUTPUTS]],
+    intervals: &[&[[[f64; 2]; OUTPUTS]]],
+) -> [Reliability; RELIABILITY_LEVELS.len()] {
+    let n = actual.len().max(1) as f64;
+    std::array::from_fn(|k| {
+        let nominal = RELIABILITY_LEVELS[k].0;
+        let mut observed = [0.0; OUTPUTS];
+        let mut mean_width = [0.0; OUTPUTS];
+        for (truth, per_level) in actual.iter().zip(intervals) {
+            for l in 0..OUTPUTS {
+                let [lo, hi] = per_level[k][l];
+                if lo <= f64::from(truth[l]) && f64::from(truth[l]) <= hi {
+                    observed[l] += 1.0 / n;
+                }
+                mean_width[l] += (hi - lo) / n;
+            }
+        }
+        Reliability {
+            nominal,
+            observed,
+            mean_width,
+        }
+    })
 }

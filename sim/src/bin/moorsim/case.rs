@@ -50,6 +50,14 @@ pub struct Args {
     /// Simulated duration [s].
     #[arg(long, default_value_t = proto::settings::DEFAULT_DURATION_S)]
     duration: f64,
+    /// A damage event part-way through the record: from this time on [s] the lines
+    /// have `--damage-reductions` (a monitoring scenario for `train monitor`).
+    #[arg(long, requires = "damage_reductions")]
+    damage_at: Option<f64>,
+    /// Reductions of lines 1, 2, 3 from `--damage-at` on (fractions; a line keeps the
+    /// larger of its own and this).
+    #[arg(long, value_delimiter = ',', requires = "damage_at")]
+    damage_reductions: Option<Vec<f64>>,
     /// Output step [s].
     #[arg(long, default_value_t = proto::settings::DEFAULT_OUTPUT_DT_S)]
     dt: f64,
@@ -132,6 +140,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         duration_s: args.duration,
         dt_s: args.dt,
         segments: u32::try_from(args.segments).unwrap_or(u32::MAX),
+        damage_step: match (args.damage_at, &args.damage_reductions) {
+            (Some(at_s), Some(r)) => Some(proto::settings::DamageStep {
+                at_s,
+                reductions: proto::Reductions::from_slice(r)
+                    .context("invalid --damage-reductions")?,
+            }),
+            (None, None) => None,
+            _ => anyhow::bail!("--damage-at and --damage-reductions go together"),
+        },
     };
     settings.validate().context("invalid simulation settings")?;
     let sea_state = match &args.sea_state {
@@ -172,7 +189,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &model,
         &reductions,
         &sea,
-        &IntegrationParameters::new(args.duration, args.dt),
+        &IntegrationParameters::from(&settings),
     )
     .context("simulation failed")?;
     let sim_s = start.elapsed().as_secs_f64();

@@ -113,12 +113,19 @@ pub struct IntegrationParameters {
     pub duration_s: f64,
     /// Output and platform step [s].
     pub dt_s: f64,
+    /// Lines losing stiffness part-way through (absent: the case's reductions
+    /// throughout).
+    pub damage_step: Option<proto::settings::DamageStep>,
 }
 
 impl IntegrationParameters {
     /// `duration_s` sampled every `dt_s`.
     pub fn new(duration_s: f64, dt_s: f64) -> Self {
-        Self { duration_s, dt_s }
+        Self {
+            duration_s,
+            dt_s,
+            damage_step: None,
+        }
     }
 
     /// Output steps after the initial sample.
@@ -141,7 +148,10 @@ impl IntegrationParameters {
 
 impl From<&proto::SimSettings> for IntegrationParameters {
     fn from(s: &proto::SimSettings) -> Self {
-        Self::new(s.duration_s, s.dt_s)
+        Self {
+            damage_step: s.damage_step,
+            ..Self::new(s.duration_s, s.dt_s)
+        }
     }
 }
 
@@ -282,8 +292,23 @@ pub fn simulate_waves(
     let mut v = Vec6::zeros();
     let mut trace = Trace::with_capacity(dt_s, steps + 1);
     recorder::record(&mut trace, &x, &lines);
+    // The damage event, if any: the step from which the lines have lost their
+    // stiffness, and each line's remaining-stiffness ratio then.
+    let damage = run.damage_step.map(|d| {
+        let (before, after) = (
+            reductions.stiffness_factors(),
+            d.after(reductions).stiffness_factors(),
+        );
+        (
+            (d.at_s / dt_s).round() as usize,
+            std::array::from_fn::<f64, 3, _>(|l| after[l] / before[l]),
+        )
+    });
     for n in 0..steps {
         let t0 = n as f64 * dt_s;
+        if let Some((_, ratios)) = damage.filter(|(at, _)| *at == n) {
+            lines.weaken(&ratios);
+        }
         let loads = StepLoads {
             model,
             restoring: &c,

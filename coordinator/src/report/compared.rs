@@ -1,0 +1,221 @@
+//! The report's comparison of the two identifiers trained on one campaign: the
+//! paper's CNN and the physics-guided identifier, scored under the same protocol
+//! (same records, instruments, sensor seed and test sets), beside the published
+//! numbers; then the physics identifier's intervals — their coverage against the
+//! nominal one (a reliability diagram) and their widths.
+
+use proto::training::{Metrics, TestSetScores, TrainingRun};
+use train::cv::{PAPER_TABLE_3, PUBLISHED_UNSEEN_WAVE_R2};
+
+use super::doc::Block;
+use super::figures;
+
+/// Name of the LHS test set in the tables.
+const LHS_NAME: &str = "LHS (in the envelope, unseen seas)";
+
+fn fmt_r2(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "—".into()
+    }
+}
+
+fn percent(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1} %", 100.0 * v)
+    } else {
+        "—".into()
+    }
+}
+
+/// The test sets of a run: the LHS cases first, then the named sets.
+fn sets(run: &TrainingRun) -> Vec<(String, usize, Metrics)> {
+    let Some(m) = run.metrics.as_ref().map(|m| &m.run) else {
+        return Vec::new();
+    };
+    let lhs_cases = m.test_lhs_by_sea.iter().map(|b| b.cases).sum::<usize>();
+    let mut out: Vec<(String, usize, Metrics)> = m
+        .test_lhs
+        .iter()
+        .map(|t| (LHS_NAME.to_owned(), lhs_cases, *t))
+        .collect();
+    out.extend(
+        m.test_sets
+            .iter()
+            .map(|t: &TestSetScores| (t.name.clone(), t.cases, t.metrics)),
+    );
+    out
+}
+
+/// One row of the comparison: identifier, set, cases, R² per line, MAE, coverage,
+/// width, detection at 10 %, out-of-distribution share.
+fn row(identifier: &str, set: &str, cases: usize, m: &Metrics) -> Vec<String> {
+    let u = m.uncertainty.as_ref();
+    let d10 = m.detection.map(|d| d[0]);
+    let per_line =
+        |v: [f64; 3], f: fn(f64) -> String| v.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" / ");
+    vec![
+        identifier.to_owned(),
+        set.to_owned(),
+        if cases > 0 {
+            cases.to_string()
+        } else {
+            "—".into()
+        },
+        fmt_r2(m.lines[0].r2),
+        fmt_r2(m.lines[1].r2),
+        fmt_r2(m.lines[2].r2),
+        format!("{:.2}", m.overall.mae),
+        u.map_or_else(
+            || "—".into(),
+            |u| per_line(u.coverage, |x| format!("{x:.2}")),
+        ),
+        u.map_or_else(
+            || "—".into(),
+            |u| per_line(u.mean_width, |x| format!("{x:.1}")),
+        ),
+        d10.map_or_else(|| "—".into(), |d| percent(d.recall)),
+        d10.map_or_else(|| "—".into(), |d| percent(d.false_alarm_rate)),
+        u.map_or_else(|| "—".into(), |u| percent(u.out_of_distribution_share)),
+    ]
+}
+
+/// Mean R² per line of the paper's Table 3 (five folds of one wave train).
+fn paper_table_3_r2() -> [f64; 3] {
+    std::array::from_fn(|l| {
+        PAPER_TABLE_3.iter().map(|f| f[6 + l]).sum::<f64>() / PAPER_TABLE_3.len() as f64
+    })
+}
+
+/// Appends the comparison of `cnn` and `physics` (both done runs of one campaign).
+///
+/// # Errors
+/// A figure's layout failure.
+pub fn section(
+    blocks: &mut Vec<Block>,
+    cnn: &TrainingRun,
+    physics: &TrainingRun,
+) -> anyhow::Result<()> {
+    blocks.push(Block::Heading(2, "Both identifiers, one protocol".into()));
+    blocks.push(Block::Para(format!(
+        "The paper's CNN (training run {}) and the physics-guided identifier (training run {}: per-line motion-to-tension transfer functions, mean tensions and offsets, a Gaussian process per line, split-conformal 90 % intervals; docs/identification.md) on the same records read through the same instruments, scored on the same test sets. Coverage: share of truths inside the 90 % interval, lines 1/2/3; width: its mean, in points of reduction; detection: a line at or above 10 % reduction against lines below 5 %; flagged: records the identifier calls out of distribution.",
+        cnn.id, physics.id
+    )));
+    let mut rows = Vec::new();
+    for (name, run) in [("CNN", cnn), ("physics", physics)] {
+        for (set, cases, m) in sets(run) {
+            rows.push(row(name, &set, cases, &m));
+        }
+    }
+    blocks.push(Block::Table(
+        [
+            "identifier",
+            "test set",
+            "cases",
+            "R² line 1",
+            "R² line 2",
+            "R² line 3",
+            "MAE [%]",
+            "90 % coverage",
+            "width [points]",
+            "recall ≥ 10 %",
+            "false alarms",
+            "flagged",
+        ]
+        .map(str::to_owned)
+        .to_vec(),
+        rows,
+    ));
+    let mut published = vec![{
+        let mut r = vec!["the paper's CNN, Table 3 (mean of 5 folds, one wave train)".to_owned()];
+        r.extend(paper_table_3_r2().iter().map(|v| fmt_r2(*v)));
+        r
+    }];
+    for (name, r2) in PUBLISHED_UNSEEN_WAVE_R2 {
+        let mut r = vec![format!("{name}, unseen wave conditions")];
+        r.extend(r2.iter().map(|v| fmt_r2(*v)));
+        published.push(r);
+    }
+    blocks.push(Block::Para(
+        "Published, for scale (other data sets: the paper's in the one wave train it trained on; the follow-up on another platform; docs/identification.md):".into(),
+    ));
+    blocks.push(Block::Table(
+        ["R²", "line 1", "line 2", "line 3"]
+            .map(str::to_owned)
+            .to_vec(),
+        published,
+    ));
+    let physics_sets: Vec<(String, Vec<proto::training::Reliability>)> = sets(physics)
+        .into_iter()
+        .filter_map(|(name, _, m)| {
+            m.uncertainty
+                .and_then(|u| u.reliability)
+                .map(|r| (name, r.to_vec()))
+        })
+        .collect();
+    if let Some((lhs_name, lhs)) = physics_sets.first() {
+        blocks.push(Block::Heading(
+            3,
+            "The physics identifier's intervals".into(),
+        ));
+        blocks.push(Block::Para(
+            "Observed against nominal coverage of the central intervals of its calibrated predictive distribution (the 90 % one is the split-conformal interval; the others scale it as a normal distribution would), and their mean widths. On the diagonal the intervals mean what they say; below it they are too narrow.".into(),
+        ));
+        let refs: Vec<(String, &[proto::training::Reliability])> = physics_sets
+            .iter()
+            .map(|(n, r)| (n.clone(), r.as_slice()))
+            .collect();
+        blocks.push(Block::Figure(
+            "reliability.svg".into(),
+            "Reliability diagram and interval widths of the physics identifier, per test set and line.".into(),
+            figures::reliability(&refs)?,
+        ));
+        blocks.push(Block::Para(format!("{lhs_name}:")));
+        blocks.push(Block::Table(
+            [
+                "nominal",
+                "observed line 1",
+                "observed line 2",
+                "observed line 3",
+                "width line 1",
+                "width line 2",
+                "width line 3",
+            ]
+            .map(str::to_owned)
+            .to_vec(),
+            lhs.iter()
+                .map(|p| {
+                    let mut r = vec![format!("{:.2}", p.nominal)];
+                    r.extend(p.observed.iter().map(|v| format!("{v:.3}")));
+                    r.extend(p.mean_width.iter().map(|v| format!("{v:.2}")));
+                    r
+                })
+                .collect(),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_mean_r2_is_the_mean_of_its_folds() {
+        // Table 3's R² columns are all ≥ 0.999 (the paper: one wave train).
+        let r2 = paper_table_3_r2();
+        assert!(r2.iter().all(|v| (0.999..=1.0).contains(v)), "{r2:?}");
+        assert!(
+            (r2[0]
+                - (0.9992
+                    + PAPER_TABLE_3[1][6]
+                    + PAPER_TABLE_3[2][6]
+                    + PAPER_TABLE_3[3][6]
+                    + PAPER_TABLE_3[4][6])
+                    / 5.0)
+                .abs()
+                < 1e-12
+        );
+    }
+}
