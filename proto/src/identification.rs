@@ -37,6 +37,25 @@ pub struct PhysicsConfig {
     pub gp: FitConfig,
     /// The scale the GPs regress on.
     pub target: Target,
+    /// Which held-out records calibrate the intervals.
+    pub calibrate_on: CalibrationSet,
+}
+
+/// Which held-out records calibrate the intervals (split-conformal prediction covers
+/// the nominal share of records exchangeable with the calibration set, and only
+/// those).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CalibrationSet {
+    /// Part of the Latin-hypercube damage states (whole states), the rest testing:
+    /// states between the grid's levels, as the platform meets them. A grid-trained
+    /// model interpolates there, and only such records show what that costs.
+    #[default]
+    Lhs,
+    /// Grid damage states held out of the fit: on the grid's levels, where every
+    /// other line's level was trained on, so the intervals come out too narrow for
+    /// states between the levels.
+    Grid,
 }
 
 /// The scale a line's GP regresses on.
@@ -259,6 +278,24 @@ pub struct Monitoring {
     pub onset_s: [Option<f64>; crate::LINE_COUNT],
     /// Every window, in order.
     pub windows: Vec<WindowIdentification>,
+}
+
+/// One long record a training run followed window by window: which case, its damage
+/// event, and what the identifier said.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MonitoredRecord {
+    /// The monitoring set's name.
+    pub name: String,
+    /// Its campaign.
+    pub campaign_id: i64,
+    /// The case.
+    pub case_id: i64,
+    /// The lines' reductions at the start of the record (fractions).
+    pub reductions: crate::Reductions,
+    /// The damage event part-way through, if the campaign has one.
+    pub damage_step: Option<crate::settings::DamageStep>,
+    /// Every window, and each line's onset.
+    pub monitoring: Monitoring,
 }
 
 /// Most Adam iterations of a GP fit a request may ask for.

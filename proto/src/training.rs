@@ -525,13 +525,22 @@ pub struct TrainingRequest {
     #[schema(max_items = 16)]
     pub test_campaigns: Vec<TestCampaign>,
     /// Train the physics-guided identifier (docs/identification.md) instead of the
-    /// paper's CNN: features per line, a Gaussian process per line, intervals
-    /// calibrated on held-out grid damage states (`validation_fraction` of the grid
-    /// cases), a verdict and an out-of-distribution flag. `{}` takes its defaults
+    /// paper's CNN: features per line, a Gaussian process per line on the grid cases,
+    /// intervals calibrated on held-out damage states (by default half the LHS
+    /// states, the other half testing; with `calibrate_on: grid`,
+    /// `validation_fraction` of the grid cases), a verdict and an out-of-distribution
+    /// flag. `{}` takes its defaults
     /// (900 s records); `config`, the cross-validation and `concurrent_folds` do not
     /// apply to it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub physics: Option<crate::identification::PhysicsConfig>,
+    /// Campaigns of long records (typically with a damage event part-way,
+    /// `settings.damage_step`) that the trained physics identifier follows window by
+    /// window, every done case of each; written to the run folder
+    /// (`monitoring.json`) and shown in the report. Only with `physics`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[schema(max_items = 16)]
+    pub monitoring: Vec<TestCampaign>,
 }
 
 /// Most named test sets of one training run.
@@ -585,6 +594,7 @@ impl Default for TrainingRequest {
             sensor_seed: DEFAULT_SENSOR_SEED,
             test_campaigns: Vec::new(),
             physics: None,
+            monitoring: Vec::new(),
         }
     }
 }

@@ -273,6 +273,17 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
             campaign_id: id,
         });
     }
+    // Long records with a damage event part-way, for the physics identifier to
+    // follow window by window.
+    let mut monitoring = Vec::new();
+    for (name, spec) in args.preset.monitoring_campaigns() {
+        let id = find_or_create(api, &spec, &mut progress).await?;
+        simulate(session, id, &mut progress).await?;
+        monitoring.push(proto::training::TestCampaign {
+            name,
+            campaign_id: id,
+        });
+    }
     let mut request = args.training();
     request.test_campaigns = tests.clone();
     let run = train(api, campaign, &info, request, &mut progress).await?;
@@ -280,6 +291,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
     let physics = match args.preset.physics_training() {
         Some(mut request) => {
             request.test_campaigns = tests;
+            request.monitoring = monitoring;
             Some(train(api, campaign, &info, request, &mut progress).await?)
         }
         None => None,
@@ -435,6 +447,7 @@ async fn train(
     // folds train at once, nor whether incomplete data was allowed).
     let same = |r: &TrainingRun| {
         r.request.physics == request.physics
+            && r.request.monitoring == request.monitoring
             && r.request.config == request.config
             && r.request.cross_validation_folds == request.cross_validation_folds
             && r.request.cross_validation_epochs == request.cross_validation_epochs

@@ -49,6 +49,11 @@ pub const FIELD_QUICK_SEGMENT: usize = 256;
 /// 0.078 Hz: nothing of the slow drift, two bands of the wave range).
 pub const FIELD_QUICK_BANDS_HZ: [[f64; 2]; 2] = [[0.05, 0.13], [0.13, 0.3]];
 
+/// Monitoring demo: records this many times the campaign's record long.
+pub const MONITORING_RECORDS_PER_RECORD: f64 = 4.0;
+/// Monitoring demo: the reduction line 1 takes half-way through the record.
+pub const MONITORING_STEP_REDUCTION: f64 = 0.3;
+
 /// Seed of the test sets' Latin-hypercube damage states (not the campaign's: the
 /// test sets' damage states are new too).
 pub const TEST_SET_LHS_SEED: u64 = 2025;
@@ -273,6 +278,52 @@ impl Preset {
         })
     }
 
+    /// The long records the physics identifier follows window by window (the field
+    /// presets only): four times the campaign's record, line 1 losing 30 % of its
+    /// stiffness half-way through, from each of the 2³ corner damage states (intact or
+    /// 90 % per line), in seas of the envelope it never saw.
+    pub fn monitoring_campaigns(self) -> Vec<(String, CampaignSpec)> {
+        if !matches!(self, Self::Field | Self::FieldQuick) {
+            return Vec::new();
+        }
+        let main = self.campaign();
+        let duration_s = MONITORING_RECORDS_PER_RECORD * main.settings.duration_s;
+        let at_s = 0.5 * duration_s;
+        let spec = CampaignSpec {
+            name: format!(
+                "{}: monitoring, line 1 loses {:.0} % of its stiffness at {at_s:.0} s",
+                self.name(),
+                100.0 * MONITORING_STEP_REDUCTION
+            ),
+            sea_state: proto::SeaState {
+                seed: FIELD_SEED + 2,
+                seeds: proto::WaveSeeds::PerCase,
+                ..proto::SeaState::default()
+            },
+            settings: SimSettings {
+                duration_s,
+                damage_step: Some(proto::settings::DamageStep {
+                    at_s,
+                    reductions: proto::Reductions::from_fractions([
+                        MONITORING_STEP_REDUCTION,
+                        0.0,
+                        0.0,
+                    ])
+                    .unwrap_or_default(),
+                }),
+                ..main.settings
+            },
+            design: DesignSpec {
+                grid_levels: 2,
+                lhs_cases: 0,
+                lhs_seed: TEST_SET_LHS_SEED,
+                replicates: 1,
+            },
+            ..main
+        };
+        vec![("line 1 loses stiffness".to_owned(), spec)]
+    }
+
     /// The training run it starts once the dataset is complete.
     pub fn training(self) -> TrainingRequest {
         let config = match self {
@@ -313,6 +364,7 @@ impl Preset {
             sensor_seed: proto::training::DEFAULT_SENSOR_SEED,
             test_campaigns: Vec::new(),
             physics: None,
+            monitoring: Vec::new(),
         }
     }
 }

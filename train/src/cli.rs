@@ -163,7 +163,8 @@ enum Command {
         json: bool,
     },
     /// Train the physics-guided identifier (per-line signatures + a Gaussian process
-    /// per line, calibrated 90 % intervals) on the grid cases; test on the LHS cases.
+    /// per line, calibrated 90 % intervals) on the grid cases; calibrate on part of the
+    /// LHS cases (or of the grid's, `--calibrate-on grid`), test on the other LHS cases.
     Physics {
         /// Dataset folder (cases.json + traces/).
         #[arg(long)]
@@ -171,9 +172,14 @@ enum Command {
         /// Run folder to write.
         #[arg(long)]
         out: PathBuf,
-        /// Grid cases (whole damage states) held out to calibrate the intervals.
+        /// Cases (whole damage states) held out to calibrate the intervals: LHS cases,
+        /// or grid cases with `--calibrate-on grid`.
         #[arg(long, default_value_t = 200)]
         calibration: usize,
+        /// Which held-out cases calibrate: `lhs` (between the grid's levels, as the
+        /// platform meets them) or `grid`.
+        #[arg(long = "calibrate-on", value_parser = snake_case::<proto::identification::CalibrationSet>, default_value = "lhs")]
+        calibrate_on: proto::identification::CalibrationSet,
         /// Seed of the calibration split.
         #[arg(long, default_value_t = 2024)]
         seed: u64,
@@ -319,6 +325,7 @@ pub fn main() -> anyhow::Result<()> {
             dataset,
             out,
             calibration,
+            calibrate_on,
             seed,
             model_spec,
             iterations,
@@ -336,6 +343,7 @@ pub fn main() -> anyhow::Result<()> {
             config.features.transfer = transfer;
             config.target = target;
             config.features.quasi_static = !no_quasi_static;
+            config.calibrate_on = calibrate_on;
             if let Some(path) = config_file {
                 config = crate::artifacts::read_json(&path).context("--config")?;
             }

@@ -119,6 +119,32 @@ pub(crate) fn split(
     })
 }
 
+/// Splits `cases` for a model calibrated off the grid: every grid case trains, at
+/// least `held_out` LHS cases calibrate — whole damage states, seeded by `seed` — and
+/// the other LHS cases test.
+///
+/// # Errors
+/// Too few LHS damage states to leave some on each side.
+pub(crate) fn split_lhs(
+    data: &Dataset,
+    cases: &[DatasetCase],
+    held_out: usize,
+    seed: u64,
+) -> Result<Split, crate::data::DataError> {
+    let of_kind = |kind: CaseKind| -> Vec<usize> {
+        (0..cases.len())
+            .filter(|&i| cases[i].kind == kind)
+            .collect()
+    };
+    let lhs = of_kind(CaseKind::Lhs);
+    let (test, cal) = grouped_split(&damage_groups(data, &lhs), held_out, seed)?;
+    Ok(Split {
+        train: of_kind(CaseKind::Grid),
+        held_out: cal.iter().map(|&k| lhs[k]).collect(),
+        lhs: test.iter().map(|&k| lhs[k]).collect(),
+    })
+}
+
 /// Scores `trained` on cases `ids` of `data` (described by `cases`, same order): the
 /// metrics of eqs. 11a–c and one prediction per case, in `ids` order.
 ///

@@ -80,6 +80,26 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             "must be in (0, 1)",
         ));
     }
+    if request.monitoring.len() > proto::training::MAX_TEST_CAMPAIGNS {
+        return Err(ApiError::invalid_field(
+            format!("{at}monitoring"),
+            format!("at most {} campaigns", proto::training::MAX_TEST_CAMPAIGNS),
+        ));
+    }
+    for (i, m) in request.monitoring.iter().enumerate() {
+        if m.name.trim().is_empty() || m.name.len() > 100 {
+            return Err(ApiError::invalid_field(
+                format!("{at}monitoring[{i}].name"),
+                "must be 1–100 characters",
+            ));
+        }
+    }
+    if request.physics.is_none() && !request.monitoring.is_empty() {
+        return Err(ApiError::invalid_field(
+            format!("{at}monitoring"),
+            "needs `physics`: the CNN gives no probabilities to follow",
+        ));
+    }
     if let Some(physics) = &request.physics {
         physics.validate().map_err(|e| match e {
             proto::ProtoError::Invalid { field, reason } => {
@@ -151,6 +171,12 @@ pub async fn start(
                 field,
                 format!("its records have {theirs} samples, the training campaign's {ours}"),
             ));
+        }
+    }
+    for (i, m) in request.monitoring.iter().enumerate() {
+        let field = format!("monitoring[{i}].campaign_id");
+        if state.store.campaign(m.campaign_id).await?.is_none() {
+            return Err(ApiError::invalid_field(field, "no such campaign"));
         }
     }
     let unfinished = info.counts.queued + info.counts.leased + info.counts.failed;

@@ -197,6 +197,114 @@ pub fn section(
     Ok(())
 }
 
+/// The onset the truth gives a line [s]: 0 when it starts at or above the damage
+/// level, the damage event's time when the event takes it there, `None` otherwise.
+fn true_onset(record: &proto::identification::MonitoredRecord, line: usize) -> Option<f64> {
+    let level = proto::identification::DAMAGE_LEVEL_PERCENT / 100.0;
+    let before = record.reductions.as_fractions()[line];
+    if before >= level {
+        return Some(0.0);
+    }
+    record
+        .damage_step
+        .filter(|d| d.after(&record.reductions).as_fractions()[line] >= level)
+        .map(|d| d.at_s)
+}
+
+fn onset_cell(s: Option<f64>) -> String {
+    s.map_or_else(|| "—".into(), |s| format!("{s:.0} s"))
+}
+
+/// Appends the monitoring of long records: the first record whose damage event
+/// weakens a line drawn window by window, and every record's onsets against the
+/// truth's.
+///
+/// # Errors
+/// A figure's layout failure.
+pub fn monitoring(
+    blocks: &mut Vec<Block>,
+    records: &[proto::identification::MonitoredRecord],
+) -> anyhow::Result<()> {
+    let Some(first) = records
+        .iter()
+        .find(|r| {
+            r.damage_step
+                .is_some_and(|d| d.after(&r.reductions) != r.reductions)
+        })
+        .or_else(|| records.first())
+    else {
+        return Ok(());
+    };
+    blocks.push(Block::Heading(2, "Monitoring a platform's life".into()));
+    let window = first.monitoring.window_s;
+    blocks.push(Block::Para(format!(
+        "Long records the physics identifier followed window by window ({window:.0} s windows, {:.0} s apart; `train monitor`, `POST /v1/models/{{id}}/monitor`). A line's onset is the start of the first window from which it is judged damaged (P ≥ ½ at ≥ {:.0} % reduction) in every later window; windows flagged out of distribution — those a damage event cuts in two are no stationary record — do not count.",
+        first.monitoring.step_s,
+        proto::identification::DAMAGE_LEVEL_PERCENT
+    )));
+    let step = first.damage_step.map_or_else(
+        || "no damage event".to_owned(),
+        |d| {
+            format!(
+                "lines {} from {:.0} s",
+                super::label(d.after(&first.reductions).as_fractions()),
+                d.at_s
+            )
+        },
+    );
+    blocks.push(Block::Figure(
+        "monitoring.svg".into(),
+        format!(
+            "Case {} ({}): lines {} at the start, {step}; the identified reduction at each window's end, its 90 % interval, and the truth.",
+            first.case_id,
+            first.name,
+            super::label(first.reductions.as_fractions())
+        ),
+        figures::monitoring(first)?,
+    ));
+    let rows = records
+        .iter()
+        .map(|r| {
+            let mut row = vec![
+                r.case_id.to_string(),
+                super::label(r.reductions.as_fractions()),
+                r.damage_step.map_or_else(
+                    || "—".into(),
+                    |d| {
+                        format!(
+                            "{} at {:.0} s",
+                            super::label(d.after(&r.reductions).as_fractions()),
+                            d.at_s
+                        )
+                    },
+                ),
+            ];
+            for l in 0..3 {
+                row.push(format!(
+                    "{} / {}",
+                    onset_cell(true_onset(r, l)),
+                    onset_cell(r.monitoring.onset_s[l])
+                ));
+            }
+            row
+        })
+        .collect();
+    blocks.push(Block::Table(
+        [
+            "case",
+            "start",
+            "damage event",
+            "line 1 onset: true / found",
+            "line 2",
+            "line 3",
+        ]
+        .map(str::to_owned)
+        .to_vec(),
+        rows,
+    ));
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,7 @@
 //! of a model's intervals.
 
 use proto::Trace;
+use proto::identification::MonitoredRecord;
 use proto::trace::CHANNEL_NAMES;
 use proto::training::{CasePrediction, Reliability, SeaBin};
 use sim::plot::{Cell, Panel, PlotError, Series, Style, heat_map_svg, svg_string};
@@ -201,4 +202,66 @@ pub fn reliability(sets: &[(String, &[Reliability])]) -> Result<String, PlotErro
         Style::Reference,
     ));
     svg_string(&[coverage, width], 2, 1200, 480)
+}
+
+/// A long record followed window by window: per line the identified reduction at
+/// each window's end with its 90 % interval, windows out of distribution marked
+/// apart, and the truth (a step where the record has a damage event).
+///
+/// # Errors
+/// Layout failure.
+pub fn monitoring(record: &MonitoredRecord) -> Result<String, PlotError> {
+    let windows = &record.monitoring.windows;
+    let end = windows.last().map_or(0.0, |w| w.end_s);
+    let before = record.reductions.as_fractions().map(|r| 100.0 * r);
+    let after = record
+        .damage_step
+        .map_or(record.reductions, |d| d.after(&record.reductions))
+        .as_fractions()
+        .map(|r| 100.0 * r);
+    let panels: Vec<Panel> = (0..3)
+        .map(|l| {
+            let pick = |ood: bool, f: fn(&proto::identification::LineIdentification) -> f64| {
+                windows
+                    .iter()
+                    .filter(|w| w.identification.out_of_distribution == ood)
+                    .map(|w| (w.end_s, f(&w.identification.lines[l])))
+                    .collect::<Vec<_>>()
+            };
+            let all = |f: fn(&proto::identification::LineIdentification) -> f64| {
+                windows
+                    .iter()
+                    .map(|w| (w.end_s, f(&w.identification.lines[l])))
+                    .collect::<Vec<_>>()
+            };
+            let truth = match record.damage_step {
+                Some(d) => vec![
+                    (0.0, before[l]),
+                    (d.at_s, before[l]),
+                    (d.at_s, after[l]),
+                    (end, after[l]),
+                ],
+                None => vec![(0.0, before[l]), (end, before[l])],
+            };
+            Panel::new(
+                format!("line {}", l + 1),
+                "end of window [s]",
+                "stiffness reduction [%]",
+            )
+            .with(Series::new(
+                "identified",
+                pick(false, |x| x.percent),
+                Style::LineMarkers,
+            ))
+            .with(Series::new("90 % lower", all(|x| x.lower), Style::Line))
+            .with(Series::new("90 % upper", all(|x| x.upper), Style::Line))
+            .with(Series::new(
+                "out of distribution",
+                pick(true, |x| x.percent),
+                Style::Markers,
+            ))
+            .with(Series::new("truth", truth, Style::Reference))
+        })
+        .collect();
+    svg_string(&panels, 3, 1200, 420)
 }

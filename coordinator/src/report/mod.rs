@@ -22,8 +22,9 @@ use train::cv::{PAPER_TABLE_3, PAPER_TABLE_3_OVERALL};
 use crate::store::Store;
 
 /// Files of a run folder copied into the report's `model/`.
-const MODEL_FILES: [&str; 8] = [
+const MODEL_FILES: [&str; 9] = [
     train::physics::run::IDENTIFIER_FILE,
+    crate::training::MONITORING_FILE,
     "config.json",
     "normalisation.json",
     "history.json",
@@ -214,6 +215,20 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
             (&run, &other)
         };
         compared::section(&mut blocks, cnn, physics)?;
+    }
+    // The physics run's monitored records, whichever run the report is of.
+    let physics_dir = if run.request.physics.is_some() {
+        Some(run_dir.clone())
+    } else {
+        companion(store, campaign, &run)
+            .await?
+            .map(|r| store.data_dir().join(r.dir))
+    };
+    if let Some(dir) = physics_dir {
+        let records: Vec<proto::identification::MonitoredRecord> =
+            train::artifacts::read_json(&dir.join(crate::training::MONITORING_FILE))
+                .unwrap_or_default();
+        compared::monitoring(&mut blocks, &records)?;
     }
     blocks.push(Block::Heading(2, "Convergence study (Fig. 4)".into()));
     blocks.push(Block::Para(

@@ -33,6 +33,20 @@ pub struct Job {
     /// identifier reads each line's motion along the line from its geometry.
     #[serde(default)]
     pub model: Option<proto::model::ModelSpec>,
+    /// The monitoring sets: each monitoring campaign's done cases and damage event.
+    #[serde(default)]
+    pub monitoring: Vec<JobMonitoringSet>,
+}
+
+/// One monitoring set of a job.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobMonitoringSet {
+    /// Its name and campaign.
+    pub set: proto::training::TestCampaign,
+    /// The campaign's done cases, each with its trace file.
+    pub cases: Vec<proto::CaseRecord>,
+    /// The campaign's damage event.
+    pub damage_step: Option<proto::settings::DamageStep>,
 }
 
 /// One named test set of a job.
@@ -163,12 +177,29 @@ fn run_physics(
     emit(Event::Phase(
         "physics identifier: features, Gaussian processes, calibration".into(),
     ));
+    let calibration = match config.calibrate_on {
+        // Half the LHS cases calibrate, half test (whole damage states).
+        proto::identification::CalibrationSet::Lhs => {
+            let lhs = job
+                .cases
+                .iter()
+                .filter(|c| c.kind == proto::CaseKind::Lhs)
+                .count();
+            if lhs < 2 {
+                return Err(failed(&format!(
+                    "physics.calibrate_on = lhs needs at least 2 LHS cases (the campaign has {lhs}); use grid"
+                )));
+            }
+            lhs / 2
+        }
+        proto::identification::CalibrationSet::Grid => held_out(job),
+    };
     let (identifier, mut metrics, _) = train::physics::run::run(
         data,
         &job.cases,
         config,
         &lines,
-        held_out(job),
+        calibration,
         job.request.config.seed,
         &job.out,
     )
@@ -177,11 +208,61 @@ fn run_physics(
         train::physics::run::evaluate(&identifier, d, c, ids).map_err(|e| e.to_string())
     };
     score_test_sets(job, &mut metrics, &evaluate, emit)?;
+    if !job.monitoring.is_empty() {
+        let records = monitor_sets(job, &identifier, emit).map_err(Outcome::Failed)?;
+        train::artifacts::write_json(&job.out.join(super::MONITORING_FILE), &records)
+            .map_err(|e| failed(&e))?;
+    }
     emit(Event::Phase("done".into()));
     Ok(TrainingMetrics {
         run: metrics,
         cross_validation: None,
     })
+}
+
+/// Windows per record length the monitoring steps by (a window every third of the
+/// identifier's record length).
+const MONITORING_STEPS_PER_WINDOW: f64 = 3.0;
+
+/// Follows every case of the job's monitoring sets window by window: windows as long
+/// as the identifier's training records, a third of one apart, through the request's
+/// instruments.
+fn monitor_sets(
+    job: &Job,
+    identifier: &train::physics::Identifier,
+    emit: &(dyn Fn(Event) + Sync),
+) -> Result<Vec<proto::identification::MonitoredRecord>, String> {
+    let window = train::physics::monitor::default_window_s(identifier);
+    let step = window / MONITORING_STEPS_PER_WINDOW;
+    let mut records = Vec::new();
+    for set in &job.monitoring {
+        emit(Event::Phase(format!("monitoring {}", set.set.name)));
+        for c in &set.cases {
+            let trace = proto::trace_file::read(std::path::Path::new(&c.trace))
+                .map_err(|e| format!("{}: {e}", c.trace))?;
+            let trace = proto::sensor::measured(
+                job.request.sensor.as_ref(),
+                job.request.sensor_seed,
+                trace,
+                c.kind,
+                c.index,
+            );
+            let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
+            let windows =
+                train::physics::monitor::monitor(identifier, &channels, trace.dt_s, window, step)
+                    .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
+            records.push(proto::identification::MonitoredRecord {
+                name: set.set.name.clone(),
+                campaign_id: set.set.campaign_id,
+                case_id: c.id,
+                reductions: proto::Reductions::from_fractions(c.reductions)
+                    .map_err(|e| e.to_string())?,
+                damage_step: set.damage_step,
+                monitoring: train::physics::monitor::report(windows, window, step),
+            });
+        }
+    }
+    Ok(records)
 }
 
 /// Progress of a run, in the order it happens.

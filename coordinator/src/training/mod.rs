@@ -24,6 +24,8 @@ use train::fit::Trained;
 use self::job::{Control, Event, Job, Outcome};
 use crate::store::Store;
 
+/// The monitored records of a physics run (`Vec<MonitoredRecord>`) in a run folder.
+pub const MONITORING_FILE: &str = "monitoring.json";
 /// The cross-validation result in a run folder.
 pub const CV_FILE: &str = "cv.json";
 /// The folder of the cross-validation's folds (checkpoints, models, results) in a run
@@ -310,6 +312,22 @@ async fn execute_inner(
                 .map_err(|e| other(&e))?,
         });
     }
+    let mut monitoring = Vec::with_capacity(request.monitoring.len());
+    for set in &request.monitoring {
+        let damage_step = store
+            .campaign(set.campaign_id)
+            .await
+            .map_err(|e| other(&e))?
+            .and_then(|c| c.spec.settings.damage_step);
+        monitoring.push(job::JobMonitoringSet {
+            set: set.clone(),
+            cases: store
+                .done_cases(set.campaign_id)
+                .await
+                .map_err(|e| other(&e))?,
+            damage_step,
+        });
+    }
     let model = store
         .campaign(run.campaign_id)
         .await
@@ -322,6 +340,7 @@ async fn execute_inner(
         test_sets,
         out: store.data_dir().join(&run.dir),
         model,
+        monitoring,
     };
     tracing::info!(
         run = id,

@@ -520,7 +520,7 @@ mod tests {
 }
 
 #[cfg(test)]
-mod synthetic {
+pub(crate) mod synthetic {
     //! A synthetic problem with a known answer: the platform surges and sways in a
     //! random sea; each line's tension responds to its along-line fairlead motion with
     //! a stiffness `k₀(1 − r/2)` [kN/m]; measurement noise on tension. The reduction
@@ -531,11 +531,11 @@ mod synthetic {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    const DT_S: f64 = 0.5;
+    pub(crate) const DT_S: f64 = 0.5;
     const SAMPLES: usize = 2400;
     const K0_N_PER_M: f64 = 80e3;
 
-    fn oc4_lines() -> Vec<LineGeometry> {
+    pub(crate) fn oc4_lines() -> Vec<LineGeometry> {
         let anchors = [
             [418.8, 725.383, -200.0],
             [-837.6, 0.0, -200.0],
@@ -558,7 +558,7 @@ mod synthetic {
             .collect()
     }
 
-    fn config() -> PhysicsConfig {
+    pub(crate) fn config() -> PhysicsConfig {
         PhysicsConfig {
             features: FeatureConfig {
                 skip_s: 0.0,
@@ -573,16 +573,21 @@ mod synthetic {
                 ..FitConfig::default()
             },
             target: Target::LogStiffness,
+            calibrate_on: proto::identification::CalibrationSet::Lhs,
         }
     }
 
     /// A record of reductions `r` [%] in a sea of random phases and amplitude.
-    fn record(rng: &mut ChaCha8Rng, r: [f32; 3], lines: &[LineGeometry]) -> Vec<Vec<f32>> {
+    pub(crate) fn record(
+        rng: &mut ChaCha8Rng,
+        r: [f32; 3],
+        lines: &[LineGeometry],
+    ) -> Vec<Vec<f32>> {
         record_with(rng, |_| r, SAMPLES, lines)
     }
 
     /// A record of `samples` samples whose reductions at time t [s] are `r(t)`.
-    fn record_with(
+    pub(crate) fn record_with(
         rng: &mut ChaCha8Rng,
         r: impl Fn(f64) -> [f32; 3],
         samples: usize,
