@@ -369,9 +369,33 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         "2 seas per damage state",
         "ROC AUC",
         "Hs / Tp",
+        // Both identifiers, the intervals' reliability, a monitored damage event.
+        "Both identifiers, one protocol",
+        "LHS, the physics identifier's test cases",
+        "reliability.svg",
+        "Monitoring a platform's life",
+        "monitoring.svg",
     ] {
         assert!(md.contains(what), "the report lacks {what:?}");
     }
+    // The physics identifier's model beside the CNN's, and what it followed.
+    for f in ["identifier.json", "metrics.json", "monitoring.json"] {
+        assert!(
+            out.join("physics-model").join(f).exists(),
+            "physics-model/{f}"
+        );
+    }
+    let records: Vec<proto::identification::MonitoredRecord> =
+        serde_json::from_slice(&std::fs::read(out.join("physics-model/monitoring.json")).unwrap())
+            .unwrap();
+    assert_eq!(records.len(), 8, "the 2³ corner states");
+    assert!(
+        records
+            .iter()
+            .all(|r| r.damage_step.is_some_and(|d| d.at_s == 60.0)
+                && r.monitoring.windows.len() == 10),
+        "120 s records in 30 s windows 10 s apart"
+    );
     // The model's test scores include detection at both levels, and by sea state.
     let metrics: proto::training::RunMetrics =
         serde_json::from_slice(&std::fs::read(out.join("model/metrics.json")).unwrap()).unwrap();
@@ -414,6 +438,24 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         "the cases cover the heading range: {spread}°"
     );
     let runs = client(&c.url, WORKER_TOKEN).training_runs(1).await.unwrap();
+    assert_eq!(runs.len(), 2, "the CNN and the physics identifier");
+    let physics = runs.iter().find(|r| r.request.physics.is_some()).unwrap();
+    let runs: Vec<_> = runs
+        .iter()
+        .filter(|r| r.request.physics.is_none())
+        .collect();
+    assert_eq!(physics.request.sensor, runs[0].request.sensor);
+    assert_eq!(
+        physics.request.test_campaigns,
+        runs[0].request.test_campaigns
+    );
+    assert!(
+        physics.metrics.as_ref().unwrap().run.test_sets[1]
+            .metrics
+            .uncertainty
+            .is_some(),
+        "scored with intervals on the named sets"
+    );
     assert_eq!(
         runs[0].request.sensor,
         Some(proto::sensor::SensorModel::default()),

@@ -313,6 +313,169 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     c.stop();
 }
 
+/// A physics identifier's configuration for the 20 s records of `small_spec`: two
+/// wave bands on 6.4 s segments, a short likelihood climb.
+fn short_record_physics() -> serde_json::Value {
+    serde_json::json!({
+        "features": {"skip_s": 2.0, "segment": 128, "bands_hz": [[0.1, 0.3], [0.3, 0.6]]},
+        "gp": {"iterations": 30}
+    })
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_physics_identifier_trains_serves_intervals_and_follows_a_damage_event() {
+    let scratch = Scratch::new("physics");
+    let c = Coordinator::start(&scratch.0, 0, 30);
+    let url = c.url.clone();
+    let id = create_campaign(&url, &small_spec(3, 4, 20.0)).await;
+    // One 40 s record whose line 1 loses 60 % of its stiffness at 20 s.
+    let mut long = small_spec(0, 1, 40.0);
+    long.settings.damage_step = Some(proto::settings::DamageStep {
+        at_s: 20.0,
+        reductions: proto::Reductions::from_fractions([0.6, 0.0, 0.0]).unwrap(),
+    });
+    let monitoring = create_campaign(&url, &long).await;
+    // Bad physics requests are refused naming the field.
+    for (body, field) in [
+        (
+            serde_json::json!({"physics": {"features": {"segment": 4}}}),
+            "physics.features.segment",
+        ),
+        (
+            serde_json::json!({"physics": {}, "cross_validation_folds": 2}),
+            "cross_validation_folds",
+        ),
+        (
+            serde_json::json!({"monitoring": [{"name": "m", "campaign_id": monitoring}]}),
+            "monitoring",
+        ),
+        (
+            serde_json::json!({"physics": {}, "monitoring": [{"name": "m", "campaign_id": 999}]}),
+            "monitoring[0].campaign_id",
+        ),
+    ] {
+        let r = start(&url, id, body).await;
+        assert_eq!(r.status(), 422);
+        let body: serde_json::Value = r.json().await.unwrap();
+        assert_eq!(body["field"], field, "{body}");
+    }
+    let mut w = start_worker(&url, &scratch.0.join("w"), 2, true);
+    wait_for(&url, id, Duration::from_secs(240), |i| i.counts.done == 31).await;
+    wait_for(&url, monitoring, Duration::from_secs(240), |i| {
+        i.counts.done == 1
+    })
+    .await;
+    assert!(wait_exit(&mut w, Duration::from_secs(60)).success());
+    let r = start(
+        &url,
+        id,
+        serde_json::json!({"physics": short_record_physics(),
+            "monitoring": [{"name": "line 1 fails", "campaign_id": monitoring}]}),
+    )
+    .await;
+    assert_eq!(r.status(), 201);
+    let run_id = r.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    let status = until_finished(&url, run_id).await;
+    assert_eq!(status["status"], "done", "{status}");
+    // Half the 4 LHS cases calibrate, half test; the scores carry the intervals.
+    let u = &status["metrics"]["test_lhs"]["uncertainty"];
+    assert_eq!(u["nominal_coverage"], 0.9, "{status}");
+    assert_eq!(u["reliability"].as_array().unwrap().len(), 7, "{u}");
+    let predictions: Vec<proto::training::CasePrediction> =
+        get_json(&url, &format!("/v1/training-runs/{run_id}/predictions")).await;
+    assert_eq!(predictions.len(), 2);
+    assert!(predictions.iter().all(|p| p.identification.is_some()));
+    // Served: a record in, reductions with intervals, probabilities, verdict, flag out.
+    let bytes = trace_bytes(&url, 1).await;
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .header("content-type", proto::trace::BINARY_MIME)
+        .body(bytes.clone())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let p: proto::training::Prediction = r.json().await.unwrap();
+    let (lower, upper) = (p.lower.unwrap(), p.upper.unwrap());
+    for l in 0..3 {
+        assert!(lower[l] <= f64::from(p.percent[l]) && f64::from(p.percent[l]) <= upper[l]);
+    }
+    assert!(p.verdict.is_some() && p.out_of_distribution.is_some() && p.p_damaged.is_some());
+    // Too short for one spectral segment: 422 naming the trace.
+    let mut short = proto::Trace::from_bytes(&bytes).unwrap();
+    for ch in &mut short.channels {
+        ch.truncate(50);
+    }
+    let r = http()
+        .post(format!("{url}/v1/models/{run_id}/predict"))
+        .bearer_auth(WORKER_TOKEN)
+        .json(&short)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(error_of(r, 422).await.field.as_deref(), Some("trace"));
+    // Monitoring over the API: the 40 s record in 20 s windows, 10 s apart.
+    let long_case = all_cases(&url, monitoring).await[0].id;
+    let long_bytes = trace_bytes(&url, long_case).await;
+    let monitor = |query: &'static str| {
+        http()
+            .post(format!("{url}/v1/models/{run_id}/monitor{query}"))
+            .bearer_auth(WORKER_TOKEN)
+            .header("content-type", proto::trace::BINARY_MIME)
+            .body(long_bytes.clone())
+            .send()
+    };
+    let r = monitor("?step_s=10").await.unwrap();
+    assert_eq!(r.status(), 200);
+    let m: proto::identification::Monitoring = r.json().await.unwrap();
+    assert_eq!(m.window_s, 20.0, "the identifier's record length");
+    assert_eq!(
+        m.windows.iter().map(|w| w.start_s).collect::<Vec<_>>(),
+        vec![0.0, 10.0, 20.0]
+    );
+    for (query, field) in [
+        ("?window_s=100", "window_s"),
+        ("?step_s=0", "step_s"),
+        ("?step_s=0.001", "step_s"),
+        ("?window_s=nan", "window_s"),
+    ] {
+        let r = monitor(query).await.unwrap();
+        assert_eq!(
+            error_of(r, 422).await.field.as_deref(),
+            Some(field),
+            "{query}"
+        );
+    }
+    // The run followed the monitoring campaign's record, damage event included.
+    let records: Vec<proto::identification::MonitoredRecord> = serde_json::from_slice(
+        &std::fs::read(
+            scratch
+                .0
+                .join(format!("moorfarm-data/runs/{run_id}/monitoring.json")),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(records.len(), 1);
+    assert_eq!(records[0].damage_step.unwrap().at_s, 20.0);
+    assert!(records[0].monitoring.windows.len() >= 2);
+    // The dashboard's run page shows the identifier and its intervals.
+    let page = http()
+        .get(format!("{url}/training-runs/{run_id}"))
+        .bearer_auth(WORKER_TOKEN)
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(page.contains("run-identifier\">physics") && page.contains("Intervals (90 %)"));
+    c.stop();
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_finish() {
     let scratch = Scratch::new("autotrain");

@@ -4,7 +4,7 @@
 //! numbers; then the physics identifier's intervals — their coverage against the
 //! nominal one (a reliability diagram) and their widths.
 
-use proto::training::{Metrics, TestSetScores, TrainingRun};
+use proto::training::{CasePrediction, Metrics, TestSetScores, TrainingRun};
 use train::cv::{PAPER_TABLE_3, PUBLISHED_UNSEEN_WAVE_R2};
 
 use super::doc::Block;
@@ -81,6 +81,26 @@ fn row(identifier: &str, set: &str, cases: usize, m: &Metrics) -> Vec<String> {
     ]
 }
 
+/// The CNN's scores on the LHS cases the physics identifier was tested on (from the
+/// two runs' `predictions.json`), where the two sets differ.
+fn on_the_same_cases(
+    cnn_dir: &std::path::Path,
+    physics_dir: &std::path::Path,
+) -> Option<(usize, Metrics)> {
+    let read = |dir: &std::path::Path| -> Vec<CasePrediction> {
+        train::artifacts::read_json(&dir.join("predictions.json")).unwrap_or_default()
+    };
+    let (cnn, physics) = (read(cnn_dir), read(physics_dir));
+    let tested: std::collections::HashSet<i64> = physics.iter().map(|p| p.id).collect();
+    let same: Vec<&CasePrediction> = cnn.iter().filter(|p| tested.contains(&p.id)).collect();
+    if same.is_empty() || same.len() == cnn.len() {
+        return None;
+    }
+    let actual: Vec<[f32; 3]> = same.iter().map(|p| p.actual_percent).collect();
+    let predicted: Vec<[f32; 3]> = same.iter().map(|p| p.predicted_percent).collect();
+    Some((same.len(), train::metrics::metrics(&actual, &predicted)))
+}
+
 /// Mean R² per line of the paper's Table 3 (five folds of one wave train).
 fn paper_table_3_r2() -> [f64; 3] {
     std::array::from_fn(|l| {
@@ -94,8 +114,8 @@ fn paper_table_3_r2() -> [f64; 3] {
 /// A figure's layout failure.
 pub fn section(
     blocks: &mut Vec<Block>,
-    cnn: &TrainingRun,
-    physics: &TrainingRun,
+    (cnn, cnn_dir): (&TrainingRun, &std::path::Path),
+    (physics, physics_dir): (&TrainingRun, &std::path::Path),
 ) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Both identifiers, one protocol".into()));
     blocks.push(Block::Para(format!(
@@ -107,6 +127,14 @@ pub fn section(
         for (set, cases, m) in sets(run) {
             rows.push(row(name, &set, cases, &m));
         }
+    }
+    // The physics identifier calibrates on part of the LHS cases and tests on the
+    // rest: the CNN on exactly those, for a comparison on the same records.
+    if let Some((n, m)) = on_the_same_cases(cnn_dir, physics_dir) {
+        rows.insert(
+            1,
+            row("CNN", "LHS, the physics identifier's test cases", n, &m),
+        );
     }
     blocks.push(Block::Table(
         [

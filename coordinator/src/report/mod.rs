@@ -209,10 +209,11 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
     let per_case_seas = info.spec.sea_state.seeds == proto::WaveSeeds::PerCase;
     training(&mut blocks, &run, &run_dir, per_case_seas)?;
     if let Some(other) = companion(store, campaign, &run).await? {
+        let other_dir = store.data_dir().join(&other.dir);
         let (cnn, physics) = if run.request.physics.is_some() {
-            (&other, &run)
+            ((&other, other_dir.as_path()), (&run, run_dir.as_path()))
         } else {
-            (&run, &other)
+            ((&run, run_dir.as_path()), (&other, other_dir.as_path()))
         };
         compared::section(&mut blocks, cnn, physics)?;
     }

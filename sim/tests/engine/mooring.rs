@@ -275,3 +275,41 @@ proptest! {
         prop_assert!((ze - z).abs() < 1e-6 * length, "z {} vs {}", ze, z);
     }
 }
+
+#[test]
+fn a_line_weakened_mid_run_settles_where_a_line_built_weak_rests() {
+    // The damage event of a monitoring record, with the body held still: line 2's EA
+    // halves, the line stretches, sags and — once its motion has died away — carries
+    // the static tension of a line built at half its stiffness; the others keep theirs.
+    let pose = Pose::default();
+    let r = Reductions::from_fractions([0.0, 0.5, 0.0]).unwrap();
+    let weak = DynamicMooring::at_rest(
+        &MooringSystem::oc4(OC4_LINE_LENGTH_M, &r),
+        &pose,
+        params(20),
+    )
+    .unwrap()
+    .fairlead_tensions_n();
+    let mut lines =
+        DynamicMooring::at_rest(&MooringSystem::oc4_intact(), &pose, params(20)).unwrap();
+    let intact = lines.fairlead_tensions_n();
+    lines.weaken(&[1.0, 0.5, 1.0]);
+    let still = |_t: f64| BodyMotion::at_rest(pose);
+    // Halving EA takes 4 % off the static tension; the line's slow transverse sway
+    // after the jolt leaves ±0.1 % of the tension at 200–400 s (measured 3e-5 and
+    // 1.2e-4 of it): 1e-3 tells settled from not weakened.
+    assert!(rel(intact[1], weak[1]) > 0.03);
+    for t in [200.0, 400.0] {
+        lines.step_to(t, &still).unwrap();
+        let after = lines.fairlead_tensions_n();
+        assert!(
+            rel(after[1], weak[1]) < 1e-3,
+            "t = {t} s: {} vs {}",
+            after[1],
+            weak[1]
+        );
+        for l in [0, 2] {
+            assert!(rel(after[l], intact[l]) < 1e-9, "line {} moved", l + 1);
+        }
+    }
+}

@@ -20,11 +20,12 @@ pub use proto::identification::WindowIdentification;
 /// field preset's.
 pub const DEFAULT_WINDOW_S: f64 = 900.0;
 
-/// The window an identifier is calibrated for: the length of its training records.
+/// The window an identifier is calibrated for: the duration of its training records
+/// (`samples − 1` steps).
 pub fn default_window_s(identifier: &Identifier) -> f64 {
     let file = identifier.file();
-    if file.record_samples > 0 {
-        file.record_samples as f64 * file.dt_s
+    if file.record_samples > 1 {
+        (file.record_samples - 1) as f64 * file.dt_s
     } else {
         DEFAULT_WINDOW_S
     }
