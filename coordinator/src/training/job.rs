@@ -157,15 +157,24 @@ fn held_out(job: &Job) -> usize {
 }
 
 /// A physics-identifier run: features, Gaussian processes, calibration on held-out
-/// grid damage states, the LHS test and the named test sets; minutes, not
-/// cancellable once the fit has begun (a restarted run fits again, to the same
-/// result: every step is seeded).
+/// damage states, the LHS test, the named test sets and the monitoring sets. It has
+/// no epochs: a cancel or a stopping coordinator ends it between those stages (the fit
+/// itself takes a minute at field scale), and a restarted run fits again, to the same
+/// result — every step is seeded.
 fn run_physics(
     job: &Job,
     config: &proto::identification::PhysicsConfig,
     data: &train::data::Dataset,
+    control: &Control,
     emit: &(dyn Fn(Event) + Sync),
 ) -> Result<TrainingMetrics, Outcome> {
+    let go_on = || {
+        if control.go_on() {
+            Ok(())
+        } else {
+            Err(control.ended(0))
+        }
+    };
     use sim::model::ModelFile as _;
     let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
     let spec = job
@@ -174,6 +183,7 @@ fn run_physics(
         .unwrap_or_else(proto::model::ModelSpec::oc4);
     let lines = train::physics::LineGeometry::of_model(&spec)
         .ok_or_else(|| failed(&"a line's anchor lies vertically below its fairlead"))?;
+    go_on()?;
     emit(Event::Phase(
         "physics identifier: features, Gaussian processes, calibration".into(),
     ));
@@ -204,10 +214,12 @@ fn run_physics(
         &job.out,
     )
     .map_err(|e| failed(&e))?;
+    go_on()?;
     let evaluate = |d: &train::data::Dataset, c: &[proto::CaseRecord], ids: &[usize]| {
         train::physics::run::evaluate(&identifier, d, c, ids).map_err(|e| e.to_string())
     };
     score_test_sets(job, &mut metrics, &evaluate, emit)?;
+    go_on()?;
     if !job.monitoring.is_empty() {
         let records = monitor_sets(job, &identifier, emit).map_err(Outcome::Failed)?;
         train::artifacts::write_json(&job.out.join(super::MONITORING_FILE), &records)
@@ -342,7 +354,7 @@ fn run_inner(
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
     let data = dataset(request, cases).map_err(|e| failed(&e))?;
     if let Some(physics) = &request.physics {
-        return run_physics(job, physics, &data, emit);
+        return run_physics(job, physics, &data, control, emit);
     }
     let validation = held_out(job);
     emit(Event::Phase("training".into()));
