@@ -86,13 +86,13 @@ type Scored = (
     Vec<proto::training::CasePrediction>,
 );
 
+/// Scores a trained model on cases `ids` of a dataset (the cases described in order).
+type Evaluate<'a> =
+    dyn Fn(&train::data::Dataset, &[proto::CaseRecord], &[usize]) -> Result<Scored, String> + 'a;
+
 /// Scores a model (`evaluate`) on every case of one named test set.
 fn score_test_set(
-    evaluate: &dyn Fn(
-        &train::data::Dataset,
-        &[proto::CaseRecord],
-        &[usize],
-    ) -> Result<Scored, String>,
+    evaluate: &Evaluate<'_>,
     request: &TrainingRequest,
     set: &JobTestSet,
 ) -> Result<proto::training::TestSetScores, String> {
@@ -124,11 +124,7 @@ fn score_test_set(
 fn score_test_sets(
     job: &Job,
     metrics: &mut proto::training::RunMetrics,
-    evaluate: &dyn Fn(
-        &train::data::Dataset,
-        &[proto::CaseRecord],
-        &[usize],
-    ) -> Result<Scored, String>,
+    evaluate: &Evaluate<'_>,
     emit: &(dyn Fn(Event) + Sync),
 ) -> Result<(), Outcome> {
     for set in &job.test_sets {

@@ -35,9 +35,9 @@ pub const CV_DIR: &str = "cv";
 /// A finished run's model, ready to predict.
 pub enum Model {
     /// The paper's CNN.
-    Cnn(Trained),
+    Cnn(Box<Trained>),
     /// The physics-guided identifier.
-    Physics(train::physics::Identifier),
+    Physics(Box<train::physics::Identifier>),
 }
 
 impl std::fmt::Debug for Model {
@@ -127,9 +127,13 @@ impl Runner {
         let trained = Arc::new(if identifier.exists() {
             let file: train::physics::IdentifierFile =
                 train::artifacts::read_json(&identifier).map_err(|e| e.to_string())?;
-            Model::Physics(train::physics::Identifier::from_file(file).map_err(|e| e.to_string())?)
+            Model::Physics(Box::new(
+                train::physics::Identifier::from_file(file).map_err(|e| e.to_string())?,
+            ))
         } else {
-            Model::Cnn(train::artifacts::load_trained(dir).map_err(|e| e.to_string())?)
+            Model::Cnn(Box::new(
+                train::artifacts::load_trained(dir).map_err(|e| e.to_string())?,
+            ))
         });
         if let Ok(mut m) = self.models.lock() {
             m.insert(id, trained.clone());

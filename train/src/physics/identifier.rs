@@ -38,6 +38,9 @@ const COVARIANCE_SHRINKAGE: f64 = 0.05;
 /// Share of calibration records below the out-of-distribution threshold.
 const OOD_QUANTILE: f64 = 0.99;
 
+/// Per line the `[lower, upper]` ends of one central interval [%].
+pub type LineIntervals = [[f64; 2]; OUTPUTS];
+
 /// One line's fitted GP as stored: hyper-parameters and standardised targets.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineModel {
@@ -381,7 +384,7 @@ impl Identifier {
         channels: &[&[f32]],
         dt_s: f64,
         levels: &[(f64, f64)],
-    ) -> Result<(Identification, Vec<[[f64; 2]; OUTPUTS]>), FeatureError> {
+    ) -> Result<(Identification, Vec<LineIntervals>), FeatureError> {
         let raw = self
             .file
             .config

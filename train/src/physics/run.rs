@@ -13,7 +13,7 @@ use std::path::Path;
 
 use super::features::LineGeometry;
 use super::identifier::{
-    Identifier, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError, RELIABILITY_LEVELS,
+    Identifier, LineIntervals, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError, RELIABILITY_LEVELS,
 };
 use crate::artifacts::{ArtifactError, write_json};
 use crate::data::Dataset;
@@ -124,7 +124,7 @@ pub fn evaluate(
     ids: &[usize],
 ) -> Result<(Metrics, Vec<CasePrediction>), PhysicsError> {
     use rayon::prelude::*;
-    let scored: Vec<(CasePrediction, Vec<[[f64; 2]; OUTPUTS]>)> = ids
+    let scored: Vec<(CasePrediction, Vec<LineIntervals>)> = ids
         .par_iter()
         .map(|&i| {
             let (identification, intervals) = identifier
@@ -194,7 +194,7 @@ pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> 
 /// [level][line]` against the truths `actual[case][line]`.
 pub fn reliability(
     actual: &[[f32; OUTPUTS]],
-    intervals: &[&[[[f64; 2]; OUTPUTS]]],
+    intervals: &[&[LineIntervals]],
 ) -> [Reliability; RELIABILITY_LEVELS.len()] {
     let n = actual.len().max(1) as f64;
     std::array::from_fn(|k| {
