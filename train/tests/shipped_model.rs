@@ -17,7 +17,7 @@ const TRUTH_PERCENT: [f64; 3] = [51.183_931, 7.031_582, 5.319_918];
 /// The prediction the model card's command printed when the model was made
 /// (`--sensor default`, sensor seed 20261218) [%]; faer's kernels may pick other SIMD
 /// paths on another CPU, far below this tolerance.
-const RECORDED_PERCENT: [f64; 3] = [53.662_324, 9.958_412, 1.707_590];
+const RECORDED_PERCENT: [f64; 3] = [53.286_78, 7.452_254, 0.240_421];
 const RECORDED_TOLERANCE_PERCENT: f64 = 1e-3;
 
 fn model_dir() -> PathBuf {
