@@ -110,11 +110,24 @@ pub fn save_weights(model: &Cnn, dir: &Path) -> Result<(), ArtifactError> {
         crc32: crc32fast::hash(&bytes),
         param_ids: model.param_ids(),
     };
+    // Both files are written in full before either replaces its predecessor, and the
+    // two renames follow each other: a process killed while saving leaves the previous
+    // pair (or, within the instant between the renames, new weights beside the old
+    // manifest, which the checksum then reports). Writing the manifest only after the
+    // weights' rename left that mismatch open for the manifest's whole write, and a
+    // coordinator stopped mid-epoch hit it.
     let path = dir.join("weights.bin");
     let tmp = dir.join("weights.bin.tmp");
     std::fs::write(&tmp, &bytes).map_err(io(&tmp))?;
+    let manifest_path = dir.join("manifest.json");
+    let manifest_tmp = dir.join("manifest.json.tmp");
+    let json = serde_json::to_vec_pretty(&manifest).map_err(|e| ArtifactError::Corrupt {
+        path: manifest_path.clone(),
+        reason: e.to_string(),
+    })?;
+    std::fs::write(&manifest_tmp, json).map_err(io(&manifest_tmp))?;
     std::fs::rename(&tmp, &path).map_err(io(&path))?;
-    write_json(&dir.join("manifest.json"), &manifest)
+    std::fs::rename(&manifest_tmp, &manifest_path).map_err(io(&manifest_path))
 }
 
 /// Loads weights stored by [`save_weights`] into a network for `samples` steps.
