@@ -105,11 +105,7 @@ pub(crate) fn split(
     held_out: usize,
     seed: u64,
 ) -> Result<Split, crate::data::DataError> {
-    let of_kind = |kind: CaseKind| -> Vec<usize> {
-        (0..cases.len())
-            .filter(|&i| cases[i].kind == kind)
-            .collect()
-    };
+    let of_kind = |kind| of_kind(cases, kind);
     let grid = of_kind(CaseKind::Grid);
     let (tr, ho) = grouped_split(&damage_groups(data, &grid), held_out, seed)?;
     Ok(Split {
@@ -117,6 +113,13 @@ pub(crate) fn split(
         held_out: ho.iter().map(|&k| grid[k]).collect(),
         lhs: of_kind(CaseKind::Lhs),
     })
+}
+
+/// The positions of the cases of `kind`.
+fn of_kind(cases: &[DatasetCase], kind: CaseKind) -> Vec<usize> {
+    (0..cases.len())
+        .filter(|&i| cases[i].kind == kind)
+        .collect()
 }
 
 /// Splits `cases` for a model calibrated off the grid: every grid case trains, at
@@ -131,11 +134,7 @@ pub(crate) fn split_lhs(
     held_out: usize,
     seed: u64,
 ) -> Result<Split, crate::data::DataError> {
-    let of_kind = |kind: CaseKind| -> Vec<usize> {
-        (0..cases.len())
-            .filter(|&i| cases[i].kind == kind)
-            .collect()
-    };
+    let of_kind = |kind| of_kind(cases, kind);
     let lhs = of_kind(CaseKind::Lhs);
     let (test, cal) = grouped_split(&damage_groups(data, &lhs), held_out, seed)?;
     Ok(Split {
