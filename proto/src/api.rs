@@ -27,6 +27,7 @@ pub const MAX_CAMPAIGN_CASES: u64 = 200_000;
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
     /// Levels per line of the full-factorial grid (paper: 10 → 1,000 cases); 0 = none,
+    /// 1 = the intact platform alone (a commissioning campaign: its `replicates` seas),
     /// else 2–20.
     #[schema(maximum = 20)]
     pub grid_levels: u32,
@@ -93,11 +94,11 @@ impl DesignSpec {
     /// # Errors
     /// The first field at fault.
     pub fn validate(&self) -> Result<(), ProtoError> {
-        if self.grid_levels == 1 || self.grid_levels > MAX_GRID_LEVELS {
+        if self.grid_levels > MAX_GRID_LEVELS {
             return Err(ProtoError::OutOfRange {
                 field: "design.grid_levels",
                 value: f64::from(self.grid_levels),
-                reason: "must be 0 (no grid) or in [2, 20]",
+                reason: "must be 0 (no grid), 1 (the intact platform alone) or at most 20",
             });
         }
         if self.lhs_cases > MAX_LHS_CASES {
@@ -619,10 +620,24 @@ mod tests {
                 .unwrap();
         assert_eq!(spec.validate().unwrap_err().field, "settings.dt_s");
         let spec: CampaignSpec = serde_json::from_str(
-            r#"{"design": {"grid_levels": 1, "lhs_cases": 0, "lhs_seed": 1}}"#,
+            r#"{"design": {"grid_levels": 21, "lhs_cases": 0, "lhs_seed": 1}}"#,
         )
         .unwrap();
         assert_eq!(spec.validate().unwrap_err().field, "design.grid_levels");
+        // One level: the intact platform alone, in each of its replicates' seas.
+        let spec: CampaignSpec = serde_json::from_str(
+            r#"{"sea_state": {"seeds": "per_case"},
+                "design": {"grid_levels": 1, "lhs_cases": 0, "lhs_seed": 1, "replicates": 3}}"#,
+        )
+        .unwrap();
+        spec.validate().unwrap();
+        let cases = spec.design.cases();
+        assert_eq!(cases.len(), 3);
+        assert!(
+            cases
+                .iter()
+                .all(|c| c.reductions.0.iter().all(|r| r.fraction() == 0.0))
+        );
         assert!(serde_json::from_str::<CampaignSpec>(r#"{"bogus": 1}"#).is_err());
     }
 

@@ -112,6 +112,18 @@ pub struct FeatureConfig {
     /// with exact instruments, and exactly what a load cell's or a position
     /// reference's constant bias shifts.
     pub quasi_static: bool,
+    /// Correct every record by its platform's [`Baseline`]: each line's tension less
+    /// the load cell's constant offset estimated from the platform's commissioning
+    /// records, in which the quasi-static signature would otherwise drown. Needs the
+    /// catenary features, and a baseline with every record.
+    pub commissioning: bool,
+    /// Add to the quasi-static signature each line's mean tension deficit below its
+    /// intact quasi-static catenary at the fairlead's momentary position (5 s
+    /// averages): the stiffness loss at the same position, with the catenary's
+    /// dependence on the offset taken out by physics rather than learned. Files
+    /// written without it read as off.
+    #[serde(default)]
+    pub catenary: bool,
 }
 
 /// How a band's tension-per-motion is estimated.
@@ -140,6 +152,8 @@ impl Default for FeatureConfig {
             extended: true,
             transfer: Transfer::Mimo,
             quasi_static: true,
+            commissioning: false,
+            catenary: true,
         }
     }
 }
@@ -150,11 +164,22 @@ impl FeatureConfig {
         let mut names = Vec::new();
         for i in 1..=lines {
             if self.quasi_static {
+                let tension = if self.commissioning {
+                    "mean tension less the commissioning offset"
+                } else {
+                    "mean tension"
+                };
                 names.extend([
-                    format!("line {i} mean tension [kN]"),
+                    format!("line {i} {tension} [kN]"),
                     format!("line {i} mean along-line offset [m]"),
                     format!("line {i} mean vertical offset [m]"),
                 ]);
+                if self.catenary {
+                    names.extend([
+                        format!("line {i} tension deficit below the intact catenary [kN]"),
+                        format!("line {i} catenary stiffness loss ln(EA/EA') [-]"),
+                    ]);
+                }
             }
             for [lo, hi] in &self.bands_hz {
                 let band = format!("{lo}–{hi} Hz");
@@ -237,6 +262,18 @@ pub enum Verdict {
         /// Probability.
         probability: f64,
     },
+}
+
+/// A platform's baseline: its load cells' constant offsets, estimated from its
+/// commissioning records (intact lines, read by the instruments it keeps) as each
+/// line's mean tension deficit below its intact catenary there. An identifier
+/// referenced to commissioning takes them off every later record's tensions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Baseline {
+    /// Commissioning records the offsets are averaged over.
+    pub records: usize,
+    /// Per line, the load cell's estimated constant offset [kN].
+    pub tension_offset_kn: Vec<f64>,
 }
 
 /// A record's identification.
@@ -343,6 +380,13 @@ impl PhysicsConfig {
                     "must be [low, high) with 0 ≤ low < high [Hz]".into(),
                 ));
             }
+        }
+        if f.commissioning && !(f.quasi_static && f.catenary) {
+            return Err(invalid(
+                "features.commissioning",
+                "corrects by the catenary deficit: needs features.quasi_static and features.catenary"
+                    .into(),
+            ));
         }
         let g = &self.gp;
         if !(1..=MAX_GP_ITERATIONS).contains(&g.iterations) {

@@ -138,6 +138,14 @@ pub fn measured(
 
 /// Salt that separates the instruments' seeds from the sea's.
 const SENSOR_SALT: u64 = 0x5E_4507;
+/// Salt that separates a platform's bias draws from its records' noise.
+const BIAS_SALT: u64 = 0xB1A5_0FF5;
+
+/// A platform's constant instrument offsets, per channel in the channel's unit (the
+/// trace layout): what a miscalibrated load cell or a misaligned motion reference
+/// adds to every record of that platform alike.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Biases(pub Vec<f64>);
 
 /// A standard normal draw (Box–Muller).
 fn normal(rng: &mut impl Rng) -> f64 {
@@ -234,6 +242,55 @@ impl SensorModel {
     /// `seed` (one seed per record: the same record always gets the same errors).
     #[must_use]
     pub fn apply(&self, trace: &Trace, seed: u64) -> Trace {
+        self.measure(trace, seed, None)
+    }
+
+    /// One platform's constant offsets per channel ([`Biases`]), drawn from `seed`,
+    /// the tensions' scaled by the mean tensions of `scale` (the platform's intact,
+    /// commissioning record: a load cell's offset is a share of its calibrated
+    /// range, not of the load it happens to carry).
+    #[must_use]
+    pub fn biases(&self, scale: &Trace, seed: u64) -> Biases {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ BIAS_SALT);
+        Biases(
+            scale
+                .channels
+                .iter()
+                .enumerate()
+                .map(|(c, channel)| self.bias_sigma(c, mean_and_std(channel).0) * normal(&mut rng))
+                .collect(),
+        )
+    }
+
+    /// The record as a platform's instruments measured it: their constant offsets
+    /// `biases` (the same in every record of that platform), every other error
+    /// (noise, drift, quantisation, dropouts) drawn from `seed`.
+    #[must_use]
+    pub fn apply_with(&self, trace: &Trace, seed: u64, biases: &Biases) -> Trace {
+        self.measure(trace, seed, Some(biases))
+    }
+
+    /// 1σ of channel `c`'s constant bias, the tensions' as a share of `mean`.
+    fn bias_sigma(&self, c: usize, mean: f64) -> f64 {
+        if TENSIONS.contains(&c) {
+            self.tension_bias_fraction * mean.abs()
+        } else if POSITION.contains(&c) {
+            self.position_bias_m
+        } else if c == HEAVE {
+            self.heave_bias_m
+        } else if TILT.contains(&c) {
+            self.tilt_bias_deg
+        } else if c == YAW {
+            self.yaw_bias_deg
+        } else {
+            0.0
+        }
+    }
+
+    /// [`Self::apply`] (`biases` drawn per record, from `seed`) or
+    /// [`Self::apply_with`]. The draws happen in the same order either way, so a
+    /// record's noise does not depend on where its biases came from.
+    fn measure(&self, trace: &Trace, seed: u64, biases: Option<&Biases>) -> Trace {
         if self.is_perfect() {
             return trace.clone();
         }
@@ -243,20 +300,8 @@ impl SensorModel {
         for (c, channel) in out.channels.iter_mut().enumerate() {
             let (mean, std) = mean_and_std(channel);
             let tension = TENSIONS.contains(&c);
-            let bias_sigma = if tension {
-                self.tension_bias_fraction * mean.abs()
-            } else if POSITION.contains(&c) {
-                self.position_bias_m
-            } else if c == HEAVE {
-                self.heave_bias_m
-            } else if TILT.contains(&c) {
-                self.tilt_bias_deg
-            } else if c == YAW {
-                self.yaw_bias_deg
-            } else {
-                0.0
-            };
-            let bias = bias_sigma * normal(&mut rng);
+            let drawn = self.bias_sigma(c, mean) * normal(&mut rng);
+            let bias = biases.map_or(drawn, |b| b.0.get(c).copied().unwrap_or(0.0));
             let drift_total = if tension {
                 self.tension_drift_fraction_per_h * mean.abs() * duration_h * normal(&mut rng)
             } else {
@@ -403,6 +448,64 @@ mod tests {
         );
         assert!((ss / 0.1 - 1.0).abs() < 0.035, "surge bias σ {ss}");
         assert!(sm.abs() < 3.0 * 0.1 / 63.0, "surge bias mean {sm}");
+    }
+
+    #[test]
+    fn a_platforms_biases_are_the_same_in_each_of_its_records() {
+        let commissioning = record(400);
+        let later = record(400);
+        let m = only(|m| {
+            m.noise_fraction = 0.02;
+            m.tension_bias_fraction = 0.01;
+            m.position_bias_m = 0.1;
+            m.yaw_bias_deg = 0.5;
+        });
+        let b = m.biases(&commissioning, 11);
+        // Tensions' 1σ is 1 % of 1.1 MN: a draw beyond 5σ (55 kN) is a wrong scale.
+        for c in TENSIONS {
+            assert!(
+                b.0[c] != 0.0 && b.0[c].abs() < 5.0 * 0.01 * 1.1e6,
+                "{:?}",
+                b.0
+            );
+        }
+        assert_eq!(b.0[2], 0.0, "no heave bias configured");
+        let a = m.apply_with(&commissioning, 1, &b);
+        let c = m.apply_with(&later, 2, &b);
+        for ch in [0, 5, 6, 8] {
+            // Measured minus true, averaged: the bias plus the mean of 400 samples of
+            // 2 % noise, within 4σ = 4 · 0.02 · std / √400 of zero (plus the f32
+            // rounding of 1.1 MN, 0.125 N).
+            let offset = |m: &Trace, t: &Trace| {
+                m.channels[ch]
+                    .iter()
+                    .zip(&t.channels[ch])
+                    .map(|(x, y)| f64::from(*x) - f64::from(*y))
+                    .sum::<f64>()
+                    / 400.0
+            };
+            let (oa, oc) = (offset(&a, &commissioning), offset(&c, &later));
+            let rounding = if TENSIONS.contains(&ch) { 0.125 } else { 1e-5 };
+            let tolerance = 4.0 * 0.02 * mean_and_std(&later.channels[ch]).1 / 20.0 + rounding;
+            assert!(
+                (oa - b.0[ch]).abs() < tolerance,
+                "channel {ch}: {oa} vs {}",
+                b.0[ch]
+            );
+            assert!(
+                (oa - oc).abs() < 2.0 * tolerance,
+                "channel {ch}: {oa} vs {oc}"
+            );
+        }
+        // Given biases replace only the constant: the noise is the record's own draw,
+        // the same as `apply` would give it.
+        let own = m.apply(&later, 2);
+        let d0 = f64::from(c.channels[6][0]) - f64::from(own.channels[6][0]);
+        for k in 1..400 {
+            let dk = f64::from(c.channels[6][k]) - f64::from(own.channels[6][k]);
+            // f32 at 1.1 MN resolves 0.125 N.
+            assert!((dk - d0).abs() < 0.5, "sample {k}: {dk} vs {d0}");
+        }
     }
 
     #[test]

@@ -32,7 +32,7 @@ fn main() -> BenchResult {
     let mut times = Vec::with_capacity(records);
     for _ in 0..records.max(1) {
         let t = Instant::now();
-        let out = identifier.identify(&channels, measured.dt_s)?;
+        let out = identifier.identify(&channels, None, measured.dt_s)?;
         times.push(t.elapsed().as_secs_f64());
         std::hint::black_box(out);
     }

@@ -210,6 +210,16 @@ enum Command {
         /// missing fields take their defaults); the flags above are then ignored.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Reference every record to a platform's commissioning record: a dataset
+        /// folder of intact records in seas of the envelope (a campaign with
+        /// `grid_levels` 1). Each record becomes a platform whose instruments'
+        /// constant offsets it shares with the commissioning record it is paired
+        /// with (docs/identification.md).
+        #[arg(long)]
+        commissioning: Option<PathBuf>,
+        /// Commissioning records per platform, averaged into its baseline.
+        #[arg(long, default_value_t = crate::physics::commissioning::DEFAULT_RECORDS_PER_PLATFORM)]
+        commissioning_records: usize,
     },
     /// Identify a long record window by window (a physics identifier's run folder):
     /// when did a line start to lose stiffness?
@@ -229,6 +239,11 @@ enum Command {
         /// Print JSON (every window, and each line's onset).
         #[arg(long)]
         json: bool,
+        /// The platform's commissioning records (repeat the flag for several), for
+        /// an identifier referenced to commissioning (default: the record's first
+        /// window).
+        #[arg(long)]
+        commissioning: Vec<PathBuf>,
     },
     /// Predict the reductions of one trace.
     Predict {
@@ -241,6 +256,11 @@ enum Command {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// The platform's commissioning records (intact lines, the same instruments;
+        /// repeat the flag for several), which an identifier referenced to
+        /// commissioning needs.
+        #[arg(long)]
+        commissioning: Vec<PathBuf>,
     },
 }
 
@@ -334,9 +354,10 @@ pub fn main() -> anyhow::Result<()> {
             target,
             no_quasi_static,
             config: config_file,
+            commissioning,
+            commissioning_records,
         } => {
             let lines = geometry(model_spec.as_deref())?;
-            let (data, cases) = read(&dataset)?;
             let mut config = crate::physics::PhysicsConfig::default();
             config.gp.iterations = iterations;
             config.features.extended = !basic_features;
@@ -344,13 +365,42 @@ pub fn main() -> anyhow::Result<()> {
             config.target = target;
             config.features.quasi_static = !no_quasi_static;
             config.calibrate_on = calibrate_on;
+            config.features.commissioning = commissioning.is_some();
             if let Some(path) = config_file {
                 config = crate::artifacts::read_json(&path).context("--config")?;
             }
             config.validate().context("--config")?;
+            // Platforms: the records as simulated, read here beside their
+            // commissioning records by instruments they share.
+            let platforms = commissioning
+                .as_deref()
+                .map(|dir| {
+                    crate::dataset_dir::read_traces(dir)
+                        .context("--commissioning")
+                        .map(|traces| crate::physics::commissioning::Commissioning { traces })
+                })
+                .transpose()?;
+            let (data, cases) = if platforms.is_some() {
+                crate::dataset_dir::read(&dataset).context("dataset")?
+            } else {
+                read(&dataset)?
+            };
             let started = std::time::Instant::now();
-            let (_, summary, _) =
-                crate::physics::run::run(&data, &cases, &config, &lines, calibration, seed, &out)?;
+            let inputs = crate::physics::run::RunInputs {
+                data: &data,
+                cases: &cases,
+                config: &config,
+                lines: &lines,
+                calibration,
+                seed,
+                platforms: platforms.as_ref().map(|c| crate::physics::run::Platforms {
+                    commissioning: c,
+                    sensor: sensor.as_ref(),
+                    sensor_seed: cli.sensor_seed,
+                    records_per_platform: commissioning_records,
+                }),
+            };
+            let (_, summary, _) = crate::physics::run::run(&inputs, &out)?;
             eprintln!(
                 "trained and scored in {:.1} s",
                 started.elapsed().as_secs_f64()
@@ -366,7 +416,12 @@ pub fn main() -> anyhow::Result<()> {
             let identifier = load_identifier(&model)?;
             let (data, cases) = read(&dataset)?;
             let ids = select(&cases, which)?;
-            let (m, predictions) = crate::physics::run::evaluate(&identifier, &data, &cases, &ids)?;
+            anyhow::ensure!(
+                !identifier.needs_commissioning(),
+                "this identifier is referenced to commissioning: score it with `train physics --commissioning`"
+            );
+            let (m, predictions) =
+                crate::physics::run::evaluate(&identifier, &data, &cases, &ids, None)?;
             print_evaluation(json, &m, &predictions);
         }
         Command::Evaluate {
@@ -387,18 +442,27 @@ pub fn main() -> anyhow::Result<()> {
             window,
             step,
             json,
+            commissioning,
         } => {
             let identifier = load_identifier(&model)?;
-            let t = read_trace(&trace)?;
-            let t = match sensor {
-                Some(s) => s.apply(&t, cli.sensor_seed),
-                None => t,
-            };
+            let (t, baseline) = measured_platform(
+                &identifier,
+                &trace,
+                &commissioning,
+                sensor.as_ref(),
+                cli.sensor_seed,
+            )?;
             let window =
                 window.unwrap_or_else(|| crate::physics::monitor::default_window_s(&identifier));
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
-            let windows =
-                crate::physics::monitor::monitor(&identifier, &channels, t.dt_s, window, step)?;
+            let windows = crate::physics::monitor::monitor(
+                &identifier,
+                &channels,
+                baseline.as_ref(),
+                t.dt_s,
+                window,
+                step,
+            )?;
             let report = crate::physics::monitor::report(windows, window, step);
             let (windows, onsets) = (&report.windows, &report.onset_s);
             if json {
@@ -434,17 +498,22 @@ pub fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Predict { model, trace, json }
-            if model.join(crate::physics::run::IDENTIFIER_FILE).exists() =>
-        {
+        Command::Predict {
+            model,
+            trace,
+            json,
+            commissioning,
+        } if model.join(crate::physics::run::IDENTIFIER_FILE).exists() => {
             let identifier = load_identifier(&model)?;
-            let t = read_trace(&trace)?;
-            let t = match sensor {
-                Some(s) => s.apply(&t, cli.sensor_seed),
-                None => t,
-            };
+            let (t, baseline) = measured_platform(
+                &identifier,
+                &trace,
+                &commissioning,
+                sensor.as_ref(),
+                cli.sensor_seed,
+            )?;
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
-            let id = identifier.identify(&channels, t.dt_s)?;
+            let id = identifier.identify(&channels, baseline.as_ref(), t.dt_s)?;
             if json {
                 let answer = proto::training::Prediction::identified(&id);
                 println!("{}", serde_json::to_string(&answer)?);
@@ -468,7 +537,9 @@ pub fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Predict { model, trace, json } => {
+        Command::Predict {
+            model, trace, json, ..
+        } => {
             let trained = load_trained(&model).context("model")?;
             let t = read_trace(&trace)?;
             let t = match sensor {
@@ -491,6 +562,52 @@ pub fn main() -> anyhow::Result<()> {
 }
 
 /// A trace file: binary (`.bin`/`.mftr`), packed (`.mftz`) or CSV.
+/// A record read through `sensor`, and (given commissioning records) its platform's
+/// baseline: the commissioning records carry the record's constant instrument
+/// offsets (one platform's instruments, drawn from the seed), each its own noise.
+fn measured_platform(
+    identifier: &crate::physics::Identifier,
+    trace: &std::path::Path,
+    commissioning: &[PathBuf],
+    sensor: Option<&proto::sensor::SensorModel>,
+    seed: u64,
+) -> anyhow::Result<(proto::Trace, Option<proto::identification::Baseline>)> {
+    let t = read_trace(trace)?;
+    if commissioning.is_empty() {
+        let t = match sensor {
+            Some(s) => s.apply(&t, seed),
+            None => t,
+        };
+        return Ok((t, None));
+    }
+    let records = commissioning
+        .iter()
+        .map(|p| read_trace(p).with_context(|| format!("--commissioning {}", p.display())))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let (t, records) = match sensor {
+        Some(s) => {
+            let biases = s.biases(&records[0], seed);
+            let measured = records
+                .iter()
+                .enumerate()
+                .map(|(k, r)| s.apply_with(r, seed ^ COMMISSIONING_NOISE_SALT ^ k as u64, &biases))
+                .collect();
+            (s.apply_with(&t, seed, &biases), measured)
+        }
+        None => (t, records),
+    };
+    let views: Vec<Vec<&[f32]>> = records
+        .iter()
+        .map(|r| r.channels.iter().map(Vec::as_slice).collect())
+        .collect();
+    let dt = records[0].dt_s;
+    let baseline = identifier.baseline(&views, dt).context("--commissioning")?;
+    Ok((t, Some(baseline)))
+}
+
+/// Separates a commissioning record's noise from its platform's record's.
+const COMMISSIONING_NOISE_SALT: u64 = 0xC0_3315;
+
 fn read_trace(trace: &std::path::Path) -> anyhow::Result<proto::Trace> {
     let bytes = std::fs::read(trace).with_context(|| trace.display().to_string())?;
     let binary = proto::packed::is_packed(&bytes)

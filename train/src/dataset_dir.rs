@@ -39,6 +39,33 @@ pub fn write(dir: &Path, cases: &[(DatasetCase, Trace)]) -> Result<(), ArtifactE
     write_json(&dir.join("cases.json"), &index)
 }
 
+/// The traces of a dataset folder as simulated, in file order (records of unequal
+/// length allowed: commissioning records).
+///
+/// # Errors
+/// Missing files, invalid traces.
+pub fn read_traces(dir: &Path) -> Result<Vec<Trace>, ArtifactError> {
+    let cases: Vec<DatasetCase> = read_json(&dir.join("cases.json"))?;
+    cases.iter().map(|c| read_case_trace(dir, c)).collect()
+}
+
+fn read_case_trace(dir: &Path, c: &DatasetCase) -> Result<Trace, ArtifactError> {
+    let path = dir.join(&c.trace);
+    proto::trace_file::read(&path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::InvalidData {
+            ArtifactError::Corrupt {
+                path: path.clone(),
+                reason: source.to_string(),
+            }
+        } else {
+            ArtifactError::Io {
+                path: path.clone(),
+                source,
+            }
+        }
+    })
+}
+
 /// Reads a dataset folder: the dataset (all cases, in file order) and the cases.
 ///
 /// # Errors
@@ -59,20 +86,7 @@ pub fn read_through(
     let cases: Vec<DatasetCase> = read_json(&dir.join("cases.json"))?;
     let mut traces = Vec::with_capacity(cases.len());
     for c in &cases {
-        let path = dir.join(&c.trace);
-        let trace = proto::trace_file::read(&path).map_err(|source| {
-            if source.kind() == std::io::ErrorKind::InvalidData {
-                ArtifactError::Corrupt {
-                    path: path.clone(),
-                    reason: source.to_string(),
-                }
-            } else {
-                ArtifactError::Io {
-                    path: path.clone(),
-                    source,
-                }
-            }
-        })?;
+        let trace = read_case_trace(dir, c)?;
         let (model, seed) = sensor.map_or((None, 0), |(m, s)| (Some(m), s));
         traces.push(proto::sensor::measured(model, seed, trace, c.kind, c.index));
     }

@@ -39,7 +39,7 @@ fn the_shipped_field_identifier_identifies_its_example_record() {
     let measured =
         proto::sensor::SensorModel::default().apply(&trace, proto::training::DEFAULT_SENSOR_SEED);
     let channels: Vec<&[f32]> = measured.channels.iter().map(Vec::as_slice).collect();
-    let out = identifier.identify(&channels, measured.dt_s).unwrap();
+    let out = identifier.identify(&channels, None, measured.dt_s).unwrap();
     for (l, line) in out.lines.iter().enumerate() {
         assert!(
             line.lower <= TRUTH_PERCENT[l] && TRUTH_PERCENT[l] <= line.upper,

@@ -506,7 +506,7 @@ pub async fn monitor(
             ));
         }
         let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
-        train::physics::monitor::monitor(identifier, &channels, trace.dt_s, window, step)
+        train::physics::monitor::monitor(identifier, &channels, None, trace.dt_s, window, step)
             .map(|w| train::physics::monitor::report(w, window, step))
             .map_err(|e| format!("422:trace:{e}"))
     })

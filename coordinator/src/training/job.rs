@@ -200,19 +200,20 @@ fn run_physics(
         }
         proto::identification::CalibrationSet::Grid => held_out(job),
     };
-    let (identifier, mut metrics, _) = train::physics::run::run(
+    let inputs = train::physics::run::RunInputs {
         data,
-        &job.cases,
+        cases: &job.cases,
         config,
-        &lines,
+        lines: &lines,
         calibration,
-        job.request.config.seed,
-        &job.out,
-    )
-    .map_err(|e| failed(&e))?;
+        seed: job.request.config.seed,
+        platforms: None,
+    };
+    let (identifier, mut metrics, _) =
+        train::physics::run::run(&inputs, &job.out).map_err(|e| failed(&e))?;
     go_on()?;
     let evaluate = |d: &train::data::Dataset, c: &[proto::CaseRecord], ids: &[usize]| {
-        train::physics::run::evaluate(&identifier, d, c, ids).map_err(|e| e.to_string())
+        train::physics::run::evaluate(&identifier, d, c, ids, None).map_err(|e| e.to_string())
     };
     score_test_sets(job, &mut metrics, &evaluate, emit)?;
     go_on()?;
@@ -256,9 +257,10 @@ fn monitor_sets(
                 c.index,
             );
             let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
-            let windows =
-                train::physics::monitor::monitor(identifier, &channels, trace.dt_s, window, step)
-                    .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
+            let windows = train::physics::monitor::monitor(
+                identifier, &channels, None, trace.dt_s, window, step,
+            )
+            .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
             records.push(proto::identification::MonitoredRecord {
                 name: set.set.name.clone(),
                 campaign_id: set.set.campaign_id,

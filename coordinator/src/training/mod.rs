@@ -64,7 +64,7 @@ impl Model {
             Self::Physics(identifier) => {
                 let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
                 identifier
-                    .identify(&channels, trace.dt_s)
+                    .identify(&channels, None, trace.dt_s)
                     .map(|id| proto::training::Prediction::identified(&id))
                     .map_err(|e| e.to_string())
             }

@@ -21,7 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use proto::identification::{FeatureConfig, Transfer};
+pub use proto::identification::{Baseline, FeatureConfig, Transfer};
 
 use super::spectra::Welch;
 
@@ -29,18 +29,59 @@ use super::spectra::Welch;
 const N_PER_KN: f64 = 1e3;
 
 /// Where a line is: its fairlead in the body frame and the horizontal unit vector
-/// from its anchor towards its fairlead.
+/// from its anchor towards its fairlead; with the model's line data, the intact
+/// line's quasi-static catenary.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LineGeometry {
     /// Fairlead [m], body frame.
     pub fairlead_m: [f64; 3],
     /// Horizontal unit vector from the anchor to the fairlead [-].
     pub outward: [f64; 2],
+    /// The intact line as a quasi-static catenary (identifier files written before
+    /// it have none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub catenary: Option<IntactCatenary>,
+}
+
+/// An intact line as a quasi-static elastic catenary (`sim::mooring::catenary`):
+/// what its fairlead tension is with the fairlead at a given place.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IntactCatenary {
+    /// Anchor [m], earth frame.
+    pub anchor_m: [f64; 3],
+    /// Unstretched length [m].
+    pub length_m: f64,
+    /// Weight in water per length [N/m].
+    pub weight_n_m: f64,
+    /// Intact axial stiffness EA [N].
+    pub ea_n: f64,
+    /// Seabed friction coefficient [-].
+    pub seabed_friction: f64,
+}
+
+impl IntactCatenary {
+    /// Fairlead tension [N] with the fairlead at `fairlead` (earth frame) [m], or
+    /// `None` where the catenary has no solution (a fairlead beyond the line's
+    /// reach).
+    pub fn tension_n(&self, fairlead: [f64; 3]) -> Option<f64> {
+        sim::mooring::CatenaryProblem {
+            horizontal_span_m: (fairlead[0] - self.anchor_m[0])
+                .hypot(fairlead[1] - self.anchor_m[1]),
+            vertical_span_m: fairlead[2] - self.anchor_m[2],
+            length_m: self.length_m,
+            weight_n_m: self.weight_n_m,
+            ea_n: self.ea_n,
+            seabed_friction: self.seabed_friction,
+        }
+        .solve()
+        .ok()
+        .map(|s| s.fairlead_tension_n())
+    }
 }
 
 impl LineGeometry {
     /// A line's geometry from its spec (`None` when anchor and fairlead are on one
-    /// vertical).
+    /// vertical), without its catenary.
     pub fn from_spec(line: &proto::model::LineSpec) -> Option<Self> {
         let dx = line.fairlead_m[0] - line.anchor_m[0];
         let dy = line.fairlead_m[1] - line.anchor_m[1];
@@ -48,25 +89,139 @@ impl LineGeometry {
         (length > 0.0 && length.is_finite()).then(|| Self {
             fairlead_m: line.fairlead_m,
             outward: [dx / length, dy / length],
+            catenary: None,
         })
     }
 
-    /// Every line's geometry of a floating system's model (`None` when a line's
-    /// anchor lies vertically below its fairlead).
+    /// Every line's geometry of a floating system's model, with the intact lines'
+    /// catenaries (`None` when a line's anchor lies vertically below its fairlead).
     pub fn of_model(spec: &proto::model::ModelSpec) -> Option<Vec<Self>> {
-        spec.mooring.lines.iter().map(Self::from_spec).collect()
+        let props = &spec.mooring.line_type;
+        spec.mooring
+            .lines
+            .iter()
+            .map(|line| {
+                Self::from_spec(line).map(|g| Self {
+                    catenary: Some(IntactCatenary {
+                        anchor_m: line.anchor_m,
+                        length_m: line.length_m,
+                        weight_n_m: props.submerged_weight_n_m(&spec.environment),
+                        ea_n: props.ea_n,
+                        seabed_friction: props.seabed_friction,
+                    }),
+                    ..g
+                })
+            })
+            .collect()
+    }
+
+    /// The fairlead's displacement `(dx, dy, dz)` [m] for platform motion `x` [m] and
+    /// small rotations `theta` [rad] (`δ = x + θ × r_f`).
+    fn offset(&self, x: [f64; 3], theta: [f64; 3]) -> [f64; 3] {
+        let [xf, yf, zf] = self.fairlead_m;
+        [
+            x[0] + theta[1] * zf - theta[2] * yf,
+            x[1] + theta[2] * xf - theta[0] * zf,
+            x[2] + theta[0] * yf - theta[1] * xf,
+        ]
     }
 
     /// Along-line and vertical displacement of the fairlead for platform motion
     /// `(surge, sway, heave)` [m] and rotations `(roll, pitch, yaw)` [rad].
     fn displacement(&self, x: [f64; 3], theta: [f64; 3]) -> (f64, f64) {
-        let [xf, yf, zf] = self.fairlead_m;
-        let dx = x[0] + theta[1] * zf - theta[2] * yf;
-        let dy = x[1] + theta[2] * xf - theta[0] * zf;
-        let dz = x[2] + theta[0] * yf - theta[1] * xf;
+        let [dx, dy, dz] = self.offset(x, theta);
         (dx * self.outward[0] + dy * self.outward[1], dz)
     }
+
+    /// The line's catenary signature over a record: per block of `block` samples
+    /// the mean measured tension (`tension_kn`) against the intact catenary's at the
+    /// block's mean fairlead position (`offsets`, the fairlead's displacement per
+    /// sample). Gives the mean deficit below the intact catenary [kN] and the
+    /// stiffness loss `ln(EA/EA')` of the catenary of stiffness `EA'` that best fits
+    /// the blocks' tensions (least squares, Gauss–Newton on `ln EA'`): the
+    /// regression target's own scale, with the catenary's dependence on the offset
+    /// taken out by physics. `None` without a catenary or a block it solves.
+    fn catenary_signature(
+        &self,
+        offsets: &[[f64; 3]],
+        tension_kn: &[f64],
+        block: usize,
+    ) -> Option<(f64, f64)> {
+        let catenary = self.catenary?;
+        let blocks: Vec<([f64; 3], f64)> = offsets
+            .chunks(block)
+            .zip(tension_kn.chunks(block))
+            .map(|(o, t)| {
+                let n = o.len() as f64;
+                let position: [f64; 3] = std::array::from_fn(|k| {
+                    self.fairlead_m[k] + o.iter().map(|v| v[k]).sum::<f64>() / n
+                });
+                (position, t.iter().sum::<f64>() / n)
+            })
+            .collect();
+        let at = |ln_ratio: f64, position: [f64; 3]| {
+            IntactCatenary {
+                ea_n: catenary.ea_n * ln_ratio.exp(),
+                ..catenary
+            }
+            .tension_n(position)
+            .map(|t| t / N_PER_KN)
+        };
+        let intact: Vec<Option<f64>> = blocks.iter().map(|(p, _)| at(0.0, *p)).collect();
+        let solved: Vec<(f64, f64)> = intact
+            .iter()
+            .zip(&blocks)
+            .filter_map(|(c, (_, t))| c.map(|c| (*t, c)))
+            .collect();
+        if solved.is_empty() {
+            return None;
+        }
+        let deficit = solved.iter().map(|(t, c)| t - c).sum::<f64>() / solved.len() as f64;
+        // ln(EA'/EA) by Gauss–Newton, the slope by a forward difference.
+        let mut u = 0.0f64;
+        for _ in 0..EA_FIT_ITERATIONS {
+            let (mut jr, mut jj) = (0.0, 0.0);
+            for (p, t) in &blocks {
+                let (Some(c0), Some(c1)) = (at(u, *p), at(u + EA_FIT_STEP, *p)) else {
+                    continue;
+                };
+                let j = (c1 - c0) / EA_FIT_STEP;
+                jr += j * (t - c0);
+                jj += j * j;
+            }
+            if jj <= 0.0 {
+                break;
+            }
+            let step = (jr / jj).clamp(-EA_FIT_MAX_STEP, EA_FIT_MAX_STEP);
+            u = (u + step).clamp(EA_FIT_LN_MIN, EA_FIT_LN_MAX);
+            if step.abs() < EA_FIT_TOLERANCE {
+                break;
+            }
+        }
+        Some((deficit, -u))
+    }
 }
+
+/// Catenary features per line: the deficit and the fitted stiffness loss.
+const CATENARY_FEATURES: usize = 2;
+/// Gauss–Newton iterations of the catenary stiffness fit.
+const EA_FIT_ITERATIONS: usize = 12;
+/// Forward-difference step of the fit on `ln EA'` [-].
+const EA_FIT_STEP: f64 = 1e-3;
+/// Largest step of one iteration on `ln EA'` [-] (a factor of e^0.5).
+const EA_FIT_MAX_STEP: f64 = 0.5;
+/// Range of the fitted `ln(EA'/EA)` [-]: from a line with 2 % of its stiffness left
+/// to one three times stiffer.
+const EA_FIT_LN_MIN: f64 = -3.912;
+/// See [`EA_FIT_LN_MIN`].
+const EA_FIT_LN_MAX: f64 = 1.0986;
+/// Step below which the fit has converged [-].
+const EA_FIT_TOLERANCE: f64 = 1e-5;
+
+/// Block over which the fairlead position is averaged before the catenary is solved
+/// for it [s]: longer than the wave periods, short against the slow drift's
+/// (≈ 100 s), so that the blocks follow the line along its quasi-static curve.
+const CATENARY_BLOCK_S: f64 = 10.0;
 
 /// Relative regularisation of a band's 2 × 2 motion spectral matrix: keeps `H`
 /// finite where the sea moves d and z almost in proportion.
@@ -85,15 +240,34 @@ pub trait RecordFeatures {
         channels: &[&[f32]],
         dt_s: f64,
         lines: &[LineGeometry],
-    ) -> Result<Vec<f64>, FeatureError>;
-}
+    ) -> Result<Vec<f64>, FeatureError> {
+        self.features_against(channels, dt_s, lines, None)
+    }
 
-impl RecordFeatures for FeatureConfig {
-    fn features(
+    /// The features of a record of a platform with `baseline`: each line's tension
+    /// less its load cell's estimated constant offset before any feature is taken.
+    ///
+    /// # Errors
+    /// As [`Self::features`].
+    fn features_against(
         &self,
         channels: &[&[f32]],
         dt_s: f64,
         lines: &[LineGeometry],
+        baseline: Option<&Baseline>,
+    ) -> Result<Vec<f64>, FeatureError>;
+}
+
+/// Quasi-static features per line: mean tension, along-line and vertical offset.
+const QUASI_STATIC: usize = 3;
+
+impl RecordFeatures for FeatureConfig {
+    fn features_against(
+        &self,
+        channels: &[&[f32]],
+        dt_s: f64,
+        lines: &[LineGeometry],
+        baseline: Option<&Baseline>,
     ) -> Result<Vec<f64>, FeatureError> {
         if channels.len() < 6 + lines.len() {
             return Err(FeatureError::Channels {
@@ -111,6 +285,15 @@ impl RecordFeatures for FeatureConfig {
             });
         }
         let at = |c: usize, k: usize| f64::from(channels[c][skip + k]);
+        let catenary = self.quasi_static && self.catenary;
+        let offset_kn: Vec<f64> = (0..lines.len())
+            .map(|i| {
+                baseline
+                    .and_then(|b| b.tension_offset_kn.get(i))
+                    .copied()
+                    .unwrap_or(0.0)
+            })
+            .collect();
         let welch = Welch::new(self.segment, dt_s);
         let bands: Vec<_> = self
             .bands_hz
@@ -123,16 +306,27 @@ impl RecordFeatures for FeatureConfig {
             let mut d = Vec::with_capacity(kept);
             let mut z = Vec::with_capacity(kept);
             let mut t = Vec::with_capacity(kept);
+            let mut offsets = Vec::with_capacity(if catenary { kept } else { 0 });
             for k in 0..kept {
                 let x = [at(0, k), at(1, k), at(2, k)];
                 let theta = [at(3, k), at(4, k), at(5, k)].map(f64::to_radians);
                 let (along, vertical) = line.displacement(x, theta);
                 d.push(along);
                 z.push(vertical);
-                t.push(at(6 + i, k) / N_PER_KN);
+                t.push(at(6 + i, k) / N_PER_KN - offset_kn[i]);
+                if catenary {
+                    offsets.push(line.offset(x, theta));
+                }
             }
             if self.quasi_static {
                 out.extend([mean(&t), mean(&d), mean(&z)]);
+            }
+            if catenary {
+                let block = ((CATENARY_BLOCK_S / dt_s).round() as usize).max(1);
+                let (deficit, loss) = line
+                    .catenary_signature(&offsets, &t, block)
+                    .ok_or(FeatureError::NoCatenary { line: i + 1 })?;
+                out.extend([deficit, loss]);
             }
             let (sd, sz, st) = (welch.segments(&d), welch.segments(&z), welch.segments(&t));
             let sdd = welch.cross(&sd, &sd);
@@ -183,6 +377,44 @@ impl RecordFeatures for FeatureConfig {
     }
 }
 
+/// Features per line of [`RecordFeatures::features`]: the quasi-static signature
+/// (mean tension and offsets, and the catenary deficit), then per band the transfer
+/// and (extended) the sea descriptors.
+trait LineBlock {
+    fn quasi_static_len(&self) -> usize;
+    fn line_block(&self) -> usize;
+}
+
+impl LineBlock for FeatureConfig {
+    fn quasi_static_len(&self) -> usize {
+        match (self.quasi_static, self.catenary) {
+            (false, _) => 0,
+            (true, false) => QUASI_STATIC,
+            (true, true) => QUASI_STATIC + CATENARY_FEATURES,
+        }
+    }
+
+    fn line_block(&self) -> usize {
+        let per_band = match self.transfer {
+            Transfer::Siso => 3,
+            Transfer::Mimo => 4,
+        } + if self.extended { 2 } else { 0 };
+        self.quasi_static_len() + per_band * self.bands_hz.len()
+    }
+}
+
+/// Where line `line`'s (0-based) catenary tension deficit sits in the features
+/// `config` takes (`None` without the catenary features).
+pub fn catenary_deficit_index(config: &FeatureConfig, line: usize) -> Option<usize> {
+    (config.quasi_static && config.catenary).then(|| line * config.line_block() + QUASI_STATIC)
+}
+
+/// Where line `line`'s (0-based) catenary stiffness loss sits in the features
+/// `config` takes (`None` without the catenary features).
+pub fn stiffness_loss_index(config: &FeatureConfig, line: usize) -> Option<usize> {
+    (config.quasi_static && config.catenary).then(|| line * config.line_block() + QUASI_STATIC + 1)
+}
+
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len().max(1) as f64
 }
@@ -207,6 +439,33 @@ pub enum FeatureError {
         seconds: f64,
         /// Seconds needed.
         needed: f64,
+    },
+    /// The identifier references its features to commissioning and got no
+    /// baseline (or a baseline was asked of no records, or of features without the
+    /// quasi-static signature).
+    #[error(
+        "this identifier compares each record with the platform's commissioning records (intact lines, the same instruments): give at least one"
+    )]
+    NoCommissioning,
+    /// The features include the catenary deficit and the line has no catenary (an
+    /// identifier's geometry from a spec without line data), or the catenary solves
+    /// for none of the record's positions.
+    #[error("line {line}: no intact catenary for the fairlead's positions in this record")]
+    NoCatenary {
+        /// Which line (1-based).
+        line: usize,
+    },
+    /// A baseline of other lines, or of no records.
+    #[error(
+        "the baseline has {lines} lines from {records} records; the identifier needs {needed} lines from at least one"
+    )]
+    Baseline {
+        /// Lines in the baseline.
+        lines: usize,
+        /// Records it averages.
+        records: usize,
+        /// Lines the identifier has.
+        needed: usize,
     },
 }
 
@@ -286,7 +545,11 @@ mod tests {
             length_m: 835.5,
         })
         .unwrap();
-        let config = FeatureConfig::default();
+        // A linear spring has no catenary.
+        let config = FeatureConfig {
+            catenary: false,
+            ..FeatureConfig::default()
+        };
         let channels: Vec<&[f32]> = vec![&surge, &zero, &heave, &zero, &zero, &zero, &t2];
         let f = config.features(&channels, dt, &[line2]).unwrap();
         assert_eq!(f.len(), config.names(1).len());
@@ -318,10 +581,139 @@ mod tests {
         // response wherever the two motions are correlated within the band.
         let siso = FeatureConfig {
             transfer: Transfer::Siso,
-            ..FeatureConfig::default()
+            ..config.clone()
         };
         let g = siso.features(&channels, dt, &[line2]).unwrap();
         assert_eq!(g.len(), siso.names(1).len());
+    }
+
+    /// OC4 line 2 (anchor straight astern) with its catenary.
+    fn oc4_line_2_with_catenary() -> LineGeometry {
+        use sim::model::ModelFile as _;
+        let spec = proto::model::ModelSpec::oc4();
+        LineGeometry::of_model(&spec).unwrap()[1]
+    }
+
+    /// A record of line 2 whose platform surges slowly about `mean_m` (d₂ = surge) and
+    /// whose tension is `tension(position)` at each sample.
+    fn quasi_static_record(
+        line: &LineGeometry,
+        mean_m: f64,
+        tension: impl Fn([f64; 3]) -> f64,
+    ) -> Vec<Vec<f32>> {
+        let dt = 0.05;
+        let n = 18_001;
+        let surge: Vec<f32> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (mean_m
+                    + 1.5 * (std::f64::consts::TAU * 0.009 * t).sin()
+                    + 0.3 * (std::f64::consts::TAU * 0.1 * t).sin()) as f32
+            })
+            .collect();
+        let t2: Vec<f32> = surge
+            .iter()
+            .map(|s| {
+                let f = line.fairlead_m;
+                tension([f[0] + f64::from(*s), f[1], f[2]]) as f32
+            })
+            .collect();
+        let zero = vec![0.0f32; n];
+        vec![
+            surge,
+            zero.clone(),
+            zero.clone(),
+            zero.clone(),
+            zero.clone(),
+            zero.clone(),
+            t2,
+        ]
+    }
+
+    #[test]
+    fn the_catenary_signature_reads_an_intact_line_as_intact_and_a_weak_one_by_its_stiffness() {
+        let line = oc4_line_2_with_catenary();
+        let catenary = line.catenary.unwrap();
+        let config = FeatureConfig::default();
+        let features = |r: &[Vec<f32>]| {
+            let channels: Vec<&[f32]> = r.iter().map(Vec::as_slice).collect();
+            config.features(&channels, 0.05, &[line]).unwrap()
+        };
+        let (deficit, loss) = (QUASI_STATIC, QUASI_STATIC + 1);
+        // A line whose tension is the intact catenary's at every position: no deficit
+        // and no stiffness loss, to the 10 s blocks' averaging of a curve (the
+        // tension's mean over a block exceeds the tension at the mean position by
+        // ½ T'' σ²: the stiffness grows by ≈ 5 kN/m per metre of offset, and the
+        // 0.3 m wave-frequency motion has σ² = 0.045 m², so ≈ 0.11 kN) and the f32
+        // storage of 1 MN (0.06 N).
+        let intact = features(&quasi_static_record(&line, 0.0, |p| {
+            catenary.tension_n(p).unwrap()
+        }));
+        assert!(
+            intact[deficit].abs() < 0.2,
+            "deficit {} kN",
+            intact[deficit]
+        );
+        // At this position the tension moves ≈ 43 kN per unit of ln EA: the 0.11 kN
+        // reads as a stiffness 0.003 higher.
+        assert!(intact[loss].abs() < 5e-3, "loss {}", intact[loss]);
+        // Half the stiffness (r = 0.5): ln 2, whatever the mean offset.
+        for mean_m in [-3.0, 0.0, 4.0] {
+            let weak = IntactCatenary {
+                ea_n: 0.5 * catenary.ea_n,
+                ..catenary
+            };
+            let f = features(&quasi_static_record(&line, mean_m, |p| {
+                weak.tension_n(p).unwrap()
+            }));
+            assert!(
+                (f[loss] - std::f64::consts::LN_2).abs() < 5e-3,
+                "offset {mean_m} m: loss {} for ln 2",
+                f[loss]
+            );
+            // Weaker at the same position: below the intact catenary.
+            assert!(
+                f[deficit] < -1.0,
+                "offset {mean_m} m: deficit {} kN",
+                f[deficit]
+            );
+        }
+    }
+
+    #[test]
+    fn a_load_cells_offset_taken_off_by_the_baseline_leaves_the_features_as_without_it() {
+        let line = oc4_line_2_with_catenary();
+        let catenary = line.catenary.unwrap();
+        let config = FeatureConfig::default();
+        let offset_n = 15e3;
+        let exact = quasi_static_record(&line, 1.0, |p| catenary.tension_n(p).unwrap());
+        let biased = quasi_static_record(&line, 1.0, |p| catenary.tension_n(p).unwrap() + offset_n);
+        fn view(r: &[Vec<f32>]) -> Vec<&[f32]> {
+            r.iter().map(Vec::as_slice).collect()
+        }
+        let plain = config.features(&view(&exact), 0.05, &[line]).unwrap();
+        let baseline = Baseline {
+            records: 1,
+            tension_offset_kn: vec![offset_n / N_PER_KN],
+        };
+        let corrected = config
+            .features_against(&view(&biased), 0.05, &[line], Some(&baseline))
+            .unwrap();
+        assert_eq!(plain.len(), corrected.len());
+        for (k, (a, b)) in plain.iter().zip(&corrected).enumerate() {
+            // f32 storage of ~1 MN: 0.06 N per sample, far below a kN and a 1e-4 gain.
+            assert!(
+                (a - b).abs() < 1e-3 * a.abs().max(1.0),
+                "feature {k}: {a} vs {b}"
+            );
+        }
+        // Uncorrected, the offset reads as a stiffer line.
+        let uncorrected = config.features(&view(&biased), 0.05, &[line]).unwrap();
+        assert!(
+            uncorrected[QUASI_STATIC + 1] < -0.01,
+            "{}",
+            uncorrected[QUASI_STATIC + 1]
+        );
     }
 
     #[test]

@@ -27,7 +27,10 @@ pub use proto::identification::{
     RELIABILITY_LEVELS, Target, Verdict, Z90,
 };
 
-use super::features::{FeatureConfig, FeatureError, LineGeometry, RecordFeatures};
+use super::features::{
+    Baseline, FeatureConfig, FeatureError, LineGeometry, RecordFeatures, catenary_deficit_index,
+    stiffness_loss_index,
+};
 use super::gp::{Gp, GpError, Hyper};
 use crate::model::OUTPUTS;
 
@@ -54,7 +57,26 @@ pub struct LineModel {
     pub std: f64,
     /// Conformal factor: the interval is `μ ± interval_scale·σ`.
     pub interval_scale: f64,
+    /// The feature whose physics estimate is the GP's prior mean (the line's
+    /// catenary stiffness loss): the GP models what the catenary leaves over, and far
+    /// from its data falls back on the physics rather than on the training mean.
+    /// Files written before it have none (prior mean zero).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior_feature: Option<usize>,
 }
+
+/// The prior mean on the regression scale from raw features `raw`: the reduction
+/// that the catenary stiffness loss `raw[index]` stands for (0 without one).
+fn prior_mean(config: &PhysicsConfig, index: Option<usize>, raw: &[f64]) -> f64 {
+    index.map_or(0.0, |k| {
+        let percent = 100.0 * (1.0 - (-raw[k]).exp());
+        config.target.forward(percent.min(MAX_PRIOR_PERCENT))
+    })
+}
+
+/// The largest reduction a prior mean stands for [%]: the design's range ends at 90,
+/// and the log-stiffness scale is infinite at 100.
+const MAX_PRIOR_PERCENT: f64 = 99.0;
 
 /// A trained identifier on disk.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,6 +132,80 @@ pub enum PhysicsError {
     Invalid(String),
 }
 
+/// Records to train or calibrate on: channels in the trace layout, reductions [%],
+/// and for an identifier referenced to commissioning each record's platform's
+/// [`Baseline`].
+#[derive(Debug, Clone, Copy)]
+pub struct Records<'a> {
+    /// Each record's channels.
+    pub channels: &'a [Vec<&'a [f32]>],
+    /// Each record's platform's baseline, where the identifier needs them.
+    pub baselines: Option<&'a [Baseline]>,
+    /// Each record's reductions of lines 1–3 [%].
+    pub labels: &'a [[f32; OUTPUTS]],
+}
+
+/// A record's features as `config` takes them: corrected by `baseline` when
+/// `config.commissioning` is set (an error without one, or with one of other lines).
+fn record_features(
+    config: &FeatureConfig,
+    channels: &[&[f32]],
+    baseline: Option<&Baseline>,
+    dt_s: f64,
+    lines: &[LineGeometry],
+) -> Result<Vec<f64>, FeatureError> {
+    if !config.commissioning {
+        return config.features(channels, dt_s, lines);
+    }
+    let baseline = baseline.ok_or(FeatureError::NoCommissioning)?;
+    if baseline.tension_offset_kn.len() != lines.len() || baseline.records == 0 {
+        return Err(FeatureError::Baseline {
+            lines: baseline.tension_offset_kn.len(),
+            records: baseline.records,
+            needed: lines.len(),
+        });
+    }
+    config.features_against(channels, dt_s, lines, Some(baseline))
+}
+
+/// A platform's baseline from its commissioning records (`records`, each in the
+/// trace layout at `dt_s`; intact lines, the instruments it keeps): per line the mean
+/// deficit of the measured tension below the intact catenary at the measured
+/// fairlead positions. For an intact line that deficit is the load cell's offset, the
+/// tension the position reference's offset stands for, and a share of the sea's
+/// (the mean of the dynamic tension, about 2 kN in the field envelope's seas, which
+/// averaging several commissioning seas steadies).
+///
+/// # Errors
+/// No records, a record without features, features without the catenary.
+pub fn baseline(
+    config: &FeatureConfig,
+    records: &[Vec<&[f32]>],
+    dt_s: f64,
+    lines: &[LineGeometry],
+) -> Result<Baseline, FeatureError> {
+    let indices: Option<Vec<usize>> = (0..lines.len())
+        .map(|i| catenary_deficit_index(config, i))
+        .collect();
+    let (Some(indices), false) = (indices, records.is_empty()) else {
+        return Err(FeatureError::NoCommissioning);
+    };
+    let deficits = records
+        .par_iter()
+        .map(|r| {
+            let f = config.features(r, dt_s, lines)?;
+            Ok(indices.iter().map(|&k| f[k]).collect::<Vec<f64>>())
+        })
+        .collect::<Result<Vec<_>, FeatureError>>()?;
+    let n = deficits.len() as f64;
+    Ok(Baseline {
+        records: deficits.len(),
+        tension_offset_kn: (0..lines.len())
+            .map(|i| deficits.iter().map(|d| d[i]).sum::<f64>() / n)
+            .collect(),
+    })
+}
+
 /// A trained identifier, ready to predict.
 pub struct Identifier {
     file: IdentifierFile,
@@ -156,19 +252,32 @@ fn mahalanobis2(precision: &[f64], x: &[f64]) -> f64 {
 }
 
 impl Identifier {
-    /// The features of every record of `channels_of` (one closure call per record).
+    /// The features of every record of `records`, corrected by its platform's
+    /// baseline where `config.commissioning` says so.
     fn features_of(
         config: &FeatureConfig,
-        records: &[Vec<&[f32]>],
+        records: &Records<'_>,
         dt_s: f64,
         lines: &[LineGeometry],
     ) -> Result<Vec<Vec<f64>>, PhysicsError> {
+        if config.commissioning
+            && records
+                .baselines
+                .is_none_or(|c| c.len() != records.channels.len())
+        {
+            return Err(PhysicsError::Invalid(format!(
+                "an identifier referenced to commissioning needs a platform baseline \
+                 with each of the {} records",
+                records.channels.len()
+            )));
+        }
         records
+            .channels
             .par_iter()
             .enumerate()
             .map(|(index, ch)| {
-                config
-                    .features(ch, dt_s, lines)
+                let baseline = records.baselines.map(|b| &b[index]);
+                record_features(config, ch, baseline, dt_s, lines)
                     .map_err(|source| PhysicsError::Features { index, source })
             })
             .collect()
@@ -184,8 +293,26 @@ impl Identifier {
         config: &PhysicsConfig,
         lines: &[LineGeometry],
         dt_s: f64,
-        train: (&[Vec<&[f32]>], &[[f32; OUTPUTS]]),
-        calibration: (&[Vec<&[f32]>], &[[f32; OUTPUTS]]),
+        train: &Records<'_>,
+        calibration: &Records<'_>,
+    ) -> Result<Self, PhysicsError> {
+        let mut identifier = Self::train(config, lines, dt_s, train)?;
+        identifier.calibrate(calibration)?;
+        Ok(identifier)
+    }
+
+    /// Trains the GPs on `train` records: an identifier whose intervals are the GPs'
+    /// own `μ ± z₉₀σ` until [`Self::calibrate`] rescales them (and sets the
+    /// out-of-distribution threshold). An identifier referenced to commissioning
+    /// needs training to estimate the calibration platforms' baselines with.
+    ///
+    /// # Errors
+    /// Records without features, a GP that cannot be fitted, fewer than 2 records.
+    pub fn train(
+        config: &PhysicsConfig,
+        lines: &[LineGeometry],
+        dt_s: f64,
+        train: &Records<'_>,
     ) -> Result<Self, PhysicsError> {
         if lines.len() != OUTPUTS {
             return Err(PhysicsError::Invalid(format!(
@@ -193,14 +320,16 @@ impl Identifier {
                 lines.len()
             )));
         }
-        if train.0.len() < 2 || calibration.0.is_empty() {
+        if train.channels.len() < 2 {
             return Err(PhysicsError::Invalid(format!(
-                "{} training and {} calibration records: need at least 2 and 1",
-                train.0.len(),
-                calibration.0.len()
+                "{} training records: need at least 2",
+                train.channels.len()
             )));
         }
-        let raw = Self::features_of(&config.features, train.0, dt_s, lines)?;
+        if train.labels.len() != train.channels.len() {
+            return Err(PhysicsError::Invalid("a label per record is needed".into()));
+        }
+        let raw = Self::features_of(&config.features, train, dt_s, lines)?;
         let p = raw[0].len();
         let n = raw.len();
         let mut mean = vec![0.0; p];
@@ -226,10 +355,14 @@ impl Identifier {
         let fitted: Vec<Result<(LineModel, Gp), PhysicsError>> = (0..OUTPUTS)
             .into_par_iter()
             .map(|l| {
+                let prior = stiffness_loss_index(&config.features, l);
                 let targets: Vec<f64> = train
-                    .1
+                    .labels
                     .iter()
-                    .map(|y| config.target.forward(f64::from(y[l])))
+                    .zip(&raw)
+                    .map(|(y, r)| {
+                        config.target.forward(f64::from(y[l])) - prior_mean(config, prior, r)
+                    })
                     .collect();
                 let tm = targets.iter().sum::<f64>() / n as f64;
                 let ts = (targets.iter().map(|t| (t - tm).powi(2)).sum::<f64>() / n as f64)
@@ -247,12 +380,13 @@ impl Identifier {
                         mean: tm,
                         std: ts,
                         interval_scale: Z90,
+                        prior_feature: prior,
                     },
                     gp,
                 ))
             })
             .collect();
-        let (mut line_models, gps): (Vec<LineModel>, Vec<Gp>) = fitted
+        let (line_models, gps): (Vec<LineModel>, Vec<Gp>) = fitted
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?
             .into_iter()
@@ -275,33 +409,57 @@ impl Identifier {
         }
         let precision = spd_inverse(&cov, p)
             .ok_or_else(|| PhysicsError::Invalid("the feature covariance is singular".into()))?;
-        let mut identifier = Self {
+        Ok(Self {
             file: IdentifierFile {
                 format: FORMAT.into(),
                 config: config.clone(),
                 lines: lines.to_vec(),
                 dt_s,
-                record_samples: train.0[0].iter().map(|c| c.len()).min().unwrap_or(0),
+                record_samples: train.channels[0].iter().map(|c| c.len()).min().unwrap_or(0),
                 feature_names: config.features.names(lines.len()),
                 feature_mean: mean,
                 feature_std: std,
                 x,
-                line_models: Vec::new(),
+                line_models,
                 precision,
-                ood_threshold: 1.0,
+                ood_threshold: f64::INFINITY,
             },
             gps,
-        };
-        // Calibration: conformal scale per line and the distance threshold.
-        let cal = Self::features_of(&config.features, calibration.0, dt_s, lines)?;
+        })
+    }
+
+    /// Calibrates the intervals (a conformal scale per line) and the
+    /// out-of-distribution threshold on `calibration`: records of damage states
+    /// training never saw, with their platforms' baselines where the identifier is
+    /// referenced to commissioning.
+    ///
+    /// # Errors
+    /// No records, labels or baselines missing, records without features.
+    pub fn calibrate(&mut self, calibration: &Records<'_>) -> Result<(), PhysicsError> {
+        let config = self.file.config.clone();
+        if calibration.channels.is_empty() || calibration.labels.len() != calibration.channels.len()
+        {
+            return Err(PhysicsError::Invalid(format!(
+                "{} calibration records with {} labels: need at least 1, a label each",
+                calibration.channels.len(),
+                calibration.labels.len()
+            )));
+        }
+        let identifier = &mut *self;
+        let lines = identifier.file.lines.clone();
+        let dt_s = identifier.file.dt_s;
+        let mut line_models = std::mem::take(&mut identifier.file.line_models);
+        let cal = Self::features_of(&config.features, calibration, dt_s, &lines)?;
         let standardised: Vec<Vec<f64>> = cal.iter().map(|f| identifier.standardise(f)).collect();
         for (l, model) in line_models.iter_mut().enumerate() {
             let scores: Vec<f64> = standardised
                 .iter()
-                .zip(calibration.1)
-                .map(|(z, y)| {
+                .zip(&cal)
+                .zip(calibration.labels)
+                .map(|((z, r), y)| {
                     let (m, s) = identifier.gps[l].predict(z);
-                    let mu = model.mean + model.std * m;
+                    let mu =
+                        prior_mean(&config, model.prior_feature, r) + model.mean + model.std * m;
                     let sigma = (model.std * s).max(f64::MIN_POSITIVE);
                     (config.target.forward(f64::from(y[l])) - mu).abs() / sigma
                 })
@@ -314,7 +472,7 @@ impl Identifier {
             .collect();
         identifier.file.ood_threshold = conformal_quantile(distances, OOD_QUANTILE);
         identifier.file.line_models = line_models;
-        Ok(identifier)
+        Ok(())
     }
 
     /// An identifier from its file (the GPs re-conditioned on the stored points).
@@ -363,12 +521,34 @@ impl Identifier {
             .collect()
     }
 
-    /// Identifies one record (`channels` in the trace layout).
+    /// Whether it needs the platform's commissioning record beside each record.
+    pub fn needs_commissioning(&self) -> bool {
+        self.file.config.features.commissioning
+    }
+
+    /// A platform's baseline from its commissioning records, as this identifier
+    /// reads records ([`baseline`]).
     ///
     /// # Errors
-    /// A record without features (too short, too few channels).
-    pub fn identify(&self, channels: &[&[f32]], dt_s: f64) -> Result<Identification, FeatureError> {
-        Ok(self.identify_at(channels, dt_s, &[])?.0)
+    /// As [`baseline`].
+    pub fn baseline(&self, records: &[Vec<&[f32]>], dt_s: f64) -> Result<Baseline, FeatureError> {
+        baseline(&self.file.config.features, records, dt_s, &self.file.lines)
+    }
+
+    /// Identifies one record (`channels` in the trace layout); `baseline` is the
+    /// platform's ([`Self::baseline`]), which an identifier referenced to
+    /// commissioning needs (and any other ignores).
+    ///
+    /// # Errors
+    /// A record without features (too short, too few channels), or no baseline
+    /// where one is needed.
+    pub fn identify(
+        &self,
+        channels: &[&[f32]],
+        baseline: Option<&Baseline>,
+        dt_s: f64,
+    ) -> Result<Identification, FeatureError> {
+        Ok(self.identify_at(channels, baseline, dt_s, &[])?.0)
     }
 
     /// Identifies one record, and gives besides its central intervals at each of
@@ -382,14 +562,17 @@ impl Identifier {
     pub fn identify_at(
         &self,
         channels: &[&[f32]],
+        baseline: Option<&Baseline>,
         dt_s: f64,
         levels: &[(f64, f64)],
     ) -> Result<(Identification, Vec<LineIntervals>), FeatureError> {
-        let raw = self
-            .file
-            .config
-            .features
-            .features(channels, dt_s, &self.file.lines)?;
+        let raw = record_features(
+            &self.file.config.features,
+            channels,
+            baseline,
+            dt_s,
+            &self.file.lines,
+        )?;
         let z = self.standardise(&raw);
         let target = self.file.config.target;
         // Per line (μ, σ) on the regression scale, σ such that μ ± z₉₀σ is the
@@ -400,7 +583,9 @@ impl Identifier {
             .zip(&self.file.line_models)
             .map(|(gp, model)| {
                 let (m, s) = gp.predict(&z);
-                let mu = model.mean + model.std * m;
+                let mu = prior_mean(&self.file.config, model.prior_feature, &raw)
+                    + model.mean
+                    + model.std * m;
                 let half = model.interval_scale * model.std * s;
                 (mu, (half / Z90).max(f64::MIN_POSITIVE))
             })
@@ -570,6 +755,9 @@ pub(crate) mod synthetic {
                 extended: true,
                 transfer: super::super::features::Transfer::Mimo,
                 quasi_static: true,
+                commissioning: false,
+                // The synthetic lines are linear springs, not catenaries.
+                catenary: false,
             },
             gp: FitConfig {
                 iterations: 120,
@@ -657,12 +845,21 @@ pub(crate) mod synthetic {
     ) -> Identifier {
         let (records, labels) = set(train.0, train.1, lines);
         let (cal, cal_labels) = set(calibration.0, calibration.1, lines);
+        let (train_views, cal_views) = (views(&records), views(&cal));
         Identifier::fit(
             &config(),
             lines,
             DT_S,
-            (&views(&records), &labels),
-            (&views(&cal), &cal_labels),
+            &Records {
+                channels: &train_views,
+                baselines: None,
+                labels: &labels,
+            },
+            &Records {
+                channels: &cal_views,
+                baselines: None,
+                labels: &cal_labels,
+            },
         )
         .unwrap()
     }
@@ -675,7 +872,7 @@ pub(crate) mod synthetic {
         let mut covered = [0usize; 3];
         let mut abs = [0.0f64; 3];
         for (rec, y) in views(&test).iter().zip(&test_y) {
-            let out = id.identify(rec, DT_S).unwrap();
+            let out = id.identify(rec, None, DT_S).unwrap();
             for l in 0..3 {
                 let truth = f64::from(y[l]);
                 abs[l] += (out.lines[l].percent - truth).abs() / test_y.len() as f64;
@@ -717,7 +914,7 @@ pub(crate) mod synthetic {
             &lines,
         );
         let window_s = SAMPLES as f64 * DT_S;
-        let windows = monitor(&id, &views(&[long])[0], DT_S, window_s, 150.0).unwrap();
+        let windows = monitor(&id, &views(&[long])[0], None, DT_S, window_s, 150.0).unwrap();
         assert_eq!(windows.len(), 25);
         for w in &windows {
             let l1 = &w.identification.lines[0];
@@ -774,8 +971,8 @@ pub(crate) mod synthetic {
                 *v = (1.0e6 + k * d) as f32;
             }
         }
-        let inside = id.identify(&views(&[normal])[0], DT_S).unwrap();
-        let outside = id.identify(&views(&[rough])[0], DT_S).unwrap();
+        let inside = id.identify(&views(&[normal])[0], None, DT_S).unwrap();
+        let outside = id.identify(&views(&[rough])[0], None, DT_S).unwrap();
         assert!(
             outside.ood_score > 5.0 * inside.ood_score.max(0.1),
             "{} vs {}",

@@ -6,10 +6,13 @@
 //! - [`spectra`]: Welch auto- and cross-spectra.
 //! - [`features`]: a record's per-line quasi-static and dynamic signatures.
 //! - [`gp`]: Gaussian-process regression, hyper-parameters by marginal likelihood.
+//! - [`commissioning`]: platforms, their commissioning records and shared
+//!   instrument offsets.
 //! - [`identifier`]: training, calibration, verdict, out-of-distribution signal.
 //! - [`monitor`]: a long record identified window by window, and a line's onset.
 //! - [`run`]: a whole run on a dataset folder.
 
+pub mod commissioning;
 pub mod features;
 pub mod gp;
 pub mod identifier;

@@ -10,6 +10,10 @@
 //! window that a change cuts in two is no stationary record, and says so (in the tests
 //! its score is thousands of times the threshold), so the onset is the first clean
 //! window that holds the damaged platform — one starting within a step of the change.
+//!
+//! An identifier referenced to commissioning compares every window with the
+//! platform's baseline; without one given, the record's first window is taken as its
+//! commissioning record (the record then has to start from the intact platform).
 
 use super::features::FeatureError;
 use super::identifier::Identifier;
@@ -48,7 +52,9 @@ pub enum MonitorError {
 }
 
 /// Identifies every window of `window_s` seconds, `step_s` apart, of a record
-/// (`channels` in the trace layout at `dt_s`).
+/// (`channels` in the trace layout at `dt_s`), each against the platform's `baseline`
+/// where the identifier is referenced to commissioning (default: the baseline of the
+/// record's first window).
 ///
 /// # Errors
 /// A window or step that is not positive, a record shorter than one window, a window
@@ -56,6 +62,7 @@ pub enum MonitorError {
 pub fn monitor(
     identifier: &Identifier,
     channels: &[&[f32]],
+    baseline: Option<&super::features::Baseline>,
     dt_s: f64,
     window_s: f64,
     step_s: f64,
@@ -76,13 +83,25 @@ pub fn monitor(
         )));
     }
     let starts: Vec<usize> = (0..=samples - window).step_by(step).collect();
+    let first: Vec<&[f32]> = channels.iter().map(|c| &c[..window]).collect();
+    let own =
+        match (identifier.needs_commissioning(), baseline) {
+            (true, None) => Some(identifier.baseline(&[first], dt_s).map_err(|source| {
+                MonitorError::Features {
+                    start_s: 0.0,
+                    source,
+                }
+            })?),
+            _ => None,
+        };
+    let baseline = own.as_ref().or(baseline);
     starts
         .par_iter()
         .map(|&start| {
             let view: Vec<&[f32]> = channels.iter().map(|c| &c[start..start + window]).collect();
             let start_s = start as f64 * dt_s;
             identifier
-                .identify(&view, dt_s)
+                .identify(&view, baseline, dt_s)
                 .map(|identification| WindowIdentification {
                     start_s,
                     end_s: (start + window) as f64 * dt_s,

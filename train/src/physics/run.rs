@@ -8,12 +8,18 @@
 //! RUN/metrics.json      RunMetrics: calibration set as `validation`, LHS as `test_lhs`
 //! RUN/predictions.json  per LHS case: truth, prediction, interval, verdict (CasePrediction)
 //! ```
+//!
+//! An identifier referenced to commissioning is run on [`Platforms`]: the records
+//! as simulated, each read here with its platform's instruments beside its
+//! commissioning record ([`super::commissioning`]).
 
 use std::path::Path;
 
-use super::features::LineGeometry;
+use super::commissioning::{Commissioning, Pool};
+use super::features::{Baseline, FeatureConfig, LineGeometry};
 use super::identifier::{
     Identifier, LineIntervals, NOMINAL_COVERAGE, PhysicsConfig, PhysicsError, RELIABILITY_LEVELS,
+    Records,
 };
 use crate::artifacts::{ArtifactError, write_json};
 use crate::data::Dataset;
@@ -44,6 +50,106 @@ fn channels(data: &Dataset, i: usize) -> Vec<&[f32]> {
     data.examples[i].input.chunks(data.samples).collect()
 }
 
+/// Platforms for an identifier referenced to commissioning: the dataset's records are
+/// as simulated, and each is read with its platform's instruments beside the
+/// commissioning record it is paired with.
+#[derive(Debug, Clone, Copy)]
+pub struct Platforms<'a> {
+    /// The intact records platforms are commissioned with.
+    pub commissioning: &'a Commissioning,
+    /// The instruments (`None`: perfect).
+    pub sensor: Option<&'a proto::sensor::SensorModel>,
+    /// The instruments' seed.
+    pub sensor_seed: u64,
+    /// Commissioning records per platform (its baseline averages them).
+    pub records_per_platform: usize,
+}
+
+/// Records of a set as the identifier reads them: the dataset's own, or (for
+/// platforms) each re-read by its platform's instruments, with its baseline.
+enum SetRecords<'a> {
+    /// The dataset's records, as they are.
+    Dataset(&'a Dataset, Vec<usize>),
+    /// Each record, as its platform's instruments read it, and the platform's
+    /// baseline from its commissioning records.
+    Paired(Vec<(proto::Trace, Baseline)>),
+}
+
+impl<'a> SetRecords<'a> {
+    /// The records of `ids`; with platforms, each read by its platform's
+    /// instruments and given the baseline of commissioning records of `pool`.
+    fn of(
+        data: &'a Dataset,
+        cases: &[DatasetCase],
+        ids: &[usize],
+        platforms: Option<(&Platforms<'_>, Pool)>,
+        features: (&FeatureConfig, &[LineGeometry]),
+    ) -> Result<Self, PhysicsError> {
+        use rayon::prelude::*;
+        let Some((p, pool)) = platforms else {
+            return Ok(Self::Dataset(data, ids.to_vec()));
+        };
+        ids.par_iter()
+            .map(|&i| {
+                let case = &cases[i];
+                let platform = (case.kind, case.index);
+                let ks =
+                    p.commissioning
+                        .pick(pool, p.sensor_seed, platform, p.records_per_platform);
+                let record = proto::Trace {
+                    dt_s: data.dt_s,
+                    channels: channels(data, i).into_iter().map(<[f32]>::to_vec).collect(),
+                };
+                let (measured, commissioned) =
+                    p.commissioning
+                        .measure(p.sensor, p.sensor_seed, &record, platform, &ks);
+                let views: Vec<Vec<&[f32]>> = commissioned
+                    .iter()
+                    .map(|t| t.channels.iter().map(Vec::as_slice).collect())
+                    .collect();
+                let baseline =
+                    super::identifier::baseline(features.0, &views, data.dt_s, features.1)
+                        .map_err(|source| PhysicsError::Features { index: i, source })?;
+                Ok((measured, baseline))
+            })
+            .collect::<Result<_, _>>()
+            .map(Self::Paired)
+    }
+
+    /// Every record's channels, and the platforms' baselines where paired.
+    fn views(&self) -> (Vec<Vec<&[f32]>>, Option<Vec<Baseline>>) {
+        fn of(t: &proto::Trace) -> Vec<&[f32]> {
+            t.channels.iter().map(Vec::as_slice).collect()
+        }
+        match self {
+            Self::Dataset(data, ids) => (ids.iter().map(|&i| channels(data, i)).collect(), None),
+            Self::Paired(pairs) => (
+                pairs.iter().map(|(r, _)| of(r)).collect(),
+                Some(pairs.iter().map(|(_, b)| b.clone()).collect()),
+            ),
+        }
+    }
+}
+
+/// What a run trains on and how.
+#[derive(Debug, Clone, Copy)]
+pub struct RunInputs<'a> {
+    /// The records (as simulated where `platforms` is given, else as measured).
+    pub data: &'a Dataset,
+    /// Their cases, in the dataset's order.
+    pub cases: &'a [DatasetCase],
+    /// The identifier's configuration.
+    pub config: &'a PhysicsConfig,
+    /// The lines' geometry.
+    pub lines: &'a [LineGeometry],
+    /// At least this many held-out cases calibrate.
+    pub calibration: usize,
+    /// Seed of the calibration split.
+    pub seed: u64,
+    /// For an identifier referenced to commissioning, the platforms.
+    pub platforms: Option<Platforms<'a>>,
+}
+
 /// Trains on the grid cases, calibrates on at least `calibration` held-out cases
 /// (whole damage states, seeded; LHS states or grid states as `config.calibrate_on`
 /// says), tests on the LHS cases that did not calibrate, and writes `out`.
@@ -52,14 +158,26 @@ fn channels(data: &Dataset, i: usize) -> Vec<&[f32]> {
 /// Too few cases to split, records without features, a GP that cannot be fitted,
 /// files.
 pub fn run(
-    data: &Dataset,
-    cases: &[DatasetCase],
-    config: &PhysicsConfig,
-    lines: &[LineGeometry],
-    calibration: usize,
-    seed: u64,
+    inputs: &RunInputs<'_>,
     out: &Path,
 ) -> Result<(Identifier, RunMetrics, Vec<CasePrediction>), PhysicsRunError> {
+    let RunInputs {
+        data,
+        cases,
+        config,
+        lines,
+        calibration,
+        seed,
+        platforms,
+    } = *inputs;
+    if config.features.commissioning != platforms.is_some() {
+        return Err(PhysicsError::Invalid(format!(
+            "features.commissioning is {} but {} commissioning records were given",
+            config.features.commissioning,
+            if platforms.is_some() { "" } else { "no" }
+        ))
+        .into());
+    }
     let crate::run::Split {
         train,
         held_out: cal,
@@ -69,24 +187,40 @@ pub fn run(
         CalibrationSet::Grid => crate::run::split(data, cases, calibration, seed),
     }
     .map_err(|e| PhysicsError::Invalid(format!("calibration split: {e}")))?;
-    let views = |ids: &[usize]| ids.iter().map(|&i| channels(data, i)).collect::<Vec<_>>();
-    let identifier = Identifier::fit(
-        config,
-        lines,
-        data.dt_s,
-        (&views(&train), &data.labels(&train)),
-        (&views(&cal), &data.labels(&cal)),
-    )?;
+    let fit_platforms = platforms.as_ref().map(|p| (p, Pool::Fit));
+    let features = (&config.features, lines);
+    let identifier = {
+        let train_records = SetRecords::of(data, cases, &train, fit_platforms, features)?;
+        let cal_records = SetRecords::of(data, cases, &cal, fit_platforms, features)?;
+        let (train_views, train_baselines) = train_records.views();
+        let (cal_views, cal_baselines) = cal_records.views();
+        Identifier::fit(
+            config,
+            lines,
+            data.dt_s,
+            &Records {
+                channels: &train_views,
+                baselines: train_baselines.as_deref(),
+                labels: &data.labels(&train),
+            },
+            &Records {
+                channels: &cal_views,
+                baselines: cal_baselines.as_deref(),
+                labels: &data.labels(&cal),
+            },
+        )?
+    };
     std::fs::create_dir_all(out).map_err(|source| ArtifactError::Io {
         path: out.to_path_buf(),
         source,
     })?;
     write_json(&out.join(IDENTIFIER_FILE), identifier.file())?;
-    let (validation, _) = evaluate(&identifier, data, cases, &cal)?;
+    let (validation, _) = evaluate(&identifier, data, cases, &cal, fit_platforms)?;
     let (test_lhs, predictions) = if lhs.is_empty() {
         (None, Vec::new())
     } else {
-        let (m, p) = evaluate(&identifier, data, cases, &lhs)?;
+        let test_platforms = platforms.as_ref().map(|p| (p, Pool::Test));
+        let (m, p) = evaluate(&identifier, data, cases, &lhs, test_platforms)?;
         (Some(m), p)
     };
     let seas: Option<Vec<_>> = lhs
@@ -110,9 +244,10 @@ pub fn run(
     Ok((identifier, summary, predictions))
 }
 
-/// Scores `identifier` on cases `ids`: the regression and detection metrics of the
-/// point predictions, the intervals' coverage and width, the reliability diagram, the
-/// share flagged out of distribution; one [`CasePrediction`] (with its
+/// Scores `identifier` on cases `ids` (for platforms, each paired with a
+/// commissioning record of the pool given): the regression and detection metrics of
+/// the point predictions, the intervals' coverage and width, the reliability diagram,
+/// the share flagged out of distribution; one [`CasePrediction`] (with its
 /// identification) per case in `ids` order.
 ///
 /// # Errors
@@ -122,13 +257,25 @@ pub fn evaluate(
     data: &Dataset,
     cases: &[DatasetCase],
     ids: &[usize],
+    platforms: Option<(&Platforms<'_>, Pool)>,
 ) -> Result<(Metrics, Vec<CasePrediction>), PhysicsError> {
     use rayon::prelude::*;
+    let file = identifier.file();
+    let records = SetRecords::of(
+        data,
+        cases,
+        ids,
+        platforms,
+        (&file.config.features, &file.lines),
+    )?;
+    let (views, baselines) = records.views();
     let scored: Vec<(CasePrediction, Vec<LineIntervals>)> = ids
         .par_iter()
-        .map(|&i| {
+        .enumerate()
+        .map(|(k, &i)| {
+            let baseline = baselines.as_ref().map(|b| &b[k]);
             let (identification, intervals) = identifier
-                .identify_at(&channels(data, i), data.dt_s, &RELIABILITY_LEVELS)
+                .identify_at(&views[k], baseline, data.dt_s, &RELIABILITY_LEVELS)
                 .map_err(|source| PhysicsError::Features { index: i, source })?;
             let predicted_percent = std::array::from_fn(|l| identification.lines[l].percent as f32);
             Ok((
@@ -236,6 +383,16 @@ mod tests {
     /// seas each, and 40 random LHS states.
     fn campaign() -> (Dataset, Vec<DatasetCase>) {
         let lines = oc4_lines();
+        campaign_of(|rng, r| proto::Trace {
+            dt_s: DT_S,
+            channels: record(rng, r, &lines),
+        })
+    }
+
+    /// The campaign's design, each record made by `make` from reductions [%].
+    fn campaign_of(
+        mut make: impl FnMut(&mut ChaCha8Rng, [f32; 3]) -> proto::Trace,
+    ) -> (Dataset, Vec<DatasetCase>) {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut labels: Vec<(proto::CaseKind, [f32; 3])> = Vec::new();
         for a in LEVELS {
@@ -253,13 +410,7 @@ mod tests {
                 std::array::from_fn(|_| 90.0 * rng.random::<f32>()),
             ));
         }
-        let traces: Vec<proto::Trace> = labels
-            .iter()
-            .map(|(_, r)| proto::Trace {
-                dt_s: DT_S,
-                channels: record(&mut rng, *r, &lines),
-            })
-            .collect();
+        let traces: Vec<proto::Trace> = labels.iter().map(|(_, r)| make(&mut rng, *r)).collect();
         let fractions: Vec<[f64; 3]> = labels
             .iter()
             .map(|(_, r)| r.map(|v| f64::from(v) / 100.0))
@@ -286,10 +437,18 @@ mod tests {
         let (data, cases) = campaign();
         let out = std::env::temp_dir().join(format!("moorfarm-physics-run-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&out);
-        let grid = LEVELS.len().pow(3) * REPLICATES;
-        let _ = grid;
-        let (identifier, metrics, predictions) =
-            run(&data, &cases, &config(), &oc4_lines(), LHS / 2, 5, &out).unwrap();
+        let config = config();
+        let lines = oc4_lines();
+        let inputs = RunInputs {
+            data: &data,
+            cases: &cases,
+            config: &config,
+            lines: &lines,
+            calibration: LHS / 2,
+            seed: 5,
+            platforms: None,
+        };
+        let (identifier, metrics, predictions) = run(&inputs, &out).unwrap();
         // Every LHS case that did not calibrate scored, with its identification.
         assert_eq!(predictions.len(), LHS / 2);
         assert!(predictions.iter().all(|p| p.identification.is_some()));
@@ -328,15 +487,180 @@ mod tests {
         let lhs0 = (0..cases.len())
             .find(|&i| cases[i].id == predictions[0].id)
             .unwrap();
-        let again = reloaded.identify(&channels(&data, lhs0), DT_S).unwrap();
+        let again = reloaded
+            .identify(&channels(&data, lhs0), None, DT_S)
+            .unwrap();
         assert_eq!(Some(&again), predictions[0].identification.as_ref());
         assert_eq!(
-            identifier.identify(&channels(&data, lhs0), DT_S).unwrap(),
+            identifier
+                .identify(&channels(&data, lhs0), None, DT_S)
+                .unwrap(),
             again
         );
         let stored: Vec<CasePrediction> =
             crate::artifacts::read_json(&out.join("predictions.json")).unwrap();
         assert_eq!(stored, predictions);
         let _ = std::fs::remove_dir_all(&out);
+    }
+
+    /// A record of the OC4 lines as quasi-static catenaries of stiffness `EA(1 − r)`:
+    /// the platform drifts slowly about a random mean offset and moves at wave
+    /// frequency in a random sea; each line's tension is its catenary's at its
+    /// fairlead.
+    fn catenary_record(rng: &mut ChaCha8Rng, r: [f32; 3], lines: &[LineGeometry]) -> proto::Trace {
+        const SAMPLES: usize = 2400;
+        let mean = [
+            6.0 * (rng.random::<f64>() - 0.5),
+            6.0 * (rng.random::<f64>() - 0.5),
+        ];
+        let slow: Vec<(f64, f64, f64)> = (0..4)
+            .map(|k| {
+                let f = 0.006 + 0.004 * f64::from(k);
+                (
+                    f,
+                    rng.random::<f64>() * std::f64::consts::TAU,
+                    0.4 + rng.random::<f64>(),
+                )
+            })
+            .collect();
+        let waves: Vec<(f64, f64, f64)> = (0..6)
+            .map(|k| {
+                let f = 0.07 + 0.02 * f64::from(k);
+                (
+                    f,
+                    rng.random::<f64>() * std::f64::consts::TAU,
+                    0.1 + 0.2 * rng.random::<f64>(),
+                )
+            })
+            .collect();
+        let weak: Vec<super::super::features::IntactCatenary> = lines
+            .iter()
+            .zip(r)
+            .map(|(l, r)| {
+                let c = l.catenary.unwrap();
+                super::super::features::IntactCatenary {
+                    ea_n: c.ea_n * (1.0 - f64::from(r) / 100.0),
+                    ..c
+                }
+            })
+            .collect();
+        let mut channels: Vec<Vec<f32>> = (0..9).map(|_| Vec::with_capacity(SAMPLES)).collect();
+        for s in 0..SAMPLES {
+            let t = s as f64 * DT_S;
+            let motion = |phase: f64| {
+                slow.iter()
+                    .chain(&waves)
+                    .map(|(f, p, a)| a * (std::f64::consts::TAU * f * t + p + phase).sin())
+                    .sum::<f64>()
+            };
+            let x = [mean[0] + motion(0.0), mean[1] + motion(1.3), 0.0];
+            for (c, v) in x.iter().enumerate() {
+                channels[c].push(*v as f32);
+            }
+            for c in 3..6 {
+                channels[c].push(0.0);
+            }
+            for (i, (line, catenary)) in lines.iter().zip(&weak).enumerate() {
+                let f = line.fairlead_m;
+                let tension = catenary
+                    .tension_n([f[0] + x[0], f[1] + x[1], f[2]])
+                    .unwrap();
+                channels[6 + i].push(tension as f32);
+            }
+        }
+        proto::Trace {
+            dt_s: DT_S,
+            channels,
+        }
+    }
+
+    #[test]
+    fn commissioning_takes_the_load_cells_offsets_off_a_platforms_records() {
+        use sim::model::ModelFile as _;
+        let lines = LineGeometry::of_model(&proto::model::ModelSpec::oc4()).unwrap();
+        let (truth, cases) = campaign_of(|rng, r| catenary_record(rng, r, &lines));
+        let mut rng = ChaCha8Rng::seed_from_u64(99);
+        let commissioning = Commissioning {
+            traces: (0..12)
+                .map(|_| catenary_record(&mut rng, [0.0; 3], &lines))
+                .collect(),
+        };
+        // Load cells 1 % off (1σ, about 10 kN: the tension a 20 % stiffness loss
+        // takes off at a fixed position) and 2 % noise; no other instrument error.
+        let sensor = proto::sensor::SensorModel {
+            noise_fraction: 0.02,
+            tension_bias_fraction: 0.01,
+            ..proto::sensor::SensorModel::perfect()
+        };
+        let mut config = config();
+        config.features.catenary = true;
+        let out =
+            std::env::temp_dir().join(format!("moorfarm-commissioning-run-{}", std::process::id()));
+        let mae = |m: &RunMetrics| {
+            let t = m.test_lhs.as_ref().unwrap();
+            t.lines.iter().map(|l| l.mae).sum::<f64>() / 3.0
+        };
+        // Each record through its own instruments, no commissioning.
+        let measured: Vec<proto::Trace> = cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let t = proto::Trace {
+                    dt_s: DT_S,
+                    channels: channels(&truth, i)
+                        .into_iter()
+                        .map(<[f32]>::to_vec)
+                        .collect(),
+                };
+                proto::sensor::measured(Some(&sensor), 3, t, c.kind, c.index)
+            })
+            .collect();
+        let fractions: Vec<[f64; 3]> = cases.iter().map(|c| c.reductions).collect();
+        let plain_data = Dataset::from_traces(&measured, &fractions).unwrap();
+        let plain = RunInputs {
+            data: &plain_data,
+            cases: &cases,
+            config: &config,
+            lines: &lines,
+            calibration: LHS / 2,
+            seed: 5,
+            platforms: None,
+        };
+        let (_, uncorrected, _) = run(&plain, &out.join("plain")).unwrap();
+        let mut referenced = config.clone();
+        referenced.features.commissioning = true;
+        let platforms = RunInputs {
+            data: &truth,
+            config: &referenced,
+            platforms: Some(Platforms {
+                commissioning: &commissioning,
+                sensor: Some(&sensor),
+                sensor_seed: 3,
+                records_per_platform: 3,
+            }),
+            ..plain
+        };
+        let (identifier, corrected, predictions) = run(&platforms, &out.join("platforms")).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        let (before, after) = (mae(&uncorrected), mae(&corrected));
+        eprintln!("MAE {before:.2} points uncorrected, {after:.2} corrected");
+        // The records are exact catenaries: once the offsets are off, what is left
+        // is the 2 % noise and the commissioning seas' spread (it scored 0.07 points
+        // against 7.5 uncorrected, the offsets' 10 kN being a 20 % loss at the
+        // smallest reductions).
+        assert!(
+            after < 0.5 && before > 10.0 * after,
+            "MAE {before} uncorrected, {after} corrected"
+        );
+        // An identifier referenced to commissioning refuses a record without its
+        // platform's baseline.
+        let lhs0 = cases
+            .iter()
+            .position(|c| c.id == predictions[0].id)
+            .unwrap();
+        assert!(matches!(
+            identifier.identify(&channels(&truth, lhs0), None, DT_S),
+            Err(super::super::features::FeatureError::NoCommissioning)
+        ));
     }
 }
