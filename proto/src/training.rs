@@ -541,6 +541,35 @@ pub struct TrainingRequest {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     #[schema(max_items = 16)]
     pub monitoring: Vec<TestCampaign>,
+    /// The platforms' commissioning records, for a physics identifier referenced to
+    /// commissioning (`physics.features.commissioning`): every record trained, tested
+    /// or monitored becomes a platform whose instruments' constant offsets it shares
+    /// with a few intact records of this campaign, from which its baseline is
+    /// estimated (docs/identification.md). Only with `physics`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commissioning: Option<CommissioningRequest>,
+}
+
+/// Where a training run's platforms are commissioned from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CommissioningRequest {
+    /// A campaign of intact records in seas of the envelope (`design.grid_levels` 1,
+    /// no LHS cases).
+    pub campaign_id: i64,
+    /// Commissioning records per platform, averaged into its baseline (1–100).
+    #[serde(default = "default_records_per_platform")]
+    #[schema(minimum = 1, maximum = 100)]
+    pub records_per_platform: usize,
+}
+
+/// Commissioning records a platform's baseline averages unless asked otherwise.
+pub const DEFAULT_RECORDS_PER_PLATFORM: usize = 4;
+/// Most commissioning records per platform.
+pub const MAX_RECORDS_PER_PLATFORM: usize = 100;
+
+fn default_records_per_platform() -> usize {
+    DEFAULT_RECORDS_PER_PLATFORM
 }
 
 /// Most named test sets of one training run.
@@ -595,6 +624,7 @@ impl Default for TrainingRequest {
             test_campaigns: Vec::new(),
             physics: None,
             monitoring: Vec::new(),
+            commissioning: None,
         }
     }
 }

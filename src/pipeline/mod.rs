@@ -284,6 +284,19 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
             campaign_id: id,
         });
     }
+    // Intact records in seas of the envelope, which commission the physics
+    // identifier's platforms.
+    let commissioning = match args.preset.commissioning_campaign() {
+        Some(spec) => {
+            let id = find_or_create(api, &spec, &mut progress).await?;
+            simulate(session, id, &mut progress).await?;
+            Some(proto::training::CommissioningRequest {
+                campaign_id: id,
+                records_per_platform: proto::training::DEFAULT_RECORDS_PER_PLATFORM,
+            })
+        }
+        None => None,
+    };
     let mut request = args.training();
     request.test_campaigns = tests.clone();
     let run = train(api, campaign, &info, request, &mut progress).await?;
@@ -292,6 +305,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         Some(mut request) => {
             request.test_campaigns = tests;
             request.monitoring = monitoring;
+            request.commissioning = commissioning;
             Some(train(api, campaign, &info, request, &mut progress).await?)
         }
         None => None,
@@ -448,6 +462,7 @@ async fn train(
     let same = |r: &TrainingRun| {
         r.request.physics == request.physics
             && r.request.monitoring == request.monitoring
+            && r.request.commissioning == request.commissioning
             && r.request.config == request.config
             && r.request.cross_validation_folds == request.cross_validation_folds
             && r.request.cross_validation_epochs == request.cross_validation_epochs

@@ -49,6 +49,12 @@ pub const FIELD_QUICK_SEGMENT: usize = 256;
 /// 0.078 Hz: nothing of the slow drift, two bands of the wave range).
 pub const FIELD_QUICK_BANDS_HZ: [[f64; 2]; 2] = [[0.05, 0.13], [0.13, 0.3]];
 
+/// Field preset: commissioning records (intact platform, seas of the envelope): two
+/// thirds commission the platforms that train and calibrate, one third those tested.
+pub const FIELD_COMMISSIONING_RECORDS: u32 = 96;
+/// Field-quick preset: commissioning records.
+pub const FIELD_QUICK_COMMISSIONING_RECORDS: u32 = 6;
+
 /// Monitoring demo: records this many times the campaign's record long.
 pub const MONITORING_RECORDS_PER_RECORD: f64 = 4.0;
 /// Monitoring demo: the reduction line 1 takes half-way through the record.
@@ -260,7 +266,7 @@ impl Preset {
     /// records take the identifier's defaults, the field-quick preset's 30 s ones
     /// shorter segments and two wave bands).
     pub fn physics_training(self) -> Option<TrainingRequest> {
-        let physics = match self {
+        let mut physics = match self {
             Self::Field => proto::identification::PhysicsConfig::default(),
             Self::FieldQuick => {
                 let mut c = proto::identification::PhysicsConfig::default();
@@ -271,10 +277,43 @@ impl Preset {
             }
             _ => return None,
         };
+        // Platforms commissioned with intact records: the pipeline fills in the
+        // campaign (`commissioning_campaign`).
+        physics.features.commissioning = true;
         Some(TrainingRequest {
             physics: Some(physics),
             cross_validation_folds: 0,
             ..self.training()
+        })
+    }
+
+    /// The intact records the physics identifier's platforms are commissioned with
+    /// (the field presets only): the intact platform alone, in seas of the envelope
+    /// drawn for this campaign (docs/identification.md).
+    pub fn commissioning_campaign(self) -> Option<CampaignSpec> {
+        let records = match self {
+            Self::Field => FIELD_COMMISSIONING_RECORDS,
+            Self::FieldQuick => FIELD_QUICK_COMMISSIONING_RECORDS,
+            _ => return None,
+        };
+        let main = self.campaign();
+        Some(CampaignSpec {
+            name: format!(
+                "{}: commissioning, the intact platform in {records} seas of the envelope",
+                self.name()
+            ),
+            sea_state: proto::SeaState {
+                seed: FIELD_SEED + 3,
+                seeds: proto::WaveSeeds::PerCase,
+                ..proto::SeaState::default()
+            },
+            design: DesignSpec {
+                grid_levels: 1,
+                lhs_cases: 0,
+                lhs_seed: TEST_SET_LHS_SEED,
+                replicates: records,
+            },
+            ..main
         })
     }
 
@@ -365,6 +404,7 @@ impl Preset {
             test_campaigns: Vec::new(),
             physics: None,
             monitoring: Vec::new(),
+            commissioning: None,
         }
     }
 }

@@ -1,8 +1,8 @@
-//! The identifier shipped in `models/field-physics` loads in a clone and identifies
-//! its example record (case 1316 of the field preset's paper-protocol test set, a sea
-//! it never trained on) as its model card says: every truth inside its 90 % interval,
-//! the damaged line named, the record inside the training distribution — and the
-//! folder within the 20 MB a repository can carry.
+//! The identifiers shipped in `models/field-physics` and
+//! `models/field-physics-commissioned` load in a clone and identify their example
+//! record (case 1316 of the field preset's paper-protocol test set, a sea they never
+//! trained on) as their model cards say — and each folder stays within the 20 MB a
+//! repository can carry.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -24,13 +24,17 @@ fn model_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/field-physics")
 }
 
+fn folder_bytes(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().len())
+        .sum()
+}
+
 #[test]
 fn the_shipped_field_identifier_identifies_its_example_record() {
     let dir = model_dir();
-    let bytes: u64 = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().metadata().unwrap().len())
-        .sum();
+    let bytes = folder_bytes(&dir);
     assert!(bytes <= MAX_MODEL_BYTES, "{bytes} bytes");
     let file: IdentifierFile = train::artifacts::read_json(&dir.join("identifier.json")).unwrap();
     let identifier = Identifier::from_file(file).unwrap();
@@ -63,4 +67,89 @@ fn the_shipped_field_identifier_identifies_its_example_record() {
     }
     assert!(out.lines[0].p_damaged > 0.99, "{:?}", out.lines[0]);
     assert!(!out.out_of_distribution, "score {}", out.ood_score);
+}
+
+/// What `models/field-physics-commissioned/MODEL.md`'s command printed when the model
+/// was made (`--sensor default`, sensor seed 20261218) [%].
+const COMMISSIONED_DEFAULT_PERCENT: [f64; 3] = [51.394_596, 10.330_844, 8.920_67];
+
+/// The commissioned identifier's example record and commissioning records as one
+/// platform's instruments read them (`train predict --commissioning … --sensor`).
+fn commissioned_platform(
+    dir: &Path,
+    sensor: &proto::sensor::SensorModel,
+    seed: u64,
+) -> (proto::Trace, Vec<proto::Trace>) {
+    let record = proto::trace_file::read(&dir.join("example.mftr")).unwrap();
+    let commissioning: Vec<proto::Trace> = [1475, 1478, 1481, 1484]
+        .iter()
+        .map(|k| proto::trace_file::read(&dir.join(format!("commissioning-{k}.mftr"))).unwrap())
+        .collect();
+    let biases = sensor.biases(&commissioning[0], seed);
+    // The noise seeds of `train predict`: the record's, and each commissioning
+    // record's salted with its position.
+    let measured = commissioning
+        .iter()
+        .enumerate()
+        .map(|(k, r)| sensor.apply_with(r, seed ^ 0xC0_3315 ^ k as u64, &biases))
+        .collect();
+    (sensor.apply_with(&record, seed, &biases), measured)
+}
+
+#[test]
+fn the_commissioned_field_identifier_identifies_its_example_record_with_its_baseline() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/field-physics-commissioned");
+    let bytes = folder_bytes(&dir);
+    assert!(bytes <= MAX_MODEL_BYTES, "{bytes} bytes");
+    let file: IdentifierFile = train::artifacts::read_json(&dir.join("identifier.json")).unwrap();
+    let identifier = Identifier::from_file(file).unwrap();
+    assert!(identifier.needs_commissioning());
+    let identify = |sensor: &proto::sensor::SensorModel| {
+        let (record, commissioning) =
+            commissioned_platform(&dir, sensor, proto::training::DEFAULT_SENSOR_SEED);
+        let views: Vec<Vec<&[f32]>> = commissioning
+            .iter()
+            .map(|t| t.channels.iter().map(Vec::as_slice).collect())
+            .collect();
+        let baseline = identifier.baseline(&views, record.dt_s).unwrap();
+        let channels: Vec<&[f32]> = record.channels.iter().map(Vec::as_slice).collect();
+        (
+            identifier
+                .identify(&channels, Some(&baseline), record.dt_s)
+                .unwrap(),
+            identifier.identify(&channels, None, record.dt_s),
+        )
+    };
+    // Exact instruments: every truth inside its interval, line 1 alone named.
+    let (exact, _) = identify(&proto::sensor::SensorModel::perfect());
+    for (l, line) in exact.lines.iter().enumerate() {
+        assert!(
+            line.lower <= TRUTH_PERCENT[l] && TRUTH_PERCENT[l] <= line.upper,
+            "line {}: {} outside [{}, {}]",
+            l + 1,
+            TRUTH_PERCENT[l],
+            line.lower,
+            line.upper
+        );
+    }
+    assert!(
+        matches!(&exact.verdict, Verdict::Damaged { lines, .. } if lines == &[1]),
+        "{:?}",
+        exact.verdict
+    );
+    // The documented instruments, as the model card's command reads them: the numbers
+    // it records (lines 2 and 3 just above their truths: the card says so).
+    let (measured, without) = identify(&proto::sensor::SensorModel::default());
+    for (l, line) in measured.lines.iter().enumerate() {
+        assert!(
+            (line.percent - COMMISSIONED_DEFAULT_PERCENT[l]).abs() < RECORDED_TOLERANCE_PERCENT,
+            "line {}: {} against the recorded {}",
+            l + 1,
+            line.percent,
+            COMMISSIONED_DEFAULT_PERCENT[l]
+        );
+    }
+    assert!(measured.lines[0].p_damaged > 0.99 && !measured.out_of_distribution);
+    // Without its platform's baseline it refuses the record.
+    assert!(without.is_err());
 }

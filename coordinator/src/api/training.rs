@@ -100,6 +100,37 @@ pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiEr
             "needs `physics`: the CNN gives no probabilities to follow",
         ));
     }
+    let referenced = request
+        .physics
+        .as_ref()
+        .is_some_and(|p| p.features.commissioning);
+    match (&request.commissioning, referenced) {
+        (Some(_), false) => {
+            return Err(ApiError::invalid_field(
+                format!("{at}commissioning"),
+                "needs `physics` with `features.commissioning`: only that identifier corrects records by their platform's baseline",
+            ));
+        }
+        (None, true) => {
+            return Err(ApiError::invalid_field(
+                format!("{at}physics.features.commissioning"),
+                "needs `commissioning`: the campaign of intact records the platforms are commissioned with",
+            ));
+        }
+        (Some(c), true)
+            if !(1..=proto::training::MAX_RECORDS_PER_PLATFORM)
+                .contains(&c.records_per_platform) =>
+        {
+            return Err(ApiError::invalid_field(
+                format!("{at}commissioning.records_per_platform"),
+                format!(
+                    "must be in [1, {}]",
+                    proto::training::MAX_RECORDS_PER_PLATFORM
+                ),
+            ));
+        }
+        _ => {}
+    }
     if let Some(physics) = &request.physics {
         physics.validate().map_err(|e| match e {
             proto::ProtoError::Invalid { field, reason } => {
@@ -177,6 +208,28 @@ pub async fn start(
         let field = format!("monitoring[{i}].campaign_id");
         if state.store.campaign(m.campaign_id).await?.is_none() {
             return Err(ApiError::invalid_field(field, "no such campaign"));
+        }
+    }
+    if let Some(c) = request.commissioning {
+        let field = "commissioning.campaign_id";
+        let other = state
+            .store
+            .campaign(c.campaign_id)
+            .await?
+            .ok_or_else(|| ApiError::invalid_field(field, "no such campaign"))?;
+        let d = other.spec.design;
+        if c.campaign_id == campaign || d.grid_levels != 1 || d.lhs_cases != 0 {
+            return Err(ApiError::invalid_field(
+                field,
+                "must be a campaign of the intact platform alone (design.grid_levels 1, lhs_cases 0)",
+            ));
+        }
+        if other.counts.done == 0 {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "dataset_incomplete",
+                "the commissioning campaign has no done case yet",
+            ));
         }
     }
     let unfinished = info.counts.queued + info.counts.leased + info.counts.failed;

@@ -119,9 +119,15 @@ pub fn section(
 ) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Both identifiers, one protocol".into()));
     blocks.push(Block::Para(format!(
-        "The paper's CNN (training run {}) and the physics-guided identifier (training run {}: per-line motion-to-tension transfer functions, mean tensions and offsets, a Gaussian process per line, split-conformal 90 % intervals; docs/identification.md) on the same records read through the same instruments, scored on the same test sets. Coverage: share of truths inside the 90 % interval, lines 1/2/3; width: its mean, in points of reduction; detection: a line at or above 10 % reduction against lines below 5 %; flagged: records the identifier calls out of distribution.",
+        "The paper's CNN (training run {}) and the physics-guided identifier (training run {}: per-line motion-to-tension transfer functions, mean tensions and offsets, the tension deficit below the intact line's catenary and the catenary stiffness that fits the tensions — the Gaussian process's prior mean, one per line —, split-conformal 90 % intervals; docs/identification.md) on the same records read through the same instruments, scored on the same test sets. Coverage: share of truths inside the 90 % interval, lines 1/2/3; width: its mean, in points of reduction; detection: a line at or above 10 % reduction against lines below 5 %; flagged: records the identifier calls out of distribution.",
         cnn.id, physics.id
     )));
+    if let Some(c) = physics.request.commissioning {
+        blocks.push(Block::Para(format!(
+            "The physics identifier's platforms are commissioned: each record is a platform whose instruments' constant offsets it shares with {} intact records of campaign {} (other seas of the envelope; those of tested platforms never commission a trained one), and its tensions are taken less each load cell's offset as those records show it — the mean deficit below the intact line's catenary. The CNN reads each record through instruments of its own, uncorrected.",
+            c.records_per_platform, c.campaign_id
+        )));
+    }
     let mut rows = Vec::new();
     for (name, run) in [("CNN", cnn), ("physics", physics)] {
         for (set, cases, m) in sets(run) {

@@ -36,6 +36,28 @@ pub struct Job {
     /// The monitoring sets: each monitoring campaign's done cases and damage event.
     #[serde(default)]
     pub monitoring: Vec<JobMonitoringSet>,
+    /// The commissioning campaign's done cases (`request.commissioning`).
+    #[serde(default)]
+    pub commissioning: Vec<proto::CaseRecord>,
+}
+
+impl Job {
+    /// Whether its records are platforms commissioned from `commissioning`: read as
+    /// simulated, each then through its platform's instruments.
+    fn platforms(&self) -> bool {
+        self.request.physics.is_some() && self.request.commissioning.is_some()
+    }
+
+    /// The traces of `cases` as the run reads them: through the request's
+    /// instruments, or as simulated where the run's platforms read them later.
+    fn dataset(&self, cases: &[proto::CaseRecord]) -> Result<train::data::Dataset, String> {
+        let sensor = if self.platforms() {
+            None
+        } else {
+            self.request.sensor.as_ref()
+        };
+        dataset(sensor, self.request.sensor_seed, cases)
+    }
 }
 
 /// One monitoring set of a job.
@@ -58,10 +80,11 @@ pub struct JobTestSet {
     pub cases: Vec<proto::CaseRecord>,
 }
 
-/// Reads the traces of `cases` through the request's instruments (never stored): the
-/// same errors for a record in every run with the request's sensor seed.
+/// Reads the traces of `cases` through `sensor` (never stored): the same errors for
+/// a record in every run with the sensor seed.
 fn dataset(
-    request: &TrainingRequest,
+    sensor: Option<&proto::sensor::SensorModel>,
+    sensor_seed: u64,
     cases: &[proto::CaseRecord],
 ) -> Result<train::data::Dataset, String> {
     let mut traces = Vec::with_capacity(cases.len());
@@ -69,8 +92,8 @@ fn dataset(
         let trace = proto::trace_file::read(std::path::Path::new(&c.trace))
             .map_err(|e| format!("{}: {e}", c.trace))?;
         traces.push(proto::sensor::measured(
-            request.sensor.as_ref(),
-            request.sensor_seed,
+            sensor,
+            sensor_seed,
             trace,
             c.kind,
             c.index,
@@ -93,11 +116,12 @@ type Evaluate<'a> =
 /// Scores a model (`evaluate`) on every case of one named test set.
 fn score_test_set(
     evaluate: &Evaluate<'_>,
-    request: &TrainingRequest,
+    job: &Job,
     set: &JobTestSet,
 ) -> Result<proto::training::TestSetScores, String> {
-    let data =
-        dataset(request, &set.cases).map_err(|e| format!("test set {}: {e}", set.test.name))?;
+    let data = job
+        .dataset(&set.cases)
+        .map_err(|e| format!("test set {}: {e}", set.test.name))?;
     let ids: Vec<usize> = (0..set.cases.len()).collect();
     let (metrics, predictions) = evaluate(&data, &set.cases, &ids)
         .map_err(|e| format!("test set {}: {e}", set.test.name))?;
@@ -131,7 +155,7 @@ fn score_test_sets(
         emit(Event::Phase(format!("testing on {}", set.test.name)));
         metrics
             .test_sets
-            .push(score_test_set(evaluate, &job.request, set).map_err(Outcome::Failed)?);
+            .push(score_test_set(evaluate, job, set).map_err(Outcome::Failed)?);
     }
     if !job.test_sets.is_empty() {
         train::artifacts::write_json(&job.out.join("metrics.json"), metrics)
@@ -200,6 +224,28 @@ fn run_physics(
         }
         proto::identification::CalibrationSet::Grid => held_out(job),
     };
+    let commissioning = match &job.request.commissioning {
+        Some(_) => Some(train::physics::commissioning::Commissioning {
+            traces: job
+                .commissioning
+                .iter()
+                .map(|c| {
+                    proto::trace_file::read(std::path::Path::new(&c.trace))
+                        .map_err(|e| failed(&format!("commissioning {}: {e}", c.trace)))
+                })
+                .collect::<Result<_, _>>()?,
+        }),
+        None => None,
+    };
+    let platforms = commissioning
+        .as_ref()
+        .zip(job.request.commissioning)
+        .map(|(c, r)| train::physics::run::Platforms {
+            commissioning: c,
+            sensor: job.request.sensor.as_ref(),
+            sensor_seed: job.request.sensor_seed,
+            records_per_platform: r.records_per_platform,
+        });
     let inputs = train::physics::run::RunInputs {
         data,
         cases: &job.cases,
@@ -207,18 +253,22 @@ fn run_physics(
         lines: &lines,
         calibration,
         seed: job.request.config.seed,
-        platforms: None,
+        platforms,
     };
     let (identifier, mut metrics, _) =
         train::physics::run::run(&inputs, &job.out).map_err(|e| failed(&e))?;
     go_on()?;
+    let tested = platforms
+        .as_ref()
+        .map(|p| (p, train::physics::commissioning::Pool::Test));
     let evaluate = |d: &train::data::Dataset, c: &[proto::CaseRecord], ids: &[usize]| {
-        train::physics::run::evaluate(&identifier, d, c, ids, None).map_err(|e| e.to_string())
+        train::physics::run::evaluate(&identifier, d, c, ids, tested).map_err(|e| e.to_string())
     };
     score_test_sets(job, &mut metrics, &evaluate, emit)?;
     go_on()?;
     if !job.monitoring.is_empty() {
-        let records = monitor_sets(job, &identifier, emit).map_err(Outcome::Failed)?;
+        let records =
+            monitor_sets(job, &identifier, platforms.as_ref(), emit).map_err(Outcome::Failed)?;
         train::artifacts::write_json(&job.out.join(super::MONITORING_FILE), &records)
             .map_err(|e| failed(&e))?;
     }
@@ -239,6 +289,7 @@ const MONITORING_STEPS_PER_WINDOW: f64 = 3.0;
 fn monitor_sets(
     job: &Job,
     identifier: &train::physics::Identifier,
+    platforms: Option<&train::physics::run::Platforms<'_>>,
     emit: &(dyn Fn(Event) + Sync),
 ) -> Result<Vec<proto::identification::MonitoredRecord>, String> {
     let window = train::physics::monitor::default_window_s(identifier);
@@ -249,16 +300,47 @@ fn monitor_sets(
         for c in &set.cases {
             let trace = proto::trace_file::read(std::path::Path::new(&c.trace))
                 .map_err(|e| format!("{}: {e}", c.trace))?;
-            let trace = proto::sensor::measured(
-                job.request.sensor.as_ref(),
-                job.request.sensor_seed,
-                trace,
-                c.kind,
-                c.index,
-            );
+            let (trace, baseline) = match platforms {
+                // The monitored platform is commissioned like a tested one.
+                Some(p) => {
+                    let platform = (c.kind, c.index);
+                    let ks = p.commissioning.pick(
+                        train::physics::commissioning::Pool::Test,
+                        p.sensor_seed,
+                        platform,
+                        p.records_per_platform,
+                    );
+                    let (trace, commissioned) =
+                        p.commissioning
+                            .measure(p.sensor, p.sensor_seed, &trace, platform, &ks);
+                    let views: Vec<Vec<&[f32]>> = commissioned
+                        .iter()
+                        .map(|t| t.channels.iter().map(Vec::as_slice).collect())
+                        .collect();
+                    let baseline = identifier
+                        .baseline(&views, trace.dt_s)
+                        .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
+                    (trace, Some(baseline))
+                }
+                None => (
+                    proto::sensor::measured(
+                        job.request.sensor.as_ref(),
+                        job.request.sensor_seed,
+                        trace,
+                        c.kind,
+                        c.index,
+                    ),
+                    None,
+                ),
+            };
             let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
             let windows = train::physics::monitor::monitor(
-                identifier, &channels, None, trace.dt_s, window, step,
+                identifier,
+                &channels,
+                baseline.as_ref(),
+                trace.dt_s,
+                window,
+                step,
             )
             .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
             records.push(proto::identification::MonitoredRecord {
@@ -350,7 +432,7 @@ fn run_inner(
 ) -> Result<TrainingMetrics, Outcome> {
     let failed = |e: &dyn std::fmt::Display| Outcome::Failed(e.to_string());
     let (request, cases, out) = (&job.request, &job.cases, &job.out);
-    let data = dataset(request, cases).map_err(|e| failed(&e))?;
+    let data = job.dataset(cases).map_err(|e| failed(&e))?;
     if let Some(physics) = &request.physics {
         return run_physics(job, physics, &data, control, emit);
     }

@@ -66,7 +66,12 @@ impl Model {
                 identifier
                     .identify(&channels, None, trace.dt_s)
                     .map(|id| proto::training::Prediction::identified(&id))
-                    .map_err(|e| e.to_string())
+                    .map_err(|e| match e {
+                        train::physics::features::FeatureError::NoCommissioning => format!(
+                            "{e}; the API takes no baselines yet: `train predict --commissioning` does, or `POST /v1/models/{{id}}/monitor` with a record that starts from the intact platform"
+                        ),
+                        other => other.to_string(),
+                    })
             }
         }
     }
@@ -332,6 +337,13 @@ async fn execute_inner(
             damage_step,
         });
     }
+    let commissioning = match request.commissioning {
+        Some(c) => store
+            .done_cases(c.campaign_id)
+            .await
+            .map_err(|e| other(&e))?,
+        None => Vec::new(),
+    };
     let model = store
         .campaign(run.campaign_id)
         .await
@@ -345,6 +357,7 @@ async fn execute_inner(
         out: store.data_dir().join(&run.dir),
         model,
         monitoring,
+        commissioning,
     };
     tracing::info!(
         run = id,

@@ -18,8 +18,7 @@
 use proto::sensor::{Biases, SensorModel, record_seed};
 use proto::{CaseKind, Trace};
 
-/// Commissioning records a platform's baseline averages, unless told otherwise.
-pub const DEFAULT_RECORDS_PER_PLATFORM: usize = 4;
+pub use proto::training::DEFAULT_RECORDS_PER_PLATFORM;
 /// Every this-many-th commissioning record serves the tested platforms.
 const TEST_EVERY: usize = 3;
 /// Separates the commissioning records' noise seeds from the dataset's records'.

@@ -557,8 +557,8 @@ mod tests {
             for (c, v) in x.iter().enumerate() {
                 channels[c].push(*v as f32);
             }
-            for c in 3..6 {
-                channels[c].push(0.0);
+            for rotation in &mut channels[3..6] {
+                rotation.push(0.0);
             }
             for (i, (line, catenary)) in lines.iter().zip(&weak).enumerate() {
                 let f = line.fairlead_m;
