@@ -375,6 +375,7 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         "reliability.svg",
         "Monitoring a platform's life",
         "monitoring.svg",
+        "platforms are commissioned",
     ] {
         assert!(md.contains(what), "the report lacks {what:?}");
     }
@@ -445,6 +446,16 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
         .filter(|r| r.request.physics.is_none())
         .collect();
     assert_eq!(physics.request.sensor, runs[0].request.sensor);
+    // Its platforms commissioned from the preset's campaign of intact records.
+    let commissioning = physics.request.commissioning.unwrap();
+    let intact = all_cases(&c.url, commissioning.campaign_id).await;
+    assert_eq!(intact.len(), 6);
+    assert!(
+        intact
+            .iter()
+            .all(|c| c.status == proto::api::CaseStatus::Done && c.reductions == [0.0; 3]),
+        "commissioning records are of the intact platform"
+    );
     assert_eq!(
         physics.request.test_campaigns,
         runs[0].request.test_campaigns
@@ -477,5 +488,56 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
             .iter()
             .all(|k| k.sea_state.hs_m >= 8.0 && k.sea_state.heading_deg >= 30.0)
     );
+    // The commissioned identifier served: a commissioning record gives the
+    // platform's baseline, predictions take its offsets and refuse a record without.
+    let served = |path: String, body: Vec<u8>| {
+        let url = format!("{}/v1/models/{}/{path}", c.url, physics.id);
+        async move {
+            http()
+                .post(url)
+                .bearer_auth(WORKER_TOKEN)
+                .header("content-type", proto::trace::BINARY_MIME)
+                .body(body)
+                .send()
+                .await
+                .unwrap()
+        }
+    };
+    let r = served("baseline".into(), trace_bytes(&c.url, intact[0].id).await).await;
+    assert_eq!(r.status(), 200);
+    let baseline: proto::identification::Baseline = r.json().await.unwrap();
+    assert_eq!(baseline.tension_offset_kn.len(), 3);
+    assert!(baseline.tension_offset_kn.iter().all(|o| o.is_finite()));
+    let offsets = baseline
+        .tension_offset_kn
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let record = trace_bytes(&c.url, cases[0].id).await;
+    let r = served(
+        format!("predict?tension_offset_kn={offsets}"),
+        record.clone(),
+    )
+    .await;
+    assert_eq!(r.status(), 200);
+    let p: proto::training::Prediction = r.json().await.unwrap();
+    assert!(p.lower.is_some() && p.verdict.is_some());
+    let r = served("predict".into(), record.clone()).await;
+    assert_eq!(r.status(), 422, "no baseline");
+    let r = served("predict?tension_offset_kn=1,x".into(), record).await;
+    assert_eq!(r.status(), 422);
+    let e: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(e["field"], "tension_offset_kn", "{e}");
+    // The CNN has no baseline.
+    let r = http()
+        .post(format!("{}/v1/models/{}/baseline", c.url, runs[0].id))
+        .bearer_auth(WORKER_TOKEN)
+        .header("content-type", proto::trace::BINARY_MIME)
+        .body(trace_bytes(&c.url, intact[0].id).await)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 409);
     c.stop();
 }

@@ -413,6 +413,7 @@ pub fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(leases::upload))
         .routes(routes!(training::predict))
         .routes(routes!(training::monitor))
+        .routes(routes!(training::baseline))
         .layer(DefaultBodyLimit::disable());
     let json = OpenApiRouter::new()
         .routes(routes!(ops::healthz))

@@ -434,7 +434,7 @@ async fn trace_body(
 /// (404/409 cost the client its upload, not the server its memory), and the body has
 /// the trace upload's size limit and deadline.
 #[utoipa::path(post, path = "/v1/models/{id}/predict", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Model id: the id of a done training run", example = 1)),
+    params(("id" = i64, Path, description = "Model id: the id of a done training run", example = 1), PredictQuery),
     request_body(description = "The trace", content(
         (super::openapi::Binary = "application/x-moorfarm-trace"),
         (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
@@ -452,21 +452,133 @@ pub async fn predict(
     State(state): State<AppState>,
     _auth: AnyToken,
     ApiPath(id): ApiPath<i64>,
+    query: Result<axum::extract::Query<PredictQuery>, axum::extract::rejection::QueryRejection>,
     headers: HeaderMap,
     body: axum::body::Body,
 ) -> Result<axum::Json<Prediction>, ApiError> {
+    let axum::extract::Query(q) = query.map_err(|e| super::query_rejection(&e))?;
+    let baseline = offsets(q.tension_offset_kn.as_deref())?;
     let run = done_model(&state, id).await?;
     let trace = trace_body(&state, &headers, body).await?;
     let dir = state.store.data_dir().join(&run.dir);
     let training = state.training.clone();
     let result = tokio::task::spawn_blocking(move || {
         let model = training.model(id, &dir)?;
-        model.predict(&trace).map_err(|e| format!("422:{e}"))
+        model
+            .predict(&trace, baseline.as_ref())
+            .map_err(|e| format!("422:{}:{}", e.field, e.reason))
     })
     .await
     .map_err(|e| ApiError::internal(&e))?;
     match result {
         Ok(p) => Ok(axum::Json(p)),
+        Err(e) if e.starts_with("422:") => {
+            let (field, reason) = e[4..].split_once(':').unwrap_or(("trace", &e[4..]));
+            Err(ApiError::invalid_field(field, reason))
+        }
+        Err(e) => Err(ApiError::internal(&e)),
+    }
+}
+
+/// Query of `POST /v1/models/{id}/predict`.
+#[derive(Debug, serde::Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct PredictQuery {
+    /// The platform's load-cell offsets, lines 1–3, comma-separated [kN]: its
+    /// baseline's `tension_offset_kn` (`POST /v1/models/{id}/baseline`), which an
+    /// identifier referenced to commissioning needs and every other model refuses.
+    #[param(example = "1.2,-0.4,3.1")]
+    tension_offset_kn: Option<String>,
+}
+
+/// Most lines a baseline may name.
+const MAX_BASELINE_LINES: usize = 16;
+
+/// The baseline a `tension_offset_kn` query gives: finite numbers, comma-separated;
+/// 422 naming the field otherwise.
+fn offsets(text: Option<&str>) -> Result<Option<proto::identification::Baseline>, ApiError> {
+    let Some(text) = text else {
+        return Ok(None);
+    };
+    let invalid = || {
+        ApiError::invalid_field(
+            "tension_offset_kn",
+            format!("must be 1 to {MAX_BASELINE_LINES} finite numbers [kN], comma-separated"),
+        )
+    };
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(invalid)?;
+    if values.is_empty() || values.len() > MAX_BASELINE_LINES {
+        return Err(invalid());
+    }
+    Ok(Some(proto::identification::Baseline {
+        records: 1,
+        tension_offset_kn: values,
+    }))
+}
+
+/// A platform's baseline from one of its commissioning records (intact lines, the
+/// instruments it keeps), for an identifier referenced to commissioning: each load
+/// cell's constant offset as the record shows it [kN]. Average the offsets of several
+/// commissioning records (in several seas) and pass them to `predict` and `monitor`
+/// as `tension_offset_kn`. 409 for a model that is not referenced to commissioning or
+/// a run not done; 422 for a trace it cannot read.
+#[utoipa::path(post, path = "/v1/models/{id}/baseline", tag = "training", security(("bearer" = [])),
+    params(("id" = i64, Path, description = "Model id: the id of a done physics training run referenced to commissioning", example = 1)),
+    request_body(description = "A commissioning record", content(
+        (super::openapi::Binary = "application/x-moorfarm-trace"),
+        (super::openapi::Binary = "application/x-moorfarm-trace-lz4"),
+        (super::openapi::Binary = "application/octet-stream"),
+        (proto::Trace = "application/json"),
+    )),
+    responses(
+        (status = 200, description = "The platform's baseline from this record", body = proto::identification::Baseline),
+        ByIdErrors,
+        (status = 403, response = Forbidden),
+        (status = 409, description = "The run is not done, or its model is not referenced to commissioning", body = proto::api::ErrorBody),
+        TraceBodyErrors,
+    ))]
+pub async fn baseline(
+    State(state): State<AppState>,
+    _auth: AnyToken,
+    ApiPath(id): ApiPath<i64>,
+    headers: HeaderMap,
+    body: axum::body::Body,
+) -> Result<axum::Json<proto::identification::Baseline>, ApiError> {
+    let run = done_model(&state, id).await?;
+    if !run
+        .request
+        .physics
+        .as_ref()
+        .is_some_and(|p| p.features.commissioning)
+    {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not_commissioned",
+            format!("model {id} reads records alone: it has no baseline"),
+        ));
+    }
+    let trace = trace_body(&state, &headers, body).await?;
+    let dir = state.store.data_dir().join(&run.dir);
+    let training = state.training.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let model = training.model(id, &dir)?;
+        let crate::training::Model::Physics(identifier) = model.as_ref() else {
+            return Err("the run folder holds no physics identifier".to_owned());
+        };
+        let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
+        identifier
+            .baseline(&[channels], trace.dt_s)
+            .map_err(|e| format!("422:{e}"))
+    })
+    .await
+    .map_err(|e| ApiError::internal(&e))?;
+    match result {
+        Ok(b) => Ok(axum::Json(b)),
         Err(e) if e.starts_with("422:") => Err(ApiError::invalid_field("trace", &e[4..])),
         Err(e) => Err(ApiError::internal(&e)),
     }
@@ -489,6 +601,11 @@ pub struct MonitorQuery {
     /// Step between window starts [s] (default 300).
     #[param(exclusive_minimum = 0.0)]
     step_s: Option<f64>,
+    /// The platform's load-cell offsets, lines 1–3, comma-separated [kN], for an
+    /// identifier referenced to commissioning (default: the record's first window
+    /// commissions it).
+    #[param(example = "1.2,-0.4,3.1")]
+    tension_offset_kn: Option<String>,
 }
 
 /// A long record (hours of a platform's life) identified window by window by a
@@ -526,6 +643,7 @@ pub async fn monitor(
             return Err(ApiError::invalid_field(field, "must be a number > 0 [s]"));
         }
     }
+    let baseline = offsets(q.tension_offset_kn.as_deref())?;
     let run = done_model(&state, id).await?;
     if run.request.physics.is_none() {
         return Err(ApiError::new(
@@ -558,10 +676,23 @@ pub async fn monitor(
                 "422:step_s:{windows:.0} windows; at most {MAX_MONITOR_WINDOWS} (a longer step)"
             ));
         }
+        if baseline.is_some() && !identifier.needs_commissioning() {
+            return Err(
+                "422:tension_offset_kn:this identifier reads records alone: it takes no baseline"
+                    .to_owned(),
+            );
+        }
         let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
-        train::physics::monitor::monitor(identifier, &channels, None, trace.dt_s, window, step)
-            .map(|w| train::physics::monitor::report(w, window, step))
-            .map_err(|e| format!("422:trace:{e}"))
+        train::physics::monitor::monitor(
+            identifier,
+            &channels,
+            baseline.as_ref(),
+            trace.dt_s,
+            window,
+            step,
+        )
+        .map(|w| train::physics::monitor::report(w, window, step))
+        .map_err(|e| format!("422:trace:{e}"))
     })
     .await
     .map_err(|e| ApiError::internal(&e))?;
@@ -572,5 +703,32 @@ pub async fn monitor(
             Err(ApiError::invalid_field(field, reason))
         }
         Err(e) => Err(ApiError::internal(&e)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::offsets;
+
+    #[test]
+    fn tension_offsets_are_finite_numbers_separated_by_commas() {
+        let b = offsets(Some("1.5, -0.25,3")).unwrap().unwrap();
+        assert_eq!(b.tension_offset_kn, vec![1.5, -0.25, 3.0]);
+        assert!(offsets(None).unwrap().is_none());
+        for bad in [
+            "",
+            "1,,2",
+            "1,x",
+            "NaN,1,2",
+            "inf",
+            &vec!["1"; 17].join(","),
+        ] {
+            let e = offsets(Some(bad)).unwrap_err();
+            assert_eq!(
+                e.body.field.as_deref(),
+                Some("tension_offset_kn"),
+                "{bad:?}"
+            );
+        }
     }
 }

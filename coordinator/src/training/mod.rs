@@ -49,28 +49,62 @@ impl std::fmt::Debug for Model {
     }
 }
 
+/// Why a model could not read a record: the request field at fault and the reason.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PredictError {
+    /// `trace` or `tension_offset_kn`.
+    pub field: &'static str,
+    /// Why.
+    pub reason: String,
+}
+
 impl Model {
     /// What the model reads in `trace`: the CNN's point prediction, or the physics
-    /// identifier's with intervals, verdict and out-of-distribution flag.
+    /// identifier's with intervals, verdict and out-of-distribution flag (`baseline`:
+    /// the platform's, which an identifier referenced to commissioning needs and every
+    /// other model refuses).
     ///
     /// # Errors
     /// A trace the model cannot read (wrong length for the CNN, too short for the
-    /// identifier's spectra, too few channels).
-    pub fn predict(&self, trace: &proto::Trace) -> Result<proto::training::Prediction, String> {
+    /// identifier's spectra, too few channels), a baseline missing, unwanted or of
+    /// other lines.
+    pub fn predict(
+        &self,
+        trace: &proto::Trace,
+        baseline: Option<&proto::identification::Baseline>,
+    ) -> Result<proto::training::Prediction, PredictError> {
+        use train::physics::features::FeatureError;
+        let at = |field: &'static str, reason: String| PredictError { field, reason };
+        let alone = |what: &str| {
+            at(
+                "tension_offset_kn",
+                format!("{what} reads records alone: it takes no baseline"),
+            )
+        };
         match self {
+            Self::Cnn(_) if baseline.is_some() => Err(alone("the CNN")),
+            Self::Physics(identifier)
+                if baseline.is_some() && !identifier.needs_commissioning() =>
+            {
+                Err(alone("this identifier"))
+            }
             Self::Cnn(trained) => train::fit::predict(trained, trace)
                 .map(proto::training::Prediction::point)
-                .map_err(|e| e.to_string()),
+                .map_err(|e| at("trace", e.to_string())),
             Self::Physics(identifier) => {
                 let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
                 identifier
-                    .identify(&channels, None, trace.dt_s)
+                    .identify(&channels, baseline, trace.dt_s)
                     .map(|id| proto::training::Prediction::identified(&id))
                     .map_err(|e| match e {
-                        train::physics::features::FeatureError::NoCommissioning => format!(
-                            "{e}; the API takes no baselines yet: `train predict --commissioning` does, or `POST /v1/models/{{id}}/monitor` with a record that starts from the intact platform"
+                        FeatureError::NoCommissioning => at(
+                            "tension_offset_kn",
+                            format!(
+                                "{e}: `POST /v1/models/{{id}}/baseline` with each commissioning record, then their mean offsets here"
+                            ),
                         ),
-                        other => other.to_string(),
+                        FeatureError::Baseline { .. } => at("tension_offset_kn", e.to_string()),
+                        other => at("trace", other.to_string()),
                     })
             }
         }
