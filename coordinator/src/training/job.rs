@@ -303,22 +303,14 @@ fn monitor_sets(
             let (trace, baseline) = match platforms {
                 // The monitored platform is commissioned like a tested one.
                 Some(p) => {
-                    let platform = (c.kind, c.index);
-                    let ks = p.commissioning.pick(
-                        train::physics::commissioning::Pool::Test,
-                        p.sensor_seed,
-                        platform,
-                        p.records_per_platform,
-                    );
-                    let (trace, commissioned) =
-                        p.commissioning
-                            .measure(p.sensor, p.sensor_seed, &trace, platform, &ks);
-                    let views: Vec<Vec<&[f32]>> = commissioned
-                        .iter()
-                        .map(|t| t.channels.iter().map(Vec::as_slice).collect())
-                        .collect();
-                    let baseline = identifier
-                        .baseline(&views, trace.dt_s)
+                    let file = identifier.file();
+                    let (trace, baseline) = p
+                        .commission(
+                            &trace,
+                            (c.kind, c.index),
+                            train::physics::commissioning::Pool::Test,
+                            (&file.config.features, &file.lines),
+                        )
                         .map_err(|e| format!("monitoring {}, case {}: {e}", set.set.name, c.id))?;
                     (trace, Some(baseline))
                 }

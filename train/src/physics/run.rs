@@ -65,6 +65,35 @@ pub struct Platforms<'a> {
     pub records_per_platform: usize,
 }
 
+impl Platforms<'_> {
+    /// Record `(kind, index)` (as simulated) as its platform's instruments read it,
+    /// and the platform's baseline from commissioning records of `pool` read by the
+    /// same instruments, as `features` and `lines` take records.
+    ///
+    /// # Errors
+    /// A commissioning record without features.
+    pub fn commission(
+        &self,
+        record: &proto::Trace,
+        platform: (proto::CaseKind, u32),
+        pool: Pool,
+        (features, lines): (&FeatureConfig, &[LineGeometry]),
+    ) -> Result<(proto::Trace, Baseline), super::features::FeatureError> {
+        let ks =
+            self.commissioning
+                .pick(pool, self.sensor_seed, platform, self.records_per_platform);
+        let (measured, commissioned) =
+            self.commissioning
+                .measure(self.sensor, self.sensor_seed, record, platform, &ks);
+        let views: Vec<Vec<&[f32]>> = commissioned
+            .iter()
+            .map(|t| t.channels.iter().map(Vec::as_slice).collect())
+            .collect();
+        let baseline = super::identifier::baseline(features, &views, record.dt_s, lines)?;
+        Ok((measured, baseline))
+    }
+}
+
 /// Records of a set as the identifier reads them: the dataset's own, or (for
 /// platforms) each re-read by its platform's instruments, with its baseline.
 enum SetRecords<'a> {
@@ -92,25 +121,12 @@ impl<'a> SetRecords<'a> {
         ids.par_iter()
             .map(|&i| {
                 let case = &cases[i];
-                let platform = (case.kind, case.index);
-                let ks =
-                    p.commissioning
-                        .pick(pool, p.sensor_seed, platform, p.records_per_platform);
                 let record = proto::Trace {
                     dt_s: data.dt_s,
                     channels: channels(data, i).into_iter().map(<[f32]>::to_vec).collect(),
                 };
-                let (measured, commissioned) =
-                    p.commissioning
-                        .measure(p.sensor, p.sensor_seed, &record, platform, &ks);
-                let views: Vec<Vec<&[f32]>> = commissioned
-                    .iter()
-                    .map(|t| t.channels.iter().map(Vec::as_slice).collect())
-                    .collect();
-                let baseline =
-                    super::identifier::baseline(features.0, &views, data.dt_s, features.1)
-                        .map_err(|source| PhysicsError::Features { index: i, source })?;
-                Ok((measured, baseline))
+                p.commission(&record, (case.kind, case.index), pool, features)
+                    .map_err(|source| PhysicsError::Features { index: i, source })
             })
             .collect::<Result<_, _>>()
             .map(Self::Paired)
