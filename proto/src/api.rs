@@ -17,8 +17,9 @@ use crate::{Case, CaseKind, ProtoError, SeaState, SimSettings, WaveSeeds};
 pub const MAX_GRID_LEVELS: u32 = 20;
 /// Largest LHS design accepted.
 pub const MAX_LHS_CASES: u32 = 10_000;
-/// Most replicates (seas) per damage state.
-pub const MAX_REPLICATES: u32 = 100;
+/// Most replicates (seas) per damage state: an intact platform's test set of a
+/// thousand seas bounds a 0.3 % false-alarm rate.
+pub const MAX_REPLICATES: u32 = 1_000;
 /// Most cases in one campaign (grid and LHS states times replicates).
 pub const MAX_CAMPAIGN_CASES: u64 = 200_000;
 
@@ -36,10 +37,10 @@ pub struct DesignSpec {
     pub lhs_cases: u32,
     /// Seed of the Latin-hypercube sampling.
     pub lhs_seed: u64,
-    /// Cases per damage state, each in its own sea (1–100; more than 1 needs
+    /// Cases per damage state, each in its own sea (1–1000; more than 1 needs
     /// `sea_state.seeds = per_case`). Replicate `r` of state `s` is index `s·R + r`.
     #[serde(default = "one", skip_serializing_if = "is_one")]
-    #[schema(minimum = 1, maximum = 100)]
+    #[schema(minimum = 1, maximum = 1_000)]
     pub replicates: u32,
 }
 
@@ -112,7 +113,7 @@ impl DesignSpec {
             return Err(ProtoError::OutOfRange {
                 field: "design.replicates",
                 value: f64::from(self.replicates),
-                reason: "must be in [1, 100]",
+                reason: "must be in [1, 1000]",
             });
         }
         if self.grid_levels == 0 && self.lhs_cases == 0 {

@@ -120,9 +120,10 @@ pub struct FeatureConfig {
     /// Add to the quasi-static signature each line's mean tension deficit below its
     /// intact quasi-static catenary at the fairlead's momentary position (5 s
     /// averages): the stiffness loss at the same position, with the catenary's
-    /// dependence on the offset taken out by physics rather than learned. Files
-    /// written without it read as off.
-    #[serde(default)]
+    /// dependence on the offset taken out by physics rather than learned. Left out
+    /// of a request, on (as every other field, the default's); an identifier file
+    /// written before it existed is recognised by its feature names and reads as
+    /// off.
     pub catenary: bool,
 }
 
@@ -444,6 +445,25 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .starts_with("physics.features.segment")
+        );
+    }
+
+    #[test]
+    fn a_partial_request_takes_the_defaults_of_the_fields_it_leaves_out() {
+        // Commissioning needs the catenary features: a request that asks only for
+        // commissioning gets them from the defaults and is valid.
+        let c: PhysicsConfig =
+            serde_json::from_str(r#"{"features": {"commissioning": true}}"#).unwrap();
+        assert!(c.features.catenary && c.features.quasi_static);
+        c.validate().unwrap();
+        let off: PhysicsConfig =
+            serde_json::from_str(r#"{"features": {"commissioning": true, "catenary": false}}"#)
+                .unwrap();
+        assert!(
+            off.validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("physics.features.commissioning")
         );
     }
 }

@@ -201,6 +201,19 @@ pub struct Detection {
     #[serde(deserialize_with = "null_as_nan")]
     #[schema(value_type = Option<f64>)]
     pub roc_auc: f64,
+    /// Records whose every line is intact: intact platforms (0 in runs scored
+    /// before it was counted).
+    #[serde(default)]
+    pub intact_records: usize,
+    /// Intact platforms with any line flagged / intact platforms; `null` without
+    /// intact platforms.
+    #[serde(default = "nan", deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub platform_false_alarm_rate: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// Scores per line and overall (every line's pairs pooled, as the paper's Table 3),

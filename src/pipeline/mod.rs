@@ -297,6 +297,19 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
         }
         None => None,
     };
+    // Intact platforms in seas of their own: the physics identifier's test set of
+    // how often an intact platform is called damaged.
+    let intact = match args.preset.intact_test_campaign() {
+        Some((name, spec)) => {
+            let id = find_or_create(api, &spec, &mut progress).await?;
+            simulate(session, id, &mut progress).await?;
+            Some(proto::training::TestCampaign {
+                name,
+                campaign_id: id,
+            })
+        }
+        None => None,
+    };
     let mut request = args.training();
     request.test_campaigns = tests.clone();
     let run = train(api, campaign, &info, request, &mut progress).await?;
@@ -304,6 +317,7 @@ async fn pipeline(session: &Session<'_>, mut progress: Progress) -> anyhow::Resu
     let physics = match args.preset.physics_training() {
         Some(mut request) => {
             request.test_campaigns = tests;
+            request.test_campaigns.extend(intact);
             request.monitoring = monitoring;
             request.commissioning = commissioning;
             Some(train(api, campaign, &info, request, &mut progress).await?)

@@ -54,6 +54,12 @@ pub const FIELD_QUICK_BANDS_HZ: [[f64; 2]; 2] = [[0.05, 0.13], [0.13, 0.3]];
 pub const FIELD_COMMISSIONING_RECORDS: u32 = 96;
 /// Field-quick preset: commissioning records.
 pub const FIELD_QUICK_COMMISSIONING_RECORDS: u32 = 6;
+/// Field preset: records of the intact-platforms test set (intact platforms in seas
+/// of the envelope, each its own platform): with none called damaged, a one-sided
+/// 95 % bound of 1.5 % on the rate (3/n, the rule of three).
+pub const FIELD_INTACT_TEST_RECORDS: u32 = 200;
+/// Field-quick preset: records of the intact-platforms test set.
+pub const FIELD_QUICK_INTACT_TEST_RECORDS: u32 = 4;
 
 /// Monitoring demo: records this many times the campaign's record long.
 pub const MONITORING_RECORDS_PER_RECORD: f64 = 4.0;
@@ -317,6 +323,41 @@ impl Preset {
         })
     }
 
+    /// The physics identifier's own test set beside the protocol's (the field presets
+    /// only): intact platforms in seas of the envelope none of its records were
+    /// drawn in, each record its own platform (instruments of its own, commissioned
+    /// as every tested platform is), never a commissioning record. It measures how
+    /// often an intact platform is called damaged, which the LHS sets, holding no
+    /// intact line, cannot. The CNN is not scored on it: a new test set would retrain
+    /// it (hours) for a figure its 0–100 % read-out gives on every set.
+    pub fn intact_test_campaign(self) -> Option<(String, CampaignSpec)> {
+        let records = match self {
+            Self::Field => FIELD_INTACT_TEST_RECORDS,
+            Self::FieldQuick => FIELD_QUICK_INTACT_TEST_RECORDS,
+            _ => return None,
+        };
+        let main = self.campaign();
+        let spec = CampaignSpec {
+            name: format!(
+                "{}: test, the intact platform in {records} seas of the envelope",
+                self.name()
+            ),
+            sea_state: proto::SeaState {
+                seed: FIELD_SEED + 4,
+                seeds: proto::WaveSeeds::PerCase,
+                ..proto::SeaState::default()
+            },
+            design: DesignSpec {
+                grid_levels: 1,
+                lhs_cases: 0,
+                lhs_seed: TEST_SET_LHS_SEED,
+                replicates: records,
+            },
+            ..main
+        };
+        Some(("intact platforms".to_owned(), spec))
+    }
+
     /// The long records the physics identifier follows window by window (the field
     /// presets only): four times the campaign's record, line 1 losing 30 % of its
     /// stiffness half-way through, from each of the 2³ corner damage states (intact or
@@ -465,5 +506,24 @@ mod tests {
             (216 + 100) * 4
         );
         assert_eq!(Preset::Field.campaign().settings.sample_count(), 18_001);
+    }
+
+    #[test]
+    fn the_intact_test_set_is_intact_in_seas_of_its_own() {
+        for preset in [Preset::Field, Preset::FieldQuick] {
+            let (_, spec) = preset.intact_test_campaign().unwrap();
+            spec.validate().unwrap();
+            let cases = spec.design.cases();
+            assert!(
+                cases
+                    .iter()
+                    .all(|c| c.reductions == proto::Reductions::INTACT)
+            );
+            let commissioning = preset.commissioning_campaign().unwrap();
+            assert_ne!(spec.sea_state.seed, commissioning.sea_state.seed);
+            assert_ne!(spec.sea_state.seed, preset.campaign().sea_state.seed);
+            assert_eq!(spec.sea_envelope, preset.campaign().sea_envelope);
+        }
+        assert!(Preset::Paper.intact_test_campaign().is_none());
     }
 }

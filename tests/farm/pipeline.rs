@@ -456,9 +456,28 @@ async fn the_field_quick_preset_runs_the_whole_path_in_drawn_seas() {
             .all(|c| c.status == proto::api::CaseStatus::Done && c.reductions == [0.0; 3]),
         "commissioning records are of the intact platform"
     );
+    // The CNN's test sets, and intact platforms of their own.
     assert_eq!(
-        physics.request.test_campaigns,
-        runs[0].request.test_campaigns
+        physics.request.test_campaigns[..2],
+        runs[0].request.test_campaigns[..]
+    );
+    let intact_set = &physics.metrics.as_ref().unwrap().run.test_sets[2];
+    assert_eq!(
+        (intact_set.name.as_str(), intact_set.cases),
+        ("intact platforms", 4)
+    );
+    let d10 = intact_set.metrics.detection.unwrap()[0];
+    assert_eq!((d10.intact_records, d10.damaged), (4, 0));
+    assert!((0.0..=1.0).contains(&d10.platform_false_alarm_rate));
+    let intact_records = all_cases(&c.url, intact_set.campaign_id).await;
+    assert!(
+        intact_records
+            .iter()
+            .all(|k| k.reductions == [0.0; 3] && k.status == proto::api::CaseStatus::Done)
+            && intact_records
+                .iter()
+                .all(|k| intact.iter().all(|m| m.wave_seed != k.wave_seed)),
+        "intact, in wave trains no commissioning record has"
     );
     assert!(
         physics.metrics.as_ref().unwrap().run.test_sets[1]

@@ -43,9 +43,15 @@ pub fn metrics(actual: &[[f32; OUTPUTS]], predicted: &[[f32; OUTPUTS]]) -> Metri
     Metrics {
         lines: std::array::from_fn(|l| scores(pairs(l))),
         overall: scores((0..OUTPUTS).flat_map(pairs)),
-        detection: Some(
-            DETECTION_LEVELS_PERCENT.map(|level| detection((0..OUTPUTS).flat_map(pairs), level)),
-        ),
+        detection: Some(DETECTION_LEVELS_PERCENT.map(|level| {
+            let (intact_records, platform_false_alarm_rate) =
+                intact_platforms(actual, predicted, level);
+            Detection {
+                intact_records,
+                platform_false_alarm_rate,
+                ..detection((0..OUTPUTS).flat_map(pairs), level)
+            }
+        })),
         uncertainty: None,
     }
 }
@@ -78,6 +84,33 @@ pub fn by_sea_state(cases: &[(f64, f64, [f32; OUTPUTS], [f32; OUTPUTS])]) -> Vec
             max_error: max,
         })
         .collect()
+}
+
+/// The records whose every line is intact (true reduction below
+/// [`INTACT_BELOW_PERCENT`]), and the share of them with any line flagged at
+/// `level_percent` (predicted at least half of it): how often an intact platform is
+/// called damaged. NaN without intact records.
+pub fn intact_platforms(
+    actual: &[[f32; OUTPUTS]],
+    predicted: &[[f32; OUTPUTS]],
+    level_percent: f64,
+) -> (usize, f64) {
+    let decision = level_percent / 2.0;
+    let (mut intact, mut flagged) = (0_usize, 0_usize);
+    for (a, p) in actual.iter().zip(predicted) {
+        if a.iter().all(|&r| f64::from(r) < INTACT_BELOW_PERCENT) {
+            intact += 1;
+            if p.iter().any(|&r| f64::from(r) >= decision) {
+                flagged += 1;
+            }
+        }
+    }
+    let share = if intact == 0 {
+        f64::NAN
+    } else {
+        flagged as f64 / intact as f64
+    };
+    (intact, share)
 }
 
 /// Detection at `level_percent` of `(actual, predicted)` reductions [%] (see
@@ -123,6 +156,8 @@ pub fn detection(pairs: impl Iterator<Item = (f64, f64)>, level_percent: f64) ->
         recall: share(&damaged),
         false_alarm_rate: share(&intact),
         roc_auc,
+        intact_records: 0,
+        platform_false_alarm_rate: f64::NAN,
     }
 }
 
@@ -173,6 +208,36 @@ mod tests {
         let text = serde_json::to_string(&none).unwrap();
         let back: Detection = serde_json::from_str(&text).unwrap();
         assert!(back.roc_auc.is_nan() && back.recall == 1.0);
+    }
+
+    #[test]
+    fn an_intact_platform_is_flagged_when_any_line_is() {
+        let actual = [
+            [0.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [0.0, 30.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ];
+        let predicted = [
+            [1.0, 0.0, 6.0],
+            [0.0, 4.0, 0.0],
+            [0.0, 28.0, 0.0],
+            [2.0, 3.0, 4.9],
+        ];
+        // Three intact platforms (the third record has a damaged line); the first has
+        // a line predicted at 6 % ≥ 5 %, the other two none.
+        let (n, share) = intact_platforms(&actual, &predicted, 10.0);
+        assert_eq!(n, 3);
+        assert!((share - 1.0 / 3.0).abs() < 1e-12);
+        let m = metrics(&actual, &predicted);
+        let d = m.detection.unwrap();
+        assert_eq!((d[0].intact_records, d[1].intact_records), (3, 3));
+        assert_eq!(d[1].platform_false_alarm_rate, 0.0, "none reaches 10 %");
+        let text = serde_json::to_string(&d[0]).unwrap();
+        let back: Detection = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.intact_records, 3);
+        let (none, undefined) = intact_platforms(&actual[2..3], &predicted[2..3], 10.0);
+        assert!(none == 0 && undefined.is_nan());
     }
 
     #[test]

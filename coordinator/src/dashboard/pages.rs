@@ -517,6 +517,8 @@ mod tests {
             recall: 0.975,
             false_alarm_rate: 0.05,
             roc_auc: 0.99,
+            intact_records: 0,
+            platform_false_alarm_rate: f64::NAN,
         };
         let metrics = Metrics {
             lines: [scores; 3],

@@ -649,6 +649,7 @@ fn training(
                     fmt4(t.metrics.overall.mae),
                     rate(d10.map(|d| d.recall)),
                     rate(d10.map(|d| d.false_alarm_rate)),
+                    rate(d10.map(|d| d.platform_false_alarm_rate)),
                 ]
             })
             .collect();
@@ -662,6 +663,7 @@ fn training(
                 "MAE [%]".into(),
                 "recall ≥ 10 %".into(),
                 "false alarms".into(),
+                "intact platforms called damaged".into(),
             ],
             rows,
         ));

@@ -244,6 +244,21 @@ fn spd_inverse(a: &[f64], p: usize) -> Option<Vec<f64>> {
     Some((0..p * p).map(|k| inv[(k / p, k % p)]).collect())
 }
 
+/// Reads a file written before the catenary features existed as it was written:
+/// such a file's configuration has no `catenary` field and so reads as on, but its
+/// stored feature names are those of the configuration with it off.
+fn legacy_catenary(features: &mut FeatureConfig, stored_names: &[String], lines: usize) {
+    if features.catenary && features.names(lines) != stored_names {
+        let legacy = FeatureConfig {
+            catenary: false,
+            ..features.clone()
+        };
+        if legacy.names(lines) == stored_names {
+            *features = legacy;
+        }
+    }
+}
+
 fn mahalanobis2(precision: &[f64], x: &[f64]) -> f64 {
     let p = x.len();
     (0..p)
@@ -479,7 +494,7 @@ impl Identifier {
     ///
     /// # Errors
     /// A file of another format, or inconsistent contents.
-    pub fn from_file(file: IdentifierFile) -> Result<Self, PhysicsError> {
+    pub fn from_file(mut file: IdentifierFile) -> Result<Self, PhysicsError> {
         if file.format != FORMAT {
             return Err(PhysicsError::Invalid(format!(
                 "not a {FORMAT} file (format {:?})",
@@ -492,6 +507,16 @@ impl Identifier {
                 file.line_models.len(),
                 file.lines.len()
             )));
+        }
+        legacy_catenary(
+            &mut file.config.features,
+            &file.feature_names,
+            file.lines.len(),
+        );
+        if file.config.features.names(file.lines.len()) != file.feature_names {
+            return Err(PhysicsError::Invalid(
+                "the stored feature names are not the configuration's".into(),
+            ));
         }
         let gps = file
             .line_models
@@ -676,6 +701,24 @@ mod tests {
             assert!((erf(x) - v).abs() < 2e-7, "erf({x})");
             assert!((erf(-x) + v).abs() < 2e-7, "erf(-{x})");
         }
+    }
+
+    #[test]
+    fn a_file_from_before_the_catenary_features_reads_as_written() {
+        let written = FeatureConfig {
+            catenary: false,
+            ..FeatureConfig::default()
+        };
+        let names = written.names(OUTPUTS);
+        // Its configuration has no `catenary` field, so it parses as on.
+        let mut read = FeatureConfig::default();
+        legacy_catenary(&mut read, &names, OUTPUTS);
+        assert_eq!(read, written);
+        // A file with the catenary features keeps them.
+        let mut current = FeatureConfig::default();
+        let names = current.names(OUTPUTS);
+        legacy_catenary(&mut current, &names, OUTPUTS);
+        assert!(current.catenary);
     }
 
     #[test]
