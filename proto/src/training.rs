@@ -250,6 +250,31 @@ pub struct Uncertainty {
     /// model's calibrated predictive distribution (absent in runs scored before it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reliability: Option<[Reliability; crate::identification::RELIABILITY_LEVELS.len()]>,
+    /// How the identifier's verdict (the lines it names damaged) fared (absent in
+    /// runs scored before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<VerdictScores>,
+}
+
+/// How the verdicts of a set fared: the lines they name damaged against the truths,
+/// at [`crate::identification::DAMAGE_LEVEL_PERCENT`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct VerdictScores {
+    /// Lines at or above the damage level the verdict names / such lines; `null`
+    /// without them.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub recall: f64,
+    /// Lines below [`INTACT_BELOW_PERCENT`] the verdict names / such lines; `null`
+    /// without them.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub false_alarm_rate: f64,
+    /// Records whose every line is below [`INTACT_BELOW_PERCENT`] that the verdict
+    /// calls damaged / such records; `null` without them.
+    #[serde(deserialize_with = "null_as_nan")]
+    #[schema(value_type = Option<f64>)]
+    pub platform_false_alarm_rate: f64,
 }
 
 /// One point of a reliability diagram: the share of truths inside the central

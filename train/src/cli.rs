@@ -676,6 +676,14 @@ fn print_metrics(cases: usize, m: &crate::metrics::Metrics) {
             u.mean_width[2],
             100.0 * u.out_of_distribution_share
         );
+        if let Some(v) = &u.verdict {
+            println!(
+                "verdict: recall {:.1} % of lines ≥ 10 %, false alarms {:.1} % of lines < 5 %, {:.1} % of intact platforms called damaged",
+                100.0 * v.recall,
+                100.0 * v.false_alarm_rate,
+                100.0 * v.platform_false_alarm_rate
+            );
+        }
     }
 }
 

@@ -78,6 +78,14 @@ fn row(identifier: &str, set: &str, cases: usize, m: &Metrics) -> Vec<String> {
         d10.map_or_else(|| "—".into(), |d| percent(d.recall)),
         d10.map_or_else(|| "—".into(), |d| percent(d.false_alarm_rate)),
         d10.map_or_else(|| "—".into(), |d| percent(d.platform_false_alarm_rate)),
+        u.and_then(|u| u.verdict).map_or_else(
+            || "—".into(),
+            |v| {
+                [v.recall, v.false_alarm_rate, v.platform_false_alarm_rate]
+                    .map(percent)
+                    .join(" / ")
+            },
+        ),
         u.map_or_else(|| "—".into(), |u| percent(u.out_of_distribution_share)),
     ]
 }
@@ -120,7 +128,7 @@ pub fn section(
 ) -> anyhow::Result<()> {
     blocks.push(Block::Heading(2, "Both identifiers, one protocol".into()));
     blocks.push(Block::Para(format!(
-        "The paper's CNN (training run {}) and the physics-guided identifier (training run {}: per-line motion-to-tension transfer functions, mean tensions and offsets, the tension deficit below the intact line's catenary and the catenary stiffness that fits the tensions — the Gaussian process's prior mean, one per line —, split-conformal 90 % intervals; docs/identification.md) on the same records read through the same instruments, scored on the same test sets. Coverage: share of truths inside the 90 % interval, lines 1/2/3; width: its mean, in points of reduction; detection: a line at or above 10 % reduction against lines below 5 %, flagged from a predicted 5 %; intact platforms called damaged: records whose every line is below 5 % with any line flagged; flagged: records the identifier calls out of distribution.",
+        "The paper's CNN (training run {}) and the physics-guided identifier (training run {}: per-line motion-to-tension transfer functions, mean tensions and offsets, the tension deficit below the intact line's catenary and the catenary stiffness that fits the tensions — the Gaussian process's prior mean, one per line —, split-conformal 90 % intervals; docs/identification.md) on the same records read through the same instruments, scored on the same test sets. Coverage: share of truths inside the 90 % interval, lines 1/2/3; width: its mean, in points of reduction; detection: a line at or above 10 % reduction against lines below 5 %, flagged from a predicted 5 %; intact platforms called damaged: records whose every line is below 5 % with any line flagged; verdict: the same three figures for the lines the identifier's verdict names damaged (at a probability of damage calibrated for 99 % recall on the calibration set); flagged: records the identifier calls out of distribution.",
         cnn.id, physics.id
     )));
     if let Some(c) = physics.request.commissioning {
@@ -157,6 +165,7 @@ pub fn section(
             "recall ≥ 10 %",
             "false alarms",
             "intact platforms called damaged",
+            "verdict: recall / false alarms / intact platforms",
             "flagged",
         ]
         .map(str::to_owned)

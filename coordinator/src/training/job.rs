@@ -113,7 +113,14 @@ type Scored = (
 type Evaluate<'a> =
     dyn Fn(&train::data::Dataset, &[proto::CaseRecord], &[usize]) -> Result<Scored, String> + 'a;
 
-/// Scores a model (`evaluate`) on every case of one named test set.
+/// The run folder's file of a named test set's predictions, per case (truth,
+/// prediction and, for a physics identifier, interval and verdict).
+pub fn test_set_predictions_file(campaign_id: i64) -> String {
+    format!("predictions-campaign-{campaign_id}.json")
+}
+
+/// Scores a model (`evaluate`) on every case of one named test set, and writes its
+/// predictions into the run folder ([`test_set_predictions_file`]).
 fn score_test_set(
     evaluate: &Evaluate<'_>,
     job: &Job,
@@ -125,6 +132,12 @@ fn score_test_set(
     let ids: Vec<usize> = (0..set.cases.len()).collect();
     let (metrics, predictions) = evaluate(&data, &set.cases, &ids)
         .map_err(|e| format!("test set {}: {e}", set.test.name))?;
+    train::artifacts::write_json(
+        &job.out
+            .join(test_set_predictions_file(set.test.campaign_id)),
+        &predictions,
+    )
+    .map_err(|e| format!("test set {}: {e}", set.test.name))?;
     let seas: Option<Vec<_>> = set
         .cases
         .iter()

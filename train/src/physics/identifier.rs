@@ -106,6 +106,38 @@ pub struct IdentifierFile {
     pub precision: Vec<f64>,
     /// Squared Mahalanobis distance above which a record is out of distribution.
     pub ood_threshold: f64,
+    /// The probability of damage from which the verdict calls a line damaged:
+    /// calibrated so that at least [`VERDICT_RECALL`] of the calibration set's
+    /// damaged lines are called so, and never above ½ (files written before it:
+    /// ½, the median's rule).
+    #[serde(default = "median_rule")]
+    pub decision_probability: f64,
+}
+
+/// The verdict's rule for files written before it was calibrated: a line is
+/// damaged when its reduction is more likely above the damage level than below.
+const MEDIAN_RULE: f64 = 0.5;
+
+fn median_rule() -> f64 {
+    MEDIAN_RULE
+}
+
+/// The share of damaged lines (at least [`DAMAGE_LEVEL_PERCENT`]) the verdict is
+/// calibrated to call damaged: the detection target. Missing a failing line costs
+/// more than an inspection, so the verdict trades a little of its specificity for it.
+pub const VERDICT_RECALL: f64 = 0.99;
+
+/// The largest probability `p` such that, by the conformal argument, a new damaged
+/// line exchangeable with `damaged` (their probabilities of damage) has
+/// `P(p_damaged ≥ p) ≥ recall`: the ⌊(1 − recall)(n + 1)⌋-th smallest of them; ½ where
+/// that rank is 0 (too few damaged lines to say) or above ½.
+fn decision_probability(mut damaged: Vec<f64>, recall: f64) -> f64 {
+    damaged.sort_by(f64::total_cmp);
+    let rank = ((1.0 - recall) * (damaged.len() + 1) as f64).floor() as usize;
+    if rank == 0 {
+        return MEDIAN_RULE;
+    }
+    damaged[rank - 1].min(MEDIAN_RULE)
 }
 
 /// Why an identifier cannot be trained or used.
@@ -438,6 +470,7 @@ impl Identifier {
                 line_models,
                 precision,
                 ood_threshold: f64::INFINITY,
+                decision_probability: MEDIAN_RULE,
             },
             gps,
         })
@@ -487,6 +520,18 @@ impl Identifier {
             .collect();
         identifier.file.ood_threshold = conformal_quantile(distances, OOD_QUANTILE);
         identifier.file.line_models = line_models;
+        // The verdict's threshold, from the calibrated predictive distributions of
+        // the calibration set's damaged lines.
+        let mut damaged = Vec::new();
+        for (raw, y) in cal.iter().zip(calibration.labels) {
+            let (identification, _) = identifier.identify_features(raw, &[]);
+            for (line, truth) in identification.lines.iter().zip(y) {
+                if f64::from(*truth) >= DAMAGE_LEVEL_PERCENT {
+                    damaged.push(line.p_damaged);
+                }
+            }
+        }
+        identifier.file.decision_probability = decision_probability(damaged, VERDICT_RECALL);
         Ok(())
     }
 
@@ -598,6 +643,16 @@ impl Identifier {
             dt_s,
             &self.file.lines,
         )?;
+        Ok(self.identify_features(&raw, levels))
+    }
+
+    /// [`Self::identify_at`] from a record's raw features.
+    fn identify_features(
+        &self,
+        raw: &[f64],
+        levels: &[(f64, f64)],
+    ) -> (Identification, Vec<LineIntervals>) {
+        let raw = raw.to_vec();
         let z = self.standardise(&raw);
         let target = self.file.config.target;
         // Per line (μ, σ) on the regression scale, σ such that μ ± z₉₀σ is the
@@ -650,7 +705,7 @@ impl Identifier {
         let damaged: Vec<usize> = lines
             .iter()
             .enumerate()
-            .filter(|(_, l)| l.p_damaged >= 0.5)
+            .filter(|(_, l)| l.p_damaged >= self.file.decision_probability)
             .map(|(i, _)| i + 1)
             .collect();
         let probability: f64 = lines
@@ -673,7 +728,7 @@ impl Identifier {
             }
         };
         let ood_score = mahalanobis2(&self.file.precision, &z) / self.file.ood_threshold;
-        Ok((
+        (
             Identification {
                 lines,
                 verdict,
@@ -681,7 +736,7 @@ impl Identifier {
                 out_of_distribution: ood_score > 1.0,
             },
             at_levels,
-        ))
+        )
     }
 }
 
@@ -701,6 +756,23 @@ mod tests {
             assert!((erf(x) - v).abs() < 2e-7, "erf({x})");
             assert!((erf(-x) + v).abs() < 2e-7, "erf(-{x})");
         }
+    }
+
+    #[test]
+    fn the_verdicts_threshold_keeps_the_recall_it_is_calibrated_for() {
+        // 199 damaged lines: the ⌊0.01·200⌋ = 2nd smallest probability; a new line
+        // drawn from the same distribution falls below it with probability 2/200.
+        let mut p: Vec<f64> = (0..199).map(|k| f64::from(k) / 199.0).collect();
+        p.reverse();
+        assert_eq!(decision_probability(p.clone(), 0.99), 1.0 / 199.0);
+        // Too few damaged lines to bound a 1 % miss rate: the median's rule.
+        assert_eq!(decision_probability(p[..50].to_vec(), 0.99), MEDIAN_RULE);
+        // Confident calibration lines never make the verdict stricter than ½.
+        assert_eq!(decision_probability(vec![0.99; 300], 0.99), MEDIAN_RULE);
+        // On draws from a known distribution the threshold misses about 1 %.
+        let draws: Vec<f64> = (1..=999).map(|k| f64::from(k) / 1000.0).collect();
+        let t = decision_probability(draws, 0.99);
+        assert!((t - 0.01).abs() < 1e-12, "{t}");
     }
 
     #[test]

@@ -4,8 +4,8 @@
 //!
 //! Each window is as long as the records the identifier was trained on (its features
 //! are only calibrated for that length); consecutive windows start `step_s` apart. A
-//! line's onset is the first window from which its probability of damage stays at or
-//! above ½ in every later window, so a single noisy window does not raise an alarm
+//! line's onset is the first window from which the verdict calls it damaged in every
+//! later window, so a single noisy window does not raise an alarm
 //! that the next one withdraws. Windows flagged out of distribution do not count: a
 //! window that a change cuts in two is no stationary record, and says so (in the tests
 //! its score is thousands of times the threshold), so the onset is the first clean
@@ -18,7 +18,7 @@
 use super::features::FeatureError;
 use super::identifier::Identifier;
 
-pub use proto::identification::WindowIdentification;
+pub use proto::identification::{Verdict, WindowIdentification};
 
 /// Window when the identifier does not record its training record length [s]: the
 /// field preset's.
@@ -120,11 +120,9 @@ pub fn onset(windows: &[WindowIdentification], line: usize) -> Option<&WindowIde
         .iter()
         .filter(|w| !w.identification.out_of_distribution)
         .collect();
-    let damaged = |w: &WindowIdentification| {
-        w.identification
-            .lines
-            .get(line.wrapping_sub(1))
-            .is_some_and(|l| l.p_damaged >= 0.5)
+    let damaged = |w: &WindowIdentification| match &w.identification.verdict {
+        Verdict::Damaged { lines, .. } => lines.contains(&line),
+        Verdict::Intact { .. } => false,
     };
     let healthy_after = clean.iter().rposition(|w| !damaged(w));
     match healthy_after {

@@ -317,8 +317,18 @@ pub fn evaluate(
     Ok((metrics, scored.into_iter().map(|(c, _)| c).collect()))
 }
 
-/// Coverage and width of the 90 % intervals, and the out-of-distribution share, of
-/// the predictions that carry an identification.
+/// `named / of` of a `[named, of]` count; NaN when `of` is 0.
+fn share([named, of]: [usize; 2]) -> f64 {
+    if of == 0 {
+        f64::NAN
+    } else {
+        named as f64 / of as f64
+    }
+}
+
+/// Coverage and width of the 90 % intervals, the verdicts' recall and false alarms,
+/// and the out-of-distribution share, of the predictions that carry an
+/// identification.
 pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> Uncertainty {
     let identified: Vec<(&CasePrediction, &proto::identification::Identification)> = scored
         .into_iter()
@@ -328,7 +338,33 @@ pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> 
     let mut covered = [0usize; OUTPUTS];
     let mut width = [0.0; OUTPUTS];
     let mut flagged = 0usize;
+    // Verdict counts: (named, of) for damaged lines, intact lines, intact records.
+    let (mut damaged, mut intact, mut platforms) = ([0usize; 2], [0usize; 2], [0usize; 2]);
     for (c, id) in &identified {
+        let named: &[usize] = match &id.verdict {
+            proto::identification::Verdict::Damaged { lines, .. } => lines,
+            proto::identification::Verdict::Intact { .. } => &[],
+        };
+        for (l, truth) in c.actual_percent.iter().enumerate() {
+            let truth = f64::from(*truth);
+            let count = if truth >= proto::identification::DAMAGE_LEVEL_PERCENT {
+                &mut damaged
+            } else if truth < crate::metrics::INTACT_BELOW_PERCENT {
+                &mut intact
+            } else {
+                continue;
+            };
+            count[1] += 1;
+            count[0] += usize::from(named.contains(&(l + 1)));
+        }
+        if c
+            .actual_percent
+            .iter()
+            .all(|&r| f64::from(r) < crate::metrics::INTACT_BELOW_PERCENT)
+        {
+            platforms[1] += 1;
+            platforms[0] += usize::from(!named.is_empty());
+        }
         for l in 0..OUTPUTS {
             let li = &id.lines[l];
             let truth = f64::from(c.actual_percent[l]);
@@ -350,6 +386,11 @@ pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> 
         mean_width: width,
         out_of_distribution_share: flagged,
         reliability: None,
+        verdict: Some(proto::training::VerdictScores {
+            recall: share(damaged),
+            false_alarm_rate: share(intact),
+            platform_false_alarm_rate: share(platforms),
+        }),
     }
 }
 
@@ -387,6 +428,50 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn verdicts_are_scored_per_line_and_per_intact_platform() {
+        use proto::identification::{Identification, LineIdentification, Verdict};
+        let case = |actual: [f32; 3], named: &[usize]| {
+            let line = LineIdentification {
+                percent: 0.0,
+                lower: 0.0,
+                upper: 1.0,
+                p_damaged: 0.0,
+            };
+            CasePrediction {
+                id: 0,
+                actual_percent: actual,
+                predicted_percent: [0.0; 3],
+                identification: Some(Identification {
+                    lines: vec![line; 3],
+                    verdict: if named.is_empty() {
+                        Verdict::Intact { probability: 1.0 }
+                    } else {
+                        Verdict::Damaged {
+                            lines: named.to_vec(),
+                            probability: 1.0,
+                        }
+                    },
+                    ood_score: 0.0,
+                    out_of_distribution: false,
+                }),
+            }
+        };
+        let scored = [
+            // Intact platform, line 3 called damaged.
+            case([0.0, 0.0, 0.0], &[3]),
+            // Intact platform, rightly so.
+            case([1.0, 0.0, 4.0], &[]),
+            // Line 1 damaged and found, line 2 at 7 % (neither class) named too,
+            // line 3 at 12 % missed.
+            case([50.0, 7.0, 12.0], &[1, 2]),
+        ];
+        let v = uncertainty(&scored).verdict.unwrap();
+        assert_eq!(v.recall, 0.5, "one of the two lines at ≥ 10 %");
+        assert!((v.false_alarm_rate - 1.0 / 6.0).abs() < 1e-12, "one of six intact lines");
+        assert_eq!(v.platform_false_alarm_rate, 0.5, "one of two intact platforms");
+    }
 
     /// Grid levels per line of the synthetic campaign [%].
     const LEVELS: [f32; 4] = [0.0, 30.0, 60.0, 90.0];
