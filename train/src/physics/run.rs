@@ -357,8 +357,7 @@ pub fn uncertainty<'a>(scored: impl IntoIterator<Item = &'a CasePrediction>) -> 
             count[1] += 1;
             count[0] += usize::from(named.contains(&(l + 1)));
         }
-        if c
-            .actual_percent
+        if c.actual_percent
             .iter()
             .all(|&r| f64::from(r) < crate::metrics::INTACT_BELOW_PERCENT)
         {
@@ -469,8 +468,14 @@ mod tests {
         ];
         let v = uncertainty(&scored).verdict.unwrap();
         assert_eq!(v.recall, 0.5, "one of the two lines at ≥ 10 %");
-        assert!((v.false_alarm_rate - 1.0 / 6.0).abs() < 1e-12, "one of six intact lines");
-        assert_eq!(v.platform_false_alarm_rate, 0.5, "one of two intact platforms");
+        assert!(
+            (v.false_alarm_rate - 1.0 / 6.0).abs() < 1e-12,
+            "one of six intact lines"
+        );
+        assert_eq!(
+            v.platform_false_alarm_rate, 0.5,
+            "one of two intact platforms"
+        );
     }
 
     /// Grid levels per line of the synthetic campaign [%].
