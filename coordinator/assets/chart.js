@@ -156,10 +156,32 @@ function mfTraining(id) {
     const out = document.getElementById("predict-result");
     if (!file) { out.textContent = "choose a trace file first"; return; }
     const json = file.name.endsWith(".json");
-    const r = await fetch("/v1/models/" + id + "/predict", { method: "POST", credentials: "same-origin",
+    const offsets = document.getElementById("tension-offsets");
+    const query = offsets && offsets.value.trim() ? "?tension_offset_kn=" + encodeURIComponent(offsets.value.trim()) : "";
+    const r = await fetch("/v1/models/" + id + "/predict" + query, { method: "POST", credentials: "same-origin",
       headers: { "Content-Type": json ? "application/json" : "application/x-moorfarm-trace" }, body: await file.arrayBuffer() });
     const body = await r.json();
     out.textContent = r.ok ? mfPredictionText(body) : "error: " + body.reason;
+  });
+  // A commissioned identifier: each commissioning record's offsets from the API,
+  // averaged into the platform's baseline, which the predictions then take.
+  const baseline = document.getElementById("baseline-button");
+  if (baseline) baseline.addEventListener("click", async () => {
+    const files = Array.from(document.getElementById("baseline-files").files);
+    const out = document.getElementById("baseline-result");
+    if (files.length === 0) { out.textContent = "choose the commissioning records first"; return; }
+    const sums = [];
+    for (const file of files) {
+      const json = file.name.endsWith(".json");
+      const r = await fetch("/v1/models/" + id + "/baseline", { method: "POST", credentials: "same-origin",
+        headers: { "Content-Type": json ? "application/json" : "application/x-moorfarm-trace" }, body: await file.arrayBuffer() });
+      const body = await r.json();
+      if (!r.ok) { out.textContent = file.name + ": " + body.reason; return; }
+      body.tension_offset_kn.forEach((v, l) => { sums[l] = (sums[l] || 0) + v; });
+    }
+    const mean = sums.map((v) => (v / files.length).toFixed(2));
+    document.getElementById("tension-offsets").value = mean.join(",");
+    out.textContent = "mean of " + files.length + " record(s)";
   });
 }
 

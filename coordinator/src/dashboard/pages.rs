@@ -419,6 +419,21 @@ pub fn training_run(r: &TrainingRun) -> String {
              any length longer than its spectral segments for the physics identifier, which also gives 90 % intervals, a verdict \
              and an out-of-distribution flag.</p>",
         );
+        let commissioned = r
+            .request
+            .physics
+            .as_ref()
+            .is_some_and(|p| p.features.commissioning);
+        if commissioned {
+            b.push_str(
+                "<p>This identifier compares every record with its platform's commissioning records. \
+                 <label>Commissioning records (intact lines, the platform's instruments): \
+                 <input type=\"file\" id=\"baseline-files\" multiple></label> \
+                 <button type=\"button\" id=\"baseline-button\">Estimate the load cells' offsets</button> \
+                 <label>Tension offsets [kN], lines 1–3: <input type=\"text\" id=\"tension-offsets\" placeholder=\"a,b,c\" size=\"24\"></label> \
+                 <span id=\"baseline-result\"></span></p>",
+            );
+        }
     }
     let _ = write!(b, "<script>mfTraining({});</script>", r.id);
     layout(&format!("training run {}", r.id), &b)
@@ -551,5 +566,48 @@ mod tests {
             "{page}"
         );
         assert!(page.contains("href=\"/campaigns/3\""), "{page}");
+        assert!(
+            !page.contains("id=\"predict-form\""),
+            "a running run predicts nothing"
+        );
+    }
+
+    #[test]
+    fn a_commissioned_identifier_asks_for_the_platforms_baseline() {
+        let scores = Scores {
+            mse: 1.0,
+            mae: 1.0,
+            r2: 0.99,
+        };
+        let metrics = Metrics {
+            lines: [scores; 3],
+            overall: scores,
+            detection: None,
+            uncertainty: None,
+        };
+        let mut r = run(TrainingMetrics {
+            run: RunMetrics {
+                best_epoch: 0,
+                validation: metrics,
+                test_lhs: None,
+                test_lhs_by_sea: Vec::new(),
+                test_sets: Vec::new(),
+            },
+            cross_validation: None,
+        });
+        r.status = TrainingStatus::Done;
+        r.request.physics = Some(proto::identification::PhysicsConfig::default());
+        let single = training_run(&r);
+        assert!(single.contains("id=\"predict-form\""), "{single}");
+        assert!(!single.contains("id=\"tension-offsets\""), "{single}");
+        if let Some(p) = r.request.physics.as_mut() {
+            p.features.commissioning = true;
+        }
+        let commissioned = training_run(&r);
+        assert!(
+            commissioned.contains("id=\"baseline-files\"")
+                && commissioned.contains("id=\"tension-offsets\""),
+            "{commissioned}"
+        );
     }
 }
