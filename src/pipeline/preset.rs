@@ -302,14 +302,19 @@ impl Preset {
             Self::FieldQuick => FIELD_QUICK_COMMISSIONING_RECORDS,
             _ => return None,
         };
-        let main = self.campaign();
-        Some(CampaignSpec {
+        Some(self.intact_campaign("commissioning", FIELD_SEED + 3, records))
+    }
+
+    /// A campaign of the intact platform alone in `records` seas of the campaign's
+    /// envelope, a wave train each, drawn with `seed`.
+    fn intact_campaign(self, purpose: &str, seed: u64, records: u32) -> CampaignSpec {
+        CampaignSpec {
             name: format!(
-                "{}: commissioning, the intact platform in {records} seas of the envelope",
+                "{}: {purpose}, the intact platform in {records} seas of the envelope",
                 self.name()
             ),
             sea_state: proto::SeaState {
-                seed: FIELD_SEED + 3,
+                seed,
                 seeds: proto::WaveSeeds::PerCase,
                 ..proto::SeaState::default()
             },
@@ -319,8 +324,8 @@ impl Preset {
                 lhs_seed: TEST_SET_LHS_SEED,
                 replicates: records,
             },
-            ..main
-        })
+            ..self.campaign()
+        }
     }
 
     /// The physics identifier's own test set beside the protocol's (the field presets
@@ -336,25 +341,7 @@ impl Preset {
             Self::FieldQuick => FIELD_QUICK_INTACT_TEST_RECORDS,
             _ => return None,
         };
-        let main = self.campaign();
-        let spec = CampaignSpec {
-            name: format!(
-                "{}: test, the intact platform in {records} seas of the envelope",
-                self.name()
-            ),
-            sea_state: proto::SeaState {
-                seed: FIELD_SEED + 4,
-                seeds: proto::WaveSeeds::PerCase,
-                ..proto::SeaState::default()
-            },
-            design: DesignSpec {
-                grid_levels: 1,
-                lhs_cases: 0,
-                lhs_seed: TEST_SET_LHS_SEED,
-                replicates: records,
-            },
-            ..main
-        };
+        let spec = self.intact_campaign("test", FIELD_SEED + 4, records);
         Some(("intact platforms".to_owned(), spec))
     }
 

@@ -464,6 +464,16 @@ mod tests {
         }
     }
 
+    /// Metrics with the same scores on every line and overall, nothing else.
+    fn uniform(scores: Scores) -> Metrics {
+        Metrics {
+            lines: [scores; 3],
+            overall: scores,
+            detection: None,
+            uncertainty: None,
+        }
+    }
+
     #[test]
     fn a_running_cross_validation_shows_its_finished_folds() {
         let scores = Scores {
@@ -471,12 +481,7 @@ mod tests {
             mae: 0.5,
             r2: 0.9995,
         };
-        let metrics = Metrics {
-            lines: [scores; 3],
-            overall: scores,
-            detection: None,
-            uncertainty: None,
-        };
+        let metrics = uniform(scores);
         let fold = FoldResult {
             fold: 1,
             best_epoch: 90,
@@ -574,21 +579,14 @@ mod tests {
 
     #[test]
     fn a_commissioned_identifier_asks_for_the_platforms_baseline() {
-        let scores = Scores {
-            mse: 1.0,
-            mae: 1.0,
-            r2: 0.99,
-        };
-        let metrics = Metrics {
-            lines: [scores; 3],
-            overall: scores,
-            detection: None,
-            uncertainty: None,
-        };
         let mut r = run(TrainingMetrics {
             run: RunMetrics {
                 best_epoch: 0,
-                validation: metrics,
+                validation: uniform(Scores {
+                    mse: 1.0,
+                    mae: 1.0,
+                    r2: 0.99,
+                }),
                 test_lhs: None,
                 test_lhs_by_sea: Vec::new(),
                 test_sets: Vec::new(),
