@@ -652,8 +652,7 @@ impl Identifier {
         raw: &[f64],
         levels: &[(f64, f64)],
     ) -> (Identification, Vec<LineIntervals>) {
-        let raw = raw.to_vec();
-        let z = self.standardise(&raw);
+        let z = self.standardise(raw);
         let target = self.file.config.target;
         // Per line (μ, σ) on the regression scale, σ such that μ ± z₉₀σ is the
         // calibrated 90 % interval.
@@ -663,7 +662,7 @@ impl Identifier {
             .zip(&self.file.line_models)
             .map(|(gp, model)| {
                 let (m, s) = gp.predict(&z);
-                let mu = prior_mean(&self.file.config, model.prior_feature, &raw)
+                let mu = prior_mean(&self.file.config, model.prior_feature, raw)
                     + model.mean
                     + model.std * m;
                 let half = model.interval_scale * model.std * s;
