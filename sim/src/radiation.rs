@@ -52,9 +52,17 @@ fn tapered_nodes(omegas: &[f64], damping: &[Mat6], i: usize, j: usize) -> Vec<(f
 }
 
 /// `(2/π) ∫ B(ω) cos(ωt) dω` of a piecewise-linear `B` given by its nodes, exactly.
+#[cfg(test)]
 fn cosine_transform(nodes: &[(f64, f64)], t: f64) -> f64 {
+    let trig: Vec<(f64, f64)> = nodes.iter().map(|(w, _)| (w * t).sin_cos()).collect();
+    cosine_transform_with(nodes, &trig, t)
+}
+
+/// [`cosine_transform`] with `(sin ωₖt, cos ωₖt)` of every node given: the kernel's 36
+/// DOF pairs share their frequency nodes, so the trigonometry is done once per sample.
+fn cosine_transform_with(nodes: &[(f64, f64)], trig: &[(f64, f64)], t: f64) -> f64 {
     let mut sum = 0.0;
-    for pair in nodes.windows(2) {
+    for (pair, sc) in nodes.windows(2).zip(trig.windows(2)) {
         let ((w0, b0), (w1, b1)) = (pair[0], pair[1]);
         if w1 <= w0 {
             continue;
@@ -64,9 +72,8 @@ fn cosine_transform(nodes: &[(f64, f64)], t: f64) -> f64 {
             continue;
         }
         let slope = (b1 - b0) / (w1 - w0);
-        let antiderivative =
-            |w: f64, b: f64| b * (w * t).sin() / t + slope * (w * t).cos() / (t * t);
-        sum += antiderivative(w1, b1) - antiderivative(w0, b0);
+        let antiderivative = |b: f64, (sin, cos): (f64, f64)| b * sin / t + slope * cos / (t * t);
+        sum += antiderivative(b1, sc[1]) - antiderivative(b0, sc[0]);
     }
     2.0 / PI * sum
 }
@@ -89,14 +96,20 @@ impl RadiationKernel {
         let n = (duration_s / dt_s).round() as usize;
         let mut samples = vec![Mat6::zeros(); n + 1];
         let mut peaks = Mat6::zeros();
-        for i in 0..6 {
-            for j in 0..6 {
-                let nodes = tapered_nodes(omegas, damping, i, j);
-                for (m, s) in samples.iter_mut().enumerate() {
-                    let v = cosine_transform(&nodes, m as f64 * dt_s);
-                    s[(i, j)] = v;
-                    peaks[(i, j)] = f64::max(peaks[(i, j)], v.abs());
-                }
+        let nodes: Vec<Vec<(f64, f64)>> = (0..36)
+            .map(|ij| tapered_nodes(omegas, damping, ij / 6, ij % 6))
+            .collect();
+        let mut trig = vec![(0.0, 0.0); nodes[0].len()];
+        for (m, s) in samples.iter_mut().enumerate() {
+            let t = m as f64 * dt_s;
+            for (sc, (w, _)) in trig.iter_mut().zip(&nodes[0]) {
+                *sc = (w * t).sin_cos();
+            }
+            for (ij, pair_nodes) in nodes.iter().enumerate() {
+                let (i, j) = (ij / 6, ij % 6);
+                let v = cosine_transform_with(pair_nodes, &trig, t);
+                s[(i, j)] = v;
+                peaks[(i, j)] = f64::max(peaks[(i, j)], v.abs());
             }
         }
         let mut pairs = Vec::new();
@@ -149,29 +162,79 @@ impl RadiationKernel {
 }
 
 /// The velocity history and the convolution `μ(t) = ∫ K(τ) ẋ(t − τ) dτ`.
+///
+/// Laid out for a contiguous dot product per DOF pair: each pair's weights
+/// `K(m·dt)·dt` (trapezoid end weight on the oldest lag) for lags `m = 1..L`, and each
+/// DOF's velocities newest first in a doubled ring buffer, so the window of lags
+/// `1..L` is always one slice. The sum runs in [`DOT_LANES`] interleaved partial sums
+/// combined in a fixed order: vectorised, and the same bits in every build profile.
 #[derive(Debug, Clone)]
 pub struct RadiationMemory {
     kernel: RadiationKernel,
-    /// Ring buffer of velocities, newest at `head`.
-    history: Vec<Vec6>,
-    head: usize,
+    /// Per entry of `kernel.pairs`: the weights of lags 1..L.
+    weights: Vec<Vec<f64>>,
+    /// Per DOF: the last `L + 1` velocities, newest first from `start`, stored twice.
+    history: [Vec<f64>; 6],
+    /// Position of the newest velocity in each DOF's buffer.
+    start: usize,
+}
+
+/// Partial sums of the history dot product.
+const DOT_LANES: usize = 4;
+
+/// `Σ a_k b_k` in [`DOT_LANES`] interleaved partial sums, combined pairwise.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0; DOT_LANES];
+    let (a_chunks, b_chunks) = (a.chunks_exact(DOT_LANES), b.chunks_exact(DOT_LANES));
+    let tail: f64 = a_chunks
+        .remainder()
+        .iter()
+        .zip(b_chunks.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in a_chunks.zip(b_chunks) {
+        for k in 0..DOT_LANES {
+            lanes[k] += x[k] * y[k];
+        }
+    }
+    (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]) + tail
 }
 
 impl RadiationMemory {
     /// Memory at rest (no past motion).
     pub fn new(kernel: RadiationKernel) -> Self {
         let n = kernel.samples.len();
+        let lags = n.saturating_sub(1);
+        let dt = kernel.dt_s;
+        let weights = kernel
+            .pairs
+            .iter()
+            .map(|&(i, j)| {
+                (1..n)
+                    .map(|m| {
+                        let end = if m + 1 == n { 0.5 } else { 1.0 };
+                        end * kernel.samples[m][(i, j)] * dt
+                    })
+                    .collect()
+            })
+            .collect();
+        let window = lags + 1;
         Self {
             kernel,
-            history: vec![Vec6::zeros(); n],
-            head: 0,
+            weights,
+            history: std::array::from_fn(|_| vec![0.0; 2 * window]),
+            start: 0,
         }
     }
 
     /// Appends the velocity of the newest step (one call per `dt_s`).
     pub fn push(&mut self, velocity: &Vec6) {
-        self.head = (self.head + 1) % self.history.len();
-        self.history[self.head] = *velocity;
+        let window = self.history[0].len() / 2;
+        self.start = (self.start + window - 1) % window;
+        for (j, buffer) in self.history.iter_mut().enumerate() {
+            buffer[self.start] = velocity[j];
+            buffer[self.start + window] = velocity[j];
+        }
     }
 
     /// The memory force with `current` as the newest velocity (trapezoid rule,
@@ -192,30 +255,12 @@ impl RadiationMemory {
     /// The part of the memory force from the stored history (τ ≥ dt): constant within
     /// one step, so an integrator computes it once per step.
     pub fn history_force(&self) -> Vec6 {
-        let n = self.history.len();
-        let dt = self.kernel.dt_s;
-        // history[head] is the velocity at the current time (the τ = 0 term, which the
-        // caller supplies at its stage velocity); lag m ≥ 1 sits at (head − m) mod n.
+        // The newest stored velocity is the current time's (the τ = 0 term, which the
+        // caller supplies at its stage velocity); lags 1..L follow it.
         let mut mu = Vec6::zeros();
-        for &(i, j) in &self.kernel.pairs {
-            let k = &self.kernel.samples;
-            let mut sum = 0.0;
-            for (m, km) in k.iter().enumerate().skip(1) {
-                let idx = if m <= self.head {
-                    self.head - m
-                } else {
-                    self.head + n - m
-                };
-                sum += km[(i, j)] * self.history[idx][j];
-            }
-            // Trapezoid end weight on the oldest sample.
-            let last = if n - 1 <= self.head {
-                self.head - (n - 1)
-            } else {
-                self.head + 1
-            };
-            sum -= 0.5 * k[n - 1][(i, j)] * self.history[last][j];
-            mu[i] += sum * dt;
+        for (&(i, j), w) in self.kernel.pairs.iter().zip(&self.weights) {
+            let lags = &self.history[j][self.start + 1..self.start + 1 + w.len()];
+            mu[i] += dot(w, lags);
         }
         mu
     }
@@ -244,6 +289,47 @@ mod tests {
             / PI;
         assert!((cosine_transform(&nodes, t) - quad).abs() < 1e-9);
         assert!((cosine_transform(&nodes, 0.0) - 2.0 / PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn history_force_is_the_trapezoid_convolution_of_the_pushed_velocities() {
+        // Coupled damping (surge–pitch) so off-diagonal pairs are convolved too.
+        let omegas: Vec<f64> = (1..=30).map(|i| 0.07 * i as f64).collect();
+        let damping: Vec<Mat6> = omegas
+            .iter()
+            .map(|w| {
+                let mut b = Mat6::identity() * (w * (-w).exp());
+                b[(0, 4)] = 0.3 * w * (-w).exp();
+                b[(4, 0)] = b[(0, 4)];
+                b
+            })
+            .collect();
+        let kernel = RadiationKernel::from_damping(&omegas, &damping, 0.1, 7.0);
+        let n = kernel.samples.len();
+        let mut memory = RadiationMemory::new(kernel.clone());
+        // More pushes than the window, so the ring buffer wraps.
+        let velocity = |k: usize| Vec6::from_fn(|j, _| ((k * 7 + j * 3) as f64 * 0.37).sin());
+        let pushes = 3 * n + 5;
+        for k in 0..pushes {
+            memory.push(&velocity(k));
+        }
+        let newest = pushes - 1;
+        let mut expected = Vec6::zeros();
+        for &(i, j) in &kernel.pairs {
+            for m in 1..n {
+                let end = if m + 1 == n { 0.5 } else { 1.0 };
+                expected[i] +=
+                    end * kernel.samples[m][(i, j)] * velocity(newest - m)[j] * kernel.dt_s;
+            }
+        }
+        assert!(kernel.pairs.contains(&(0, 4)));
+        let got = memory.history_force();
+        for d in 0..6 {
+            assert!(
+                (got[d] - expected[d]).abs() <= 1e-12 * expected.amax(),
+                "{d}: {got} vs {expected}"
+            );
+        }
     }
 
     #[test]

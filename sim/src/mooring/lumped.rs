@@ -12,17 +12,19 @@
 //! `(k_b δ − c_b ż)·d·l` when the node penetrates the seabed (never pulling).
 //!
 //! **Integration.** Leapfrog (kick–drift, i.e. semi-implicit Euler with velocities at
-//! half steps): `v_{n+½} = v_{n−½} + h·M⁻¹F(x_n, v̂_n)`, `x_{n+1} = x_n + h·v_{n+½}`.
-//! Velocity-dependent loads (internal damping, drag, seabed damping) use the
-//! second-order estimate `v̂_n = v_{n−½} + (h/2)·a_{n−1}`, which makes the scheme
-//! second-order accurate for them too (plain semi-implicit Euler is first order in
-//! the damping: measured 0.45 % tension error at the default step, against < 0.05 %
-//! with the estimate). The fixed internal step comes from the exact stability limit
-//! of the scheme for `ẍ = −Ω²x − γẋ` (spectral radius of its 3×3 amplification
-//! matrix ≤ 1, found by bisection) applied to the stiffest modes: the highest axial
-//! mode of the chain, `Ω = (2/l₀)√(EA/m)` at damping ratio ζ, and the seabed contact
-//! mode `Ω = √(k_b d/m)`. The step is [`LumpedLineParams::dt_safety`] times the
-//! smaller limit, so no segment count can make the line blow up.
+//! half steps): `v_{n+½} = v_{n−½} + h·M⁻¹F`, `x_{n+1} = x_n + h·v_{n+½}`. The
+//! spring, weight and seabed-spring loads are taken at `x_n`; the drag at the
+//! second-order velocity estimate `v̂_n = v_{n−½} + (h/2)·a_{n−1}`. The internal and
+//! seabed damping — linear in the velocity, and heavy (MoorDyn's rule makes the
+//! highest axial mode critically damped) — are trapezoidal in the velocity,
+//! `−C (v_{n−½} + v_{n+½})/2`, which is second order and removes them from the
+//! stability limit: each step solves one block-tridiagonal 3×3 system along the line
+//! (the damping couples neighbouring nodes through their segment), `O(N)`. The fixed
+//! internal step is [`LumpedLineParams::dt_safety`] times the scheme's exact limit
+//! `h = 2/Ω` (mooring::stability) for the stiffest modes: the highest axial mode of
+//! the chain, `Ω = (2/l₀)√(EA/m)`, and the seabed contact mode `Ω = √(k_b d/m)`, so no
+//! segment count can make the line blow up. For the OC4 chain at 20 segments this is
+//! 13 ms, against 3 ms for the same leapfrog with the damping explicit.
 
 use crate::environment::Environment;
 use crate::math::{Mat3, Vec3};
@@ -81,10 +83,11 @@ struct NodeConstants {
     /// `ρ C_an` and `ρ C_at` [kg/m³].
     rho_ca_normal: f64,
     rho_ca_axial: f64,
-    /// `1/a` of an interior node's mass `a I + b qqᵀ` [1/kg].
-    inv_mass: f64,
-    /// `b/(a+b)` of an interior node's mass [-].
-    mass_ratio: f64,
+    /// `a` of an interior node's mass `a I + b qqᵀ` [kg] (structural plus transverse
+    /// added mass).
+    mass_isotropic: f64,
+    /// `b` of an interior node's mass: axial minus transverse added mass [kg].
+    mass_axial: f64,
 }
 
 /// A lumped-mass mooring line and its state.
@@ -113,10 +116,17 @@ pub struct LumpedLine {
     acc_prev: Vec<Vec3>,
     /// Fairlead acceleration [m/s²] last prescribed (its inertia loads the body).
     fairlead_acc: Vec3,
-    /// Scratch: segment unit vectors, stretched lengths, axial forces.
+    /// Scratch: segment unit vectors, stretched lengths, axial forces (spring plus
+    /// internal damping at the velocity estimate) and spring forces alone.
     seg_u: Vec<Vec3>,
     seg_len: Vec<f64>,
     seg_force: Vec<f64>,
+    seg_spring: Vec<f64>,
+    /// Scratch of the implicit damping solve, one entry per free node `i`: the
+    /// eliminated block's inverse applied to the segment on its right, `Â⁻¹uᵢ`, and to
+    /// the eliminated right-hand side, `Â⁻¹r̂`.
+    solve_w: Vec<Vec3>,
+    solve_q: Vec<Vec3>,
 }
 
 impl LumpedLine {
@@ -166,8 +176,8 @@ impl LumpedLine {
         let a = m * l0 + rho * props.ca_normal * props.area_m2() * l0;
         let b = rho * (props.ca_axial - props.ca_normal) * props.area_m2() * l0;
         let consts = NodeConstants {
-            inv_mass: 1.0 / a,
-            mass_ratio: b / (a + b),
+            mass_isotropic: a,
+            mass_axial: b,
             mass_kg: m * l0,
             volume_m3: props.area_m2() * l0,
             weight_n: props.submerged_weight_n_m(env) * l0,
@@ -179,7 +189,7 @@ impl LumpedLine {
             rho_ca_axial: rho * props.ca_axial,
         };
         let ba = props.internal_damping_ratio * l0 * (ea * m).sqrt();
-        let dt_max = params.dt_safety * stable_step(ea, m, l0, props, ba);
+        let dt_max = params.dt_safety * stable_step(ea, m, l0, props);
 
         let horizontal = Vec3::new(fairlead.x - anchor.x, fairlead.y - anchor.y, 0.0);
         let e_h = if horizontal.norm() > 0.0 {
@@ -214,6 +224,9 @@ impl LumpedLine {
             seg_u: vec![Vec3::zeros(); n],
             seg_len: vec![0.0; n],
             seg_force: vec![0.0; n],
+            seg_spring: vec![0.0; n],
+            solve_w: vec![Vec3::zeros(); n.saturating_sub(1)],
+            solve_q: vec![Vec3::zeros(); n.saturating_sub(1)],
         };
         let statics = line.consts_static();
         if settle_static(&mut line.pos, line.l0, line.ea, &statics).is_err() {
@@ -325,22 +338,29 @@ impl LumpedLine {
         self.n
     }
 
-    /// Computes segment unit vectors, stretched lengths and axial forces (spring plus
-    /// internal damping) from the current state.
-    fn segment_pass(&mut self) {
+    /// Computes segment unit vectors, stretched lengths and spring forces (tension
+    /// only) from the node positions.
+    fn geometry_pass(&mut self) {
         for j in 0..self.n {
             let d = self.pos[j + 1] - self.pos[j];
             let len = d.norm();
-            let u = d / len;
-            let strain_rate = (self.vel_est[j + 1] - self.vel_est[j]).dot(&u) / self.l0;
-            let spring = if len > self.l0 {
+            self.seg_u[j] = d / len;
+            self.seg_len[j] = len;
+            self.seg_spring[j] = if len > self.l0 {
                 self.ea * (len - self.l0) / self.l0
             } else {
                 0.0
             };
-            self.seg_u[j] = u;
-            self.seg_len[j] = len;
-            self.seg_force[j] = spring + self.ba * strain_rate;
+        }
+    }
+
+    /// [`Self::geometry_pass`] plus each segment's axial force: spring and internal
+    /// damping at the velocity estimate (the loads the line reports).
+    fn segment_pass(&mut self) {
+        self.geometry_pass();
+        for j in 0..self.n {
+            let strain_rate = (self.vel_est[j + 1] - self.vel_est[j]).dot(&self.seg_u[j]) / self.l0;
+            self.seg_force[j] = self.seg_spring[j] + self.ba * strain_rate;
         }
     }
 
@@ -355,11 +375,11 @@ impl LumpedLine {
             + v_axial * (self.consts.drag_axial * len * vq.abs())
     }
 
-    /// Added-mass-including node mass applied as an inverse:
-    /// `M = a I + b qqᵀ` ⇒ `M⁻¹F = (F − b/(a+b) (q·F) q)/a` (Sherman–Morrison).
+    /// Added-mass-including mass of an interior node with tangent `q`: `a I + b qqᵀ`.
     #[inline]
-    fn apply_inverse_mass(&self, q: &Vec3, force: &Vec3) -> Vec3 {
-        (force - q * (self.consts.mass_ratio * q.dot(force))) * self.consts.inv_mass
+    fn node_mass(&self, q: &Vec3) -> Mat3 {
+        Mat3::from_diagonal_element(self.consts.mass_isotropic)
+            + q * q.transpose() * self.consts.mass_axial
     }
 
     /// Advances the line to `t_end` with the fairlead following `fairlead(t)`.
@@ -424,30 +444,86 @@ impl LumpedLine {
         }
     }
 
-    /// One leapfrog step: all forces from the current state, then `v += h·M⁻¹F`, then
+    /// One step: the spring, weight, seabed-spring and drag loads explicit from the
+    /// current state; the internal and seabed damping implicit (trapezoidal in the
+    /// velocity), solved as one block-tridiagonal system along the line; then
     /// `x += h·v` for the free (interior) nodes.
+    ///
+    /// With `Δ = v_{n+½} − v_{n−½}` and the damping matrix `C` (segment `j` adds
+    /// `c uⱼuⱼᵀ`, `c = BA/l₀`, between its two nodes; a grounded node adds `c_b d l₀`
+    /// vertically), `M Δ/h = F − C (v_{n−½} + v_{n+½})/2` gives
+    /// `(M + (h/2) C) Δ = h (F − C v_{n−½})`. The fairlead's velocity enters at the
+    /// middle of the step, `v_f + (h/2) a_f`. The couplings `−(h/2) c uⱼuⱼᵀ` are rank
+    /// one, so the block-Thomas elimination changes each diagonal block `A` by a
+    /// rank-one term `−β u uᵀ`, whose inverse follows from `A⁻¹` by Sherman–Morrison:
+    /// `Â⁻¹ = A⁻¹ + γ y yᵀ`, `y = A⁻¹u`, `γ = β/(1 − β u·y)`. `A⁻¹` depends on the node
+    /// alone, so only scalars and 3-vectors pass from node to node (a short dependency
+    /// chain along the line).
     fn leapfrog(&mut self, h: f64) {
         self.estimate_velocities(h);
-        self.segment_pass();
+        self.geometry_pass();
         let c = self.consts;
-        for i in 1..self.n {
-            let mut force =
-                self.seg_u[i] * self.seg_force[i] - self.seg_u[i - 1] * self.seg_force[i - 1];
+        let n = self.n;
+        let seg_c = self.ba / self.l0;
+        let coupling = 0.5 * h * seg_c;
+        let fairlead_mid = self.vel[n] + self.fairlead_acc * (0.5 * h);
+        // The previous node's u·Â⁻¹u, Â⁻¹u and eliminated right-hand side.
+        let (mut s_prev, mut w_prev, mut r_prev) = (0.0, Vec3::zeros(), Vec3::zeros());
+        for i in 1..n {
+            let (u_left, u_right) = (self.seg_u[i - 1], self.seg_u[i]);
+            let mut force = u_right * self.seg_spring[i] - u_left * self.seg_spring[i - 1];
             let q = (self.pos[i + 1] - self.pos[i - 1]).normalize();
             let len = 0.5 * (self.seg_len[i - 1] + self.seg_len[i]);
-            let v = self.vel_est[i];
-            force += self.drag(&q, &v, len);
+            force += self.drag(&q, &self.vel_est[i], len);
             force.z -= c.weight_n;
+            // The damping's explicit part −C v at v_{n−½} (the anchor is at rest).
+            let v = self.vel[i];
+            let right = if i + 1 == n {
+                fairlead_mid
+            } else {
+                self.vel[i + 1]
+            };
+            force += u_left * (seg_c * u_left.dot(&(self.vel[i - 1] - v)))
+                + u_right * (seg_c * u_right.dot(&(right - v)));
+            let mut block = self.node_mass(&q)
+                + (u_left * u_left.transpose() + u_right * u_right.transpose()) * coupling;
             let depth = self.seabed_z - self.pos[i].z;
-            if depth > 0.0 {
-                let fz = (c.seabed_k * depth - c.seabed_c * v.z) * self.l0;
-                force.z += fz.max(0.0);
+            // Contact (never pulling) is decided at the velocity estimate.
+            if depth > 0.0 && c.seabed_k * depth - c.seabed_c * self.vel_est[i].z > 0.0 {
+                let damping = c.seabed_c * self.l0;
+                force.z += c.seabed_k * depth * self.l0 - damping * v.z;
+                block[(2, 2)] += 0.5 * h * damping;
             }
-            let acc = self.apply_inverse_mass(&q, &force);
-            self.acc_prev[i] = acc;
-            self.vel[i] += acc * h;
+            let rhs = force * h;
+            // M is positive definite and C positive semi-definite: the block inverts.
+            let inverse = block.try_inverse().unwrap_or_else(Mat3::zeros);
+            // Eliminate the coupling to node i − 1 (none to the anchor).
+            let (y, gamma, rhs) = if i >= 2 {
+                let y = inverse * u_left;
+                let beta = coupling * coupling * s_prev;
+                let gamma = beta / (1.0 - beta * u_left.dot(&y));
+                (y, gamma, rhs + u_left * (coupling * w_prev.dot(&r_prev)))
+            } else {
+                (Vec3::zeros(), 0.0, rhs)
+            };
+            let w = inverse * u_right + y * (gamma * y.dot(&u_right));
+            self.solve_w[i - 1] = w;
+            self.solve_q[i - 1] = inverse * rhs + y * (gamma * y.dot(&rhs));
+            (s_prev, w_prev, r_prev) = (u_right.dot(&w), w, rhs);
         }
-        for i in 1..self.n {
+        // Back substitution; the fairlead's side of node n − 1 is prescribed.
+        let mut next = Vec3::zeros();
+        for i in (1..n).rev() {
+            let delta = if i + 1 < n {
+                self.solve_q[i - 1] + self.solve_w[i - 1] * (coupling * self.seg_u[i].dot(&next))
+            } else {
+                self.solve_q[i - 1]
+            };
+            self.acc_prev[i] = delta / h;
+            self.vel[i] += delta;
+            next = delta;
+        }
+        for i in 1..n {
             let v = self.vel[i];
             self.pos[i] += v * h;
         }
@@ -513,16 +589,15 @@ impl LumpedLine {
 }
 
 /// Stability limit of the semi-implicit Euler step for the line's stiffest modes [s].
-fn stable_step(ea: f64, m: f64, l0: f64, props: &LineProperties, ba: f64) -> f64 {
-    // Highest axial mode of the chain: node mass m·l₀, effective stiffness 4EA/l₀,
-    // damping 4BA/l₀ (MoorDyn documentation, "Model stability and segment damping").
+fn stable_step(ea: f64, m: f64, l0: f64, props: &LineProperties) -> f64 {
+    // Highest axial mode of the chain: node mass m·l₀, effective stiffness 4EA/l₀
+    // (MoorDyn documentation, "Model stability and segment damping"). Its damping
+    // 4BA/l₀ is integrated implicitly and does not limit the step.
     let axial_omega2 = 4.0 * ea / (m * l0 * l0);
-    let axial_gamma = 4.0 * ba / (m * l0 * l0);
-    // Seabed contact of one node: stiffness k_b d l₀, damping c_b d l₀, mass m l₀.
+    // Seabed contact of one node: stiffness k_b d l₀, mass m l₀ (its damping is
+    // implicit too).
     let seabed_omega2 = props.seabed_stiffness_pa_m * props.diameter_m / m;
-    let seabed_gamma = props.seabed_damping_pa_s_m * props.diameter_m / m;
-    super::stability::limit(axial_omega2, axial_gamma)
-        .min(super::stability::limit(seabed_omega2, seabed_gamma))
+    super::stability::limit(axial_omega2).min(super::stability::limit(seabed_omega2))
 }
 
 /// The quasi-static catenary between an anchor and a fairlead in earth coordinates.

@@ -8,8 +8,11 @@
 //! behaviour-preserving only if these stay equal; a deliberate physics change updates
 //! them in the same commit and says why.
 //!
-//! The digests were recorded from the engine as of commit 8ac05ee (before the
-//! time-domain loop was cut into stages). They are SHA-256 of `Trace::to_bytes()` (the binary trace format of
+//! The digests were recorded from the engine as of the commit that made the lines'
+//! internal and seabed damping implicit, the radiation memory a contiguous dot product
+//! and the wave sums block products (deliberate changes of the last bits and, for the
+//! damping, of the discretisation: `bash sim/reference/case_before_after.sh` prints
+//! how far every channel moved; before them the digests dated from commit 8ac05ee). They are SHA-256 of `Trace::to_bytes()` (the binary trace format of
 //! `proto::trace`). The BEM solve is deterministic regardless of the thread count:
 //! frequencies are solved in parallel, each one sequentially (see `sim::bem::solver`).
 
@@ -52,21 +55,21 @@ fn goldens() -> Vec<Golden> {
             kind: CaseKind::Grid,
             index: 0,
             sea: SeaState::default(),
-            sha256: "100a278b37c1dd7247e05c0d373b124b506c5af8b7f2547f86d0bc4c5d85dd75",
+            sha256: "1afabae18f96d79688e2d0ec51c87752ff5ad4dd4d2a13ea57bad31a94d28a99",
         },
         Golden {
             fractions: [0.0, 0.7, 0.0],
             kind: CaseKind::Grid,
             index: 5,
             sea: per_case,
-            sha256: "ae58d3f5c6254837ce673b2e1003e5883751d5cba61d509ac768dc09ea436d64",
+            sha256: "7585e9d81351f98d18eee8f4366cf86d28bcf4d0b1e60a54112c721f2df255fa",
         },
         Golden {
             fractions: [0.3, 0.0, 0.8],
             kind: CaseKind::Lhs,
             index: 2,
             sea: current,
-            sha256: "563566434639b7603d666e90ce83fc31fb16c889bee97a29ee1a9171df16d57f",
+            sha256: "50e822d882692caa26077d2638c745c4f2a08bf8c5bff7f3576eb299408cc7c8",
         },
     ]
 }

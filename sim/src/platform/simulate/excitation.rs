@@ -9,6 +9,7 @@ use crate::math::Vec6;
 use crate::waves::WaveComponents;
 
 use super::sea::{HeadingWeights, ramp};
+use super::synthesis::component_sums;
 
 /// Linear interpolation of the excitation `X_j(ω)` (Re/Im) for database heading
 /// `heading`; zero outside the band.
@@ -53,39 +54,25 @@ pub(super) fn first_order(
     steps: usize,
     ramp_s: f64,
 ) -> Vec<Vec6> {
-    let xs: Vec<[Complex64; 6]> = waves
-        .omega
-        .iter()
-        .map(|&w| excitation_between(db, w, heading))
-        .collect();
-    let half_rotation: Vec<Complex64> = waves
-        .omega
-        .iter()
-        .map(|w| Complex64::new((0.5 * w * dt_s).cos(), -(0.5 * w * dt_s).sin()))
-        .collect();
-    let mut phasors: Vec<Complex64> = waves
-        .phase
-        .iter()
-        .map(|e| Complex64::new(e.cos(), -e.sin()))
-        .collect();
-    let coeffs: Vec<[Complex64; 6]> = xs
-        .iter()
-        .zip(&waves.amplitude)
-        .map(|(x, a)| x.map(|v| v * *a))
-        .collect();
+    let coeffs: Vec<Vec<Complex64>> = {
+        let xs: Vec<[Complex64; 6]> = waves
+            .omega
+            .iter()
+            .map(|&w| excitation_between(db, w, heading))
+            .collect();
+        (0..6)
+            .map(|j| {
+                xs.iter()
+                    .zip(&waves.amplitude)
+                    .map(|(x, a)| x[j] * *a)
+                    .collect()
+            })
+            .collect()
+    };
+    let half_dt = 0.5 * dt_s;
+    let sums = component_sums(&waves.omega, &waves.phase, &coeffs, half_dt, 2 * steps + 1);
     (0..=2 * steps)
-        .map(|n| {
-            let mut f = Vec6::zeros();
-            for (c, p) in coeffs.iter().zip(&phasors) {
-                for j in 0..6 {
-                    f[j] += (c[j] * p).re;
-                }
-            }
-            for (p, r) in phasors.iter_mut().zip(&half_rotation) {
-                *p *= r;
-            }
-            f * ramp(n as f64 * 0.5 * dt_s, ramp_s)
-        })
+        .map(|n| Vec6::from_fn(|j, _| sums[j][n]) * ramp(n as f64 * half_dt, ramp_s))
         .collect()
 }
 
@@ -112,30 +99,29 @@ pub(super) fn newman_drift(
         let f = ((w - om[i - 1]) / (om[i] - om[i - 1])).clamp(0.0, 1.0);
         drift_coeffs[i - 1][d] * (1.0 - f) + drift_coeffs[i][d] * f
     };
-    let roots: Vec<[(f64, f64); 3]> = waves
-        .omega
-        .iter()
-        .zip(&waves.amplitude)
-        .map(|(&w, &a)| {
-            [0, 1, 2].map(|d| {
-                let c = interp(w, d);
-                (a * c.signum() * c.abs().sqrt(), a * c.abs().sqrt())
-            })
+    // Per load component d, the signed and the unsigned sum: rows 2d and 2d + 1, as
+    // real coefficients of cos(ωt + ε) = Re e^{−i(ωt + ε)}.
+    let coeffs: Vec<Vec<Complex64>> = (0..6)
+        .map(|row| {
+            let (d, signed) = (row / 2, row % 2 == 0);
+            waves
+                .omega
+                .iter()
+                .zip(&waves.amplitude)
+                .map(|(&w, &a)| {
+                    let c = interp(w, d);
+                    let root = a * c.abs().sqrt();
+                    Complex64::new(if signed { root * c.signum() } else { root }, 0.0)
+                })
+                .collect()
         })
         .collect();
+    let half_dt = 0.5 * dt_s;
+    let sums = component_sums(&waves.omega, &waves.phase, &coeffs, half_dt, 2 * steps + 1);
     (0..=2 * steps)
         .map(|n| {
-            let t = n as f64 * 0.5 * dt_s;
-            let mut sums = [(0.0, 0.0); 3];
-            for ((w, e), r) in waves.omega.iter().zip(&waves.phase).zip(&roots) {
-                let c = (w * t + e).cos();
-                for d in 0..3 {
-                    sums[d].0 += r[d].0 * c;
-                    sums[d].1 += r[d].1 * c;
-                }
-            }
-            let ramped = ramp(t, ramp_s);
-            [0, 1, 2].map(|d| 2.0 * sums[d].0 * sums[d].1 * ramped)
+            let ramped = ramp(n as f64 * half_dt, ramp_s);
+            [0, 1, 2].map(|d| 2.0 * sums[2 * d][n] * sums[2 * d + 1][n] * ramped)
         })
         .collect()
 }

@@ -11,6 +11,7 @@ use crate::waves::WaveComponents;
 
 use super::CaseModel;
 use super::sea::ramp;
+use super::synthesis::component_sums;
 
 /// `cosh k(z+h)/sinh kh` and `sinh k(z+h)/sinh kh`, stable for large kh.
 fn velocity_profiles(k: f64, z: f64, h: f64) -> (f64, f64) {
@@ -46,50 +47,33 @@ impl Kinematics {
         let dt = dt_out * KINEMATICS_STRIDE as f64;
         let steps = steps_out.div_ceil(KINEMATICS_STRIDE);
         let dir = Vec3::new(waves.heading_rad.cos(), waves.heading_rad.sin(), 0.0);
-        let nc = waves.omega.len();
-        // Per point and component: u_h and w as Re{c · p(t)} with the shared phasor
-        // p_i(t) = e^{−i(ω_i t + ε_i)}, stored as split real/imaginary parts.
-        let mut cu = vec![(0.0, 0.0); points.len() * nc];
-        let mut cw = vec![(0.0, 0.0); points.len() * nc];
-        for (ip, p) in points.iter().enumerate() {
-            for (ic, (&w, &a)) in waves.omega.iter().zip(&waves.amplitude).enumerate() {
+        // Per point: u_h and w as Re{c · p(t)} with the shared phasor
+        // p_i(t) = e^{−i(ω_i t + ε_i)}: rows 2·point and 2·point + 1.
+        let mut coeffs = Vec::with_capacity(2 * points.len());
+        for p in points {
+            let (mut row_u, mut row_w) = (Vec::new(), Vec::new());
+            for (&w, &a) in waves.omega.iter().zip(&waves.amplitude) {
                 let k = wavenumber(w, g, depth);
                 let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
                 let kx = k * p.dot(&dir);
                 let space = Complex64::new(kx.cos(), kx.sin());
-                let u = space * (a * w * ch);
-                let v = space * Complex64::new(0.0, a * w * sh);
-                cu[ip * nc + ic] = (u.re, u.im);
-                cw[ip * nc + ic] = (v.re, v.im);
+                row_u.push(space * (a * w * ch));
+                row_w.push(space * Complex64::new(0.0, a * w * sh));
             }
+            coeffs.push(row_u);
+            coeffs.push(row_w);
         }
-        let mut phasors: Vec<Complex64> = waves
-            .phase
-            .iter()
-            .map(|e| Complex64::new(e.cos(), -e.sin()))
+        let sums = component_sums(&waves.omega, &waves.phase, &coeffs, dt, steps + 1);
+        let velocity = (0..points.len())
+            .map(|ip| {
+                (0..=steps)
+                    .map(|n| {
+                        let (uh, wz) = (sums[2 * ip][n], sums[2 * ip + 1][n]);
+                        (dir * uh + Vec3::z() * wz) * ramp(n as f64 * dt, ramp_s)
+                    })
+                    .collect()
+            })
             .collect();
-        let rotation: Vec<Complex64> = waves
-            .omega
-            .iter()
-            .map(|w| Complex64::new((w * dt).cos(), -(w * dt).sin()))
-            .collect();
-        let mut velocity = vec![Vec::with_capacity(steps + 1); points.len()];
-        for n in 0..=steps {
-            let r = ramp(n as f64 * dt, ramp_s);
-            for (ip, out) in velocity.iter_mut().enumerate() {
-                let (mut uh, mut wz) = (0.0, 0.0);
-                let row_u = &cu[ip * nc..(ip + 1) * nc];
-                let row_w = &cw[ip * nc..(ip + 1) * nc];
-                for ((pu, pw), ph) in row_u.iter().zip(row_w).zip(&phasors) {
-                    uh += pu.0 * ph.re - pu.1 * ph.im;
-                    wz += pw.0 * ph.re - pw.1 * ph.im;
-                }
-                out.push((dir * uh + Vec3::z() * wz) * r);
-            }
-            for (ph, rot) in phasors.iter_mut().zip(&rotation) {
-                *ph *= rot;
-            }
-        }
         Self { velocity }
     }
 

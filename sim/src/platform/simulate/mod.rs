@@ -58,6 +58,7 @@ mod integrator;
 mod kinematics;
 mod recorder;
 mod sea;
+mod synthesis;
 
 pub use analysis::{decay_period_and_damping, harmonic_amplitude};
 pub use case_model::CaseModel;
