@@ -204,7 +204,6 @@ impl RadiationMemory {
     /// Memory at rest (no past motion).
     pub fn new(kernel: RadiationKernel) -> Self {
         let n = kernel.samples.len();
-        let lags = n.saturating_sub(1);
         let dt = kernel.dt_s;
         let weights = kernel
             .pairs
@@ -218,11 +217,11 @@ impl RadiationMemory {
                     .collect()
             })
             .collect();
-        let window = lags + 1;
+        // The window holds the newest velocity and its n − 1 lags.
         Self {
             kernel,
             weights,
-            history: std::array::from_fn(|_| vec![0.0; 2 * window]),
+            history: std::array::from_fn(|_| vec![0.0; 2 * n]),
             start: 0,
         }
     }

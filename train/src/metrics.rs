@@ -105,12 +105,17 @@ pub fn intact_platforms(
             }
         }
     }
-    let share = if intact == 0 {
+    (intact, share(flagged, intact))
+}
+
+/// `part / of`; NaN when `of` is 0 (a rate over nothing is undefined, serialised as
+/// `null`).
+pub(crate) fn share(part: usize, of: usize) -> f64 {
+    if of == 0 {
         f64::NAN
     } else {
-        flagged as f64 / intact as f64
-    };
-    (intact, share)
+        part as f64 / of as f64
+    }
 }
 
 /// Detection at `level_percent` of `(actual, predicted)` reductions [%] (see
@@ -126,13 +131,7 @@ pub fn detection(pairs: impl Iterator<Item = (f64, f64)>, level_percent: f64) ->
             intact.push(predicted);
         }
     }
-    let share = |v: &[f64]| {
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v.iter().filter(|&&p| p >= decision).count() as f64 / v.len() as f64
-        }
-    };
+    let flagged = |v: &[f64]| share(v.iter().filter(|&&p| p >= decision).count(), v.len());
     let roc_auc = if damaged.is_empty() || intact.is_empty() {
         f64::NAN
     } else {
@@ -153,8 +152,8 @@ pub fn detection(pairs: impl Iterator<Item = (f64, f64)>, level_percent: f64) ->
         decision_percent: decision,
         damaged: damaged.len(),
         intact: intact.len(),
-        recall: share(&damaged),
-        false_alarm_rate: share(&intact),
+        recall: flagged(&damaged),
+        false_alarm_rate: flagged(&intact),
         roc_auc,
         intact_records: 0,
         platform_false_alarm_rate: f64::NAN,

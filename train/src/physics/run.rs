@@ -319,11 +319,7 @@ pub fn evaluate(
 
 /// `named / of` of a `[named, of]` count; NaN when `of` is 0.
 fn share([named, of]: [usize; 2]) -> f64 {
-    if of == 0 {
-        f64::NAN
-    } else {
-        named as f64 / of as f64
-    }
+    crate::metrics::share(named, of)
 }
 
 /// Coverage and width of the 90 % intervals, the verdicts' recall and false alarms,

@@ -1,6 +1,6 @@
 //! The wave loads on the hull, sampled at every half output step for the RK4 stages:
 //! first-order excitation from the database's `X(ω, β)` and the slowly varying
-//! second-order drift by Newman's approximation.
+//! second-order drift by Newman's approximation, both from one set of component sums.
 
 use num_complex::Complex64;
 
@@ -44,52 +44,85 @@ pub(super) fn excitation_between(
     std::array::from_fn(|j| heading.blend(lower[j], upper[j]))
 }
 
-/// First-order excitation `Σ a_i Re{X(ω_i) e^{−i(ω_i t + ε_i)}}` ramped in over
-/// `ramp_s`, at `t = n dt/2` for `n = 0..=2 steps`.
-pub(super) fn first_order(
+/// The hull's wave loads over a record: the first-order excitation
+/// `Σ a_i Re{X(ω_i) e^{−i(ω_i t + ε_i)}}` and, with mean drift coefficients
+/// `drift_coeffs` at the database frequencies, the second-order drift in surge, sway
+/// and yaw by Newman's approximation, per load component d:
+/// `F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)]`,
+/// `s_i = sign D_i`, whose mean is `Σ a_i² D_i`. Both ramped in over `ramp_s` and
+/// sampled at `t = n dt/2` for `n = 0..=2 steps`, from one set of component sums (the
+/// drift empty without coefficients).
+pub(super) struct WaveLoads {
+    /// First-order excitation per half step [N, N·m].
+    pub(super) excitation: Vec<Vec6>,
+    /// Drift (surge, sway, yaw) per half step [N, N·m]; empty without coefficients.
+    pub(super) drift: Vec<[f64; 3]>,
+}
+
+impl WaveLoads {
+    pub(super) fn new(
+        db: &HydroDatabase,
+        drift_coeffs: &[[f64; 3]],
+        waves: &WaveComponents,
+        heading: &HeadingWeights,
+        dt_s: f64,
+        steps: usize,
+        ramp_s: f64,
+    ) -> Self {
+        let mut coeffs = first_order_coefficients(db, waves, heading);
+        coeffs.extend(drift_coefficients(&db.omegas, drift_coeffs, waves));
+        let half_dt = 0.5 * dt_s;
+        let sums = component_sums(&waves.omega, &waves.phase, &coeffs, half_dt, 2 * steps + 1);
+        let ramps: Vec<f64> = (0..=2 * steps)
+            .map(|n| ramp(n as f64 * half_dt, ramp_s))
+            .collect();
+        let excitation = ramps
+            .iter()
+            .enumerate()
+            .map(|(n, r)| Vec6::from_fn(|j, _| sums[j][n]) * *r)
+            .collect();
+        let drift = if drift_coeffs.is_empty() {
+            Vec::new()
+        } else {
+            ramps
+                .iter()
+                .enumerate()
+                .map(|(n, r)| [0, 1, 2].map(|d| 2.0 * sums[6 + 2 * d][n] * sums[7 + 2 * d][n] * r))
+                .collect()
+        };
+        Self { excitation, drift }
+    }
+}
+
+/// Rows of the first-order excitation, one per DOF: `a_i X_j(ω_i)`.
+fn first_order_coefficients(
     db: &HydroDatabase,
     waves: &WaveComponents,
     heading: &HeadingWeights,
-    dt_s: f64,
-    steps: usize,
-    ramp_s: f64,
-) -> Vec<Vec6> {
-    let coeffs: Vec<Vec<Complex64>> = {
-        let xs: Vec<[Complex64; 6]> = waves
-            .omega
-            .iter()
-            .map(|&w| excitation_between(db, w, heading))
-            .collect();
-        (0..6)
-            .map(|j| {
-                xs.iter()
-                    .zip(&waves.amplitude)
-                    .map(|(x, a)| x[j] * *a)
-                    .collect()
-            })
-            .collect()
-    };
-    let half_dt = 0.5 * dt_s;
-    let sums = component_sums(&waves.omega, &waves.phase, &coeffs, half_dt, 2 * steps + 1);
-    (0..=2 * steps)
-        .map(|n| Vec6::from_fn(|j, _| sums[j][n]) * ramp(n as f64 * half_dt, ramp_s))
+) -> Vec<Vec<Complex64>> {
+    let xs: Vec<[Complex64; 6]> = waves
+        .omega
+        .iter()
+        .map(|&w| excitation_between(db, w, heading))
+        .collect();
+    (0..6)
+        .map(|j| {
+            xs.iter()
+                .zip(&waves.amplitude)
+                .map(|(x, a)| x[j] * *a)
+                .collect()
+        })
         .collect()
 }
 
-/// Second-order drift in surge, sway and yaw by Newman's approximation, per load
-/// component d:
-/// `F_d(t) = 2 [Σ a_i s_i √|D_i| cos(ω_i t + ε_i)] [Σ a_j √|D_j| cos(ω_j t + ε_j)]`,
-/// `s_i = sign D_i`, whose mean is `Σ a_i² D_i`; `D` are the mean drift coefficients
-/// at the database frequencies `omegas`. Sampled like [`first_order`]; empty when
-/// there are no coefficients.
-pub(super) fn newman_drift(
+/// Rows of the drift's sums, per load component d the signed (row 2d) and the unsigned
+/// (row 2d + 1) one, as real coefficients of cos(ωt + ε) = Re e^{−i(ωt + ε)}; none
+/// without coefficients.
+fn drift_coefficients(
     omegas: &[f64],
     drift_coeffs: &[[f64; 3]],
     waves: &WaveComponents,
-    dt_s: f64,
-    steps: usize,
-    ramp_s: f64,
-) -> Vec<[f64; 3]> {
+) -> Vec<Vec<Complex64>> {
     if drift_coeffs.is_empty() {
         return Vec::new();
     }
@@ -99,9 +132,7 @@ pub(super) fn newman_drift(
         let f = ((w - om[i - 1]) / (om[i] - om[i - 1])).clamp(0.0, 1.0);
         drift_coeffs[i - 1][d] * (1.0 - f) + drift_coeffs[i][d] * f
     };
-    // Per load component d, the signed and the unsigned sum: rows 2d and 2d + 1, as
-    // real coefficients of cos(ωt + ε) = Re e^{−i(ωt + ε)}.
-    let coeffs: Vec<Vec<Complex64>> = (0..6)
+    (0..6)
         .map(|row| {
             let (d, signed) = (row / 2, row % 2 == 0);
             waves
@@ -114,14 +145,6 @@ pub(super) fn newman_drift(
                     Complex64::new(if signed { root * c.signum() } else { root }, 0.0)
                 })
                 .collect()
-        })
-        .collect();
-    let half_dt = 0.5 * dt_s;
-    let sums = component_sums(&waves.omega, &waves.phase, &coeffs, half_dt, 2 * steps + 1);
-    (0..=2 * steps)
-        .map(|n| {
-            let ramped = ramp(n as f64 * half_dt, ramp_s);
-            [0, 1, 2].map(|d| 2.0 * sums[2 * d][n] * sums[2 * d + 1][n] * ramped)
         })
         .collect()
 }

@@ -51,7 +51,10 @@ impl Kinematics {
         // p_i(t) = e^{−i(ω_i t + ε_i)}: rows 2·point and 2·point + 1.
         let mut coeffs = Vec::with_capacity(2 * points.len());
         for p in points {
-            let (mut row_u, mut row_w) = (Vec::new(), Vec::new());
+            let (mut row_u, mut row_w) = (
+                Vec::with_capacity(waves.omega.len()),
+                Vec::with_capacity(waves.omega.len()),
+            );
             for (&w, &a) in waves.omega.iter().zip(&waves.amplitude) {
                 let k = wavenumber(w, g, depth);
                 let (ch, sh) = velocity_profiles(k, p.z.min(0.0), depth);
@@ -64,13 +67,13 @@ impl Kinematics {
             coeffs.push(row_w);
         }
         let sums = component_sums(&waves.omega, &waves.phase, &coeffs, dt, steps + 1);
+        let ramps: Vec<f64> = (0..=steps).map(|n| ramp(n as f64 * dt, ramp_s)).collect();
         let velocity = (0..points.len())
             .map(|ip| {
-                (0..=steps)
-                    .map(|n| {
-                        let (uh, wz) = (sums[2 * ip][n], sums[2 * ip + 1][n]);
-                        (dir * uh + Vec3::z() * wz) * ramp(n as f64 * dt, ramp_s)
-                    })
+                ramps
+                    .iter()
+                    .enumerate()
+                    .map(|(n, r)| (dir * sums[2 * ip][n] + Vec3::z() * sums[2 * ip + 1][n]) * *r)
                     .collect()
             })
             .collect();

@@ -252,16 +252,16 @@ pub fn simulate_waves(
     let mooring = case_model::damaged_mooring(model, reductions);
     let pose0 = static_equilibrium_in(model, &mooring, &current)?;
     let steps = run.steps();
-    let excitation = excitation::first_order(&model.hydro, waves, &heading, dt_s, steps, ramp_s);
     let drift_coeffs = if model.include_drift {
         frequency::drift_coefficients_between(model, reductions, &heading)?
     } else {
         Vec::new()
     };
-    let drift = excitation::newman_drift(
-        &model.hydro.omegas,
+    let excitation::WaveLoads { excitation, drift } = excitation::WaveLoads::new(
+        &model.hydro,
         &drift_coeffs,
         waves,
+        &heading,
         dt_s,
         steps,
         ramp_s,

@@ -161,17 +161,29 @@ fn sums_at(
 mod tests {
     use super::*;
 
+    /// A test's components — frequencies `ω₀ + Δω·c`, phases `Δε·c` — and its rows of
+    /// coefficients `coeff(r, c)`.
+    fn inputs(
+        components: usize,
+        (omega0, domega, dphase): (f64, f64, f64),
+        rows: usize,
+        coeff: impl Fn(usize, usize) -> Complex64,
+    ) -> (Vec<f64>, Vec<f64>, Vec<Vec<Complex64>>) {
+        let omega = (0..components)
+            .map(|c| omega0 + domega * c as f64)
+            .collect();
+        let phase = (0..components).map(|c| dphase * c as f64).collect();
+        let coeffs = (0..rows)
+            .map(|r| (0..components).map(|c| coeff(r, c)).collect())
+            .collect();
+        (omega, phase, coeffs)
+    }
+
     #[test]
     fn every_vector_width_gives_the_same_bits() {
-        let omega: Vec<f64> = (0..13).map(|c| 0.2 + 0.13 * c as f64).collect();
-        let phase: Vec<f64> = (0..13).map(|c| 0.9 * c as f64).collect();
-        let coeffs: Vec<Vec<Complex64>> = (0..6)
-            .map(|r| {
-                (0..13)
-                    .map(|c| Complex64::new((r + 1) as f64 / (c + 1) as f64, 0.1 * c as f64))
-                    .collect()
-            })
-            .collect();
+        let (omega, phase, coeffs) = inputs(13, (0.2, 0.13, 0.9), 6, |r, c| {
+            Complex64::new((r + 1) as f64 / (c + 1) as f64, 0.1 * c as f64)
+        });
         let dispatched = component_sums(&omega, &phase, &coeffs, 0.025, 2 * TIME_BLOCK + 3);
         // The same product compiled for the crate's baseline instruction set.
         let plain = sums_at(
@@ -190,15 +202,9 @@ mod tests {
     fn sums_match_the_direct_sum_of_cosines() {
         // Three channels over 7 components and a record that is not a whole number of
         // blocks or tiles, against Σ |C| cos(ωt + ε − arg C) term by term.
-        let omega: Vec<f64> = (0..7).map(|c| 0.3 + 0.41 * c as f64).collect();
-        let phase: Vec<f64> = (0..7).map(|c| 1.7 * c as f64).collect();
-        let coeffs: Vec<Vec<Complex64>> = (0..3)
-            .map(|r| {
-                (0..7)
-                    .map(|c| Complex64::new((r + c) as f64 * 0.5 - 1.0, (r * c) as f64 * 0.2))
-                    .collect()
-            })
-            .collect();
+        let (omega, phase, coeffs) = inputs(7, (0.3, 0.41, 1.7), 3, |r, c| {
+            Complex64::new((r + c) as f64 * 0.5 - 1.0, (r * c) as f64 * 0.2)
+        });
         let (dt, samples) = (0.05, 3 * TIME_BLOCK + 7);
         let y = component_sums(&omega, &phase, &coeffs, dt, samples);
         for (r, row) in coeffs.iter().enumerate() {
