@@ -67,8 +67,9 @@ pub struct Oc4HydroKey {
     pub solver_version: u32,
 }
 
-/// Version of the BEM numerics stored in cache keys.
-pub const SOLVER_VERSION: u32 = 1;
+/// Version of the BEM numerics stored in cache keys (2: the OC4 mesh exactly
+/// three-fold symmetric and solved with its whole `D_3` group).
+pub const SOLVER_VERSION: u32 = 2;
 
 /// FNV-1a 64-bit hash (stable across platforms and Rust versions, unlike `DefaultHasher`).
 pub fn fnv1a(bytes: &[u8]) -> u64 {

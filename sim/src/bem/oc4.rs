@@ -31,6 +31,16 @@ pub const BASE_COLUMN_RADIUS_M: f64 = 12.0;
 pub const BASE_COLUMN_TOP_DEPTH_M: f64 = 14.0;
 /// Offset-column axes [m] (x, y).
 pub const OFFSET_COLUMNS_M: [[f64; 2]; 3] = [[14.43376, 25.0], [-28.86751, 0.0], [14.43376, -25.0]];
+/// The offset-column axes as meshed [m]: the column on the −x axis of
+/// [`OFFSET_COLUMNS_M`] and its rotations by ±120° about z, so that the mesh is
+/// exactly three-fold symmetric and the solver can use the whole `D_3` group. The
+/// published axes of the other two columns are these rounded to 1e-5 m.
+pub fn meshed_offset_columns() -> [[f64; 2]; 3] {
+    let radius = -OFFSET_COLUMNS_M[1][0];
+    let (x, y) = (0.5 * radius, 0.5 * 3.0_f64.sqrt() * radius);
+    [[x, y], [-radius, 0.0], [x, -y]]
+}
+
 /// Default panel size [m]: the cost/accuracy choice of the panel-size study
 /// (BENCHMARKS.md, "BEM: the default OC4 database").
 pub const DEFAULT_PANEL_SIZE_M: f64 = 2.0;
@@ -61,7 +71,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
         divisions(a, panel_size, 1),
         Spacing::TowardsEnd,
     ));
-    for [cx, cy] in OFFSET_COLUMNS_M {
+    for [cx, cy] in meshed_offset_columns() {
         let (ru, rb) = (UPPER_COLUMN_RADIUS_M, BASE_COLUMN_RADIUS_M);
         let n_up = azimuthal_divisions(ru, panel_size);
         let n_base = azimuthal_divisions(rb, panel_size);
@@ -119,7 +129,7 @@ pub fn oc4_hull(panel_size: f64) -> Mesh {
 /// Interior free-surface lids of the four surface-piercing columns.
 pub fn oc4_lid(panel_size: f64) -> Mesh {
     let mut lid = column_lid(0.0, 0.0, MAIN_COLUMN_RADIUS_M, panel_size);
-    for [cx, cy] in OFFSET_COLUMNS_M {
+    for [cx, cy] in meshed_offset_columns() {
         lid.extend(column_lid(cx, cy, UPPER_COLUMN_RADIUS_M, panel_size));
     }
     lid

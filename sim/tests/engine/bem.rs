@@ -326,25 +326,56 @@ fn finite_depth_tends_to_deep_water_when_the_seabed_is_far() {
 }
 
 #[test]
-fn mirror_symmetric_solve_equals_the_full_solve() {
-    // The OC4 hull with its lids is mirror symmetric about y = 0; the half-size solves
-    // must reproduce the full system's answer (oblique heading, finite depth included).
+fn symmetric_solves_equal_the_full_solve() {
+    // The OC4 hull with its lids has the D3 group (mirror y = 0, rotations by 120°),
+    // a box D2 (two mirrors: the one-dimensional B representations), a 10-sector
+    // hemisphere D5 (two two-dimensional representations). The block-diagonal solves
+    // must reproduce the full system's answer to rounding (oblique heading, finite
+    // depth included).
+    use sim::bem::mesh::box_hull;
     use sim::bem::oc4::{oc4_hull, oc4_lid};
     let env = Environment::default();
-    let (hull, lid) = (oc4_hull(8.0), oc4_lid(8.0));
-    let half = Prepared::with_options(&hull, Some(&lid), &env, Vec3::zeros(), 200.0, true).unwrap();
-    let full =
-        Prepared::with_options(&hull, Some(&lid), &env, Vec3::zeros(), 200.0, false).unwrap();
-    assert!(half.uses_mirror_symmetry() && !full.uses_mirror_symmetry());
-    for omega in [0.3, 0.9] {
-        let a = half.solve_frequency(omega, &[0.5]).unwrap();
-        let b = full.solve_frequency(omega, &[0.5]).unwrap();
-        assert!((a.added_mass - b.added_mass).amax() < 1e-8 * b.added_mass.amax());
-        let db = (a.damping - b.damping).amax() / b.damping.amax();
-        assert!(db < 1e-6, "damping differs by {db:.2e}");
-        for j in 0..6 {
+    let cases = [
+        ("OC4", oc4_hull(8.0), Some(oc4_lid(8.0)), 200.0, 6),
+        ("box", box_hull(24.0, 12.0, 6.0, 3.0), None, 200.0, 4),
+        (
+            "hemisphere",
+            hemisphere(5.0, 4, 10),
+            None,
+            f64::INFINITY,
+            10,
+        ),
+    ];
+    for (name, hull, lid, depth, order) in cases {
+        let reduced =
+            Prepared::with_options(&hull, lid.as_ref(), &env, Vec3::zeros(), depth, true).unwrap();
+        let full =
+            Prepared::with_options(&hull, lid.as_ref(), &env, Vec3::zeros(), depth, false).unwrap();
+        assert_eq!(reduced.symmetry_order(), order, "{name}");
+        assert_eq!(full.symmetry_order(), 1);
+        for omega in [0.3, 0.9] {
+            let a = reduced.solve_frequency(omega, &[0.5]).unwrap();
+            let b = full.solve_frequency(omega, &[0.5]).unwrap();
+            let dm = (a.added_mass - b.added_mass).amax() / b.added_mass.amax();
+            assert!(dm < 1e-8, "{name}: added mass differs by {dm:.2e}");
+            let db = (a.damping - b.damping).amax() / b.damping.amax();
+            assert!(db < 1e-7, "{name}: damping differs by {db:.2e}");
             let scale = b.excitation[0].iter().map(|x| x.norm()).fold(0.0, f64::max);
-            assert!((a.excitation[0][j] - b.excitation[0][j]).norm() < 1e-8 * scale);
+            for j in 0..6 {
+                let dx = (a.excitation[0][j] - b.excitation[0][j]).norm() / scale;
+                assert!(dx < 1e-8, "{name}: X{j} differs by {dx:.2e}");
+            }
+            let (ka, kb) = (&a.kochin_diffraction[0], &b.kochin_diffraction[0]);
+            let scale = kb.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let dk = ka
+                .iter()
+                .zip(kb)
+                .map(|(x, y)| (x - y).norm())
+                .fold(0.0, f64::max);
+            assert!(
+                dk < 1e-7 * scale,
+                "{name}: Kochin function differs by {dk:.2e}"
+            );
         }
     }
 }

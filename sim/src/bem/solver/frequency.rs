@@ -1,4 +1,4 @@
-//! Solving one frequency: the LU (halved by the mirror symmetry), the radiation and
+//! Solving one frequency: the LU (split by the mesh's symmetry group), the radiation and
 //! diffraction problems, the forces, the Haskind check and the Kochin functions; the
 //! zero- and infinite-frequency limits; many frequencies in parallel.
 
@@ -14,13 +14,9 @@ use crate::bem::green::finite::wavenumber;
 use crate::math::Mat6;
 
 impl Prepared {
-    /// Solves `D Φ = S U` for the columns of `u` from the assembled rows of `S` and `D`.
-    ///
-    /// With mirror symmetry (rows `A` = panels with y > 0, `B` their images) the system
-    /// is `[[P, Q], [Q, P]]` with `P = D[A, A]`, `Q = D[A, B]`, and the right-hand side of
-    /// the B rows is `S[A, :]` applied to the mirrored boundary data; it splits into
-    /// `(P + Q) Φ₊ = (r_A + r_B)/2`, `(P − Q) Φ₋ = (r_A − r_B)/2`, `Φ_A = Φ₊ + Φ₋`,
-    /// `Φ_B = Φ₊ − Φ₋`: two LUs of half size, a quarter of the work.
+    /// Solves `D Φ = S U` for the columns of `u` from the assembled rows of `S` and `D`:
+    /// one LU of the whole system, or with a symmetry group one per irreducible
+    /// representation (see `symmetry`).
     fn solve(
         &self,
         s: &Mat<Complex64>,
@@ -28,36 +24,9 @@ impl Prepared {
         u: &Mat<Complex64>,
         omega: f64,
     ) -> Result<Mat<Complex64>, BemError> {
-        let phi = match &self.mirror {
+        let phi = match &self.group {
             None => d.partial_piv_lu().solve(s * u),
-            Some(mirror) => {
-                let n = self.len();
-                let m = self.rows.len();
-                let u_mirrored = Mat::from_fn(n, u.ncols(), |j, c| u[(mirror[j], c)]);
-                let r_a = s * u;
-                let r_b = s * &u_mirrored;
-                let plus = Mat::from_fn(m, m, |r, c| {
-                    d[(r, self.rows[c])] + d[(r, mirror[self.rows[c]])]
-                });
-                let minus = Mat::from_fn(m, m, |r, c| {
-                    d[(r, self.rows[c])] - d[(r, mirror[self.rows[c]])]
-                });
-                let half = Complex64::new(0.5, 0.0);
-                let rhs_plus =
-                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] + r_b[(r, c)]) * half);
-                let rhs_minus =
-                    Mat::from_fn(m, u.ncols(), |r, c| (r_a[(r, c)] - r_b[(r, c)]) * half);
-                let x_plus = plus.partial_piv_lu().solve(&rhs_plus);
-                let x_minus = minus.partial_piv_lu().solve(&rhs_minus);
-                let mut phi = Mat::<Complex64>::zeros(n, u.ncols());
-                for (r, &i) in self.rows.iter().enumerate() {
-                    for c in 0..u.ncols() {
-                        phi[(i, c)] = x_plus[(r, c)] + x_minus[(r, c)];
-                        phi[(mirror[i], c)] = x_plus[(r, c)] - x_minus[(r, c)];
-                    }
-                }
-                phi
-            }
+            Some(group) => group.solve(s, d, u),
         };
         if phi
             .col_iter()
@@ -69,9 +38,10 @@ impl Prepared {
         Ok(phi)
     }
 
-    /// Whether the solve exploits the mirror symmetry y = 0.
-    pub fn uses_mirror_symmetry(&self) -> bool {
-        self.mirror.is_some()
+    /// Order of the symmetry group the solve exploits: 1 (none), 2 (the mirror
+    /// y = 0), `2n` for the dihedral group `D_n` (6 for the OC4 hull).
+    pub fn symmetry_order(&self) -> usize {
+        self.group.as_ref().map_or(1, |g| g.order())
     }
 
     /// `−ρ ∫ φ̃_k n_j dS` for the six unit-velocity potentials (columns 0..6 of `phi`).

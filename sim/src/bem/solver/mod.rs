@@ -22,8 +22,9 @@
 //! single-threaded LU.
 //!
 //! Here: the problem set-up ([`Prepared`]: panels, normals, the frequency-independent
-//! Rankine integrals, mirror symmetry) and the results; `assembly` builds the
-//! matrices of one frequency, `frequency` solves and integrates.
+//! Rankine integrals, the symmetry group) and the results; `assembly` builds the
+//! matrices of one frequency, `frequency` solves and integrates, `symmetry` finds the
+//! mesh's dihedral group and splits the solve into its irreducible parts.
 
 use std::f64::consts::PI;
 
@@ -38,6 +39,10 @@ use crate::math::{Mat6, Vec3};
 
 mod assembly;
 mod frequency;
+mod symmetry;
+
+use symmetry::Group;
+pub use symmetry::MAX_ROTATION_ORDER;
 
 /// Largest mesh accepted (two dense complex N² matrices per frequency in flight:
 /// 12,000 panels ≈ 4.6 GB).
@@ -101,11 +106,11 @@ pub struct Prepared {
     n_hull: usize,
     /// Pair data of the assembled rows, row-major: `row_index * n + j`.
     pairs: Vec<PairData>,
-    /// The collocation rows assembled: every panel, or with mirror symmetry the
-    /// panels with y > 0 only (the other half follows by reflection).
+    /// The collocation rows assembled: every panel, or with a symmetry group one
+    /// representative per orbit (the other rows follow by the group's action).
     rows: Vec<usize>,
-    /// Mirror image (about y = 0) of every panel, when the mesh has that symmetry.
-    mirror: Option<Vec<usize>>,
+    /// The dihedral group the solve exploits, when the mesh has one.
+    group: Option<Group>,
     /// Generalised normals `n_j` (6 per panel) about the reference point.
     normals: Vec<[f64; 6]>,
     env: Environment,
@@ -147,41 +152,6 @@ pub fn kochin_angles() -> Vec<f64> {
         .collect()
 }
 
-/// Centroid rounding [m] used to match mirror-image panels.
-const MIRROR_MATCH_M: f64 = 1e-6;
-
-/// The mirror image about y = 0 of every panel, if every panel has one (by centroid and
-/// normal) and none lies on the plane; otherwise `None`.
-fn mirror_map(panels: &[Panel]) -> Option<Vec<usize>> {
-    use std::collections::HashMap;
-    let key = |x: f64, y: f64, z: f64| {
-        (
-            (x / MIRROR_MATCH_M).round() as i64,
-            (y / MIRROR_MATCH_M).round() as i64,
-            (z / MIRROR_MATCH_M).round() as i64,
-        )
-    };
-    let index: HashMap<_, usize> = panels
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (key(p.centroid.x, p.centroid.y, p.centroid.z), i))
-        .collect();
-    let mut mirror = Vec::with_capacity(panels.len());
-    for p in panels {
-        if p.centroid.y.abs() < MIRROR_MATCH_M {
-            return None;
-        }
-        let j = *index.get(&key(p.centroid.x, -p.centroid.y, p.centroid.z))?;
-        let q = &panels[j];
-        let reflected = Vec3::new(p.normal.x, -p.normal.y, p.normal.z);
-        if (q.normal - reflected).norm() > 1e-9 || (q.area - p.area).abs() > 1e-9 * p.area {
-            return None;
-        }
-        mirror.push(j);
-    }
-    Some(mirror)
-}
-
 /// Generalised normal of a panel about `reference`: `(n, (x − r₀) × n)`.
 fn generalised_normal(n: &Vec3, x: &Vec3, reference: &Vec3) -> [f64; 6] {
     let m = (x - reference).cross(n);
@@ -216,8 +186,8 @@ impl Prepared {
         Self::with_options(hull, lid, env, reference, depth_m, true)
     }
 
-    /// As [`Self::with_depth`], choosing whether a mirror symmetry about y = 0 (detected
-    /// from the panels) is exploited.
+    /// As [`Self::with_depth`], choosing whether the mesh's symmetry group (mirror
+    /// y = 0 and rotations about the z axis, detected from the panels) is exploited.
     ///
     /// # Errors
     /// As [`Self::with_depth`].
@@ -259,15 +229,13 @@ impl Prepared {
                 "panel {k} lies above the free surface z = 0 or is degenerate; clip the hull first"
             )));
         }
-        let mirror = if use_symmetry {
-            mirror_map(&mesh.panels)
+        let group = if use_symmetry {
+            Group::detect(&mesh.panels)
         } else {
             None
         };
-        let rows: Vec<usize> = match &mirror {
-            Some(_) => (0..n)
-                .filter(|&i| mesh.panels[i].centroid.y > 0.0)
-                .collect(),
+        let rows: Vec<usize> = match &group {
+            Some(group) => group.representatives(),
             None => (0..n).collect(),
         };
         let pairs: Vec<PairData> = (0..rows.len() * n)
@@ -340,7 +308,7 @@ impl Prepared {
             .fold(0.0, f64::max);
         Ok(Self {
             rows,
-            mirror,
+            group,
             depth_m,
             r_max,
             depth_extent,
