@@ -29,7 +29,9 @@ pub fn compute(
 ) -> Result<HydroDatabase, BemError> {
     let reference = Vec3::zeros();
     let prep = Prepared::with_depth(hull, lid, env, reference, depth_m)?;
-    let results = prep.solve_frequencies(omegas, headings_rad)?;
+    let (results, limits) = prep.solve_with_limits(omegas, headings_rad, true)?;
+    let [added_mass_inf, added_mass_zero] =
+        limits.expect("solve_with_limits(.., true) returns the limits");
     let hydrostatics = Hydrostatics::of(hull, env, reference);
     Ok(HydroDatabase {
         water_density_kg_m3: env.water_density_kg_m3,
@@ -40,8 +42,8 @@ pub fn compute(
         added_mass: results.iter().map(|r| r.added_mass).collect(),
         damping: results.iter().map(|r| r.damping).collect(),
         excitation: results.iter().map(|r| r.excitation.clone()).collect(),
-        added_mass_inf: prep.limit_added_mass(-1.0)?,
-        added_mass_zero: prep.limit_added_mass(1.0)?,
+        added_mass_inf,
+        added_mass_zero,
         restoring: hydrostatics.restoring_buoyancy,
         kochin_radiation: results.iter().map(|r| r.kochin_radiation.clone()).collect(),
         kochin_diffraction: results

@@ -130,14 +130,29 @@ impl WaveTable {
             Z_FAR_RATIO,
             TABLE_Z_MAX,
         );
-        // Sequential on purpose: the table is built lazily from inside rayon tasks, and a
-        // nested parallel build could steal a task that waits on this same OnceLock (a
-        // deadlock). It takes ~0.13 s once.
-        let values: Vec<[f64; 4]> = r.iter().flat_map(|&ri| column(ri, &z)).collect();
+        // On plain scoped threads, not rayon: the table is built lazily from inside
+        // rayon tasks, and a rayon build could steal a task that waits on this same
+        // OnceLock (a deadlock). Each thread fills whole columns, so the values do not
+        // depend on the thread count.
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let chunk = r.len().div_ceil(threads);
+        let values: Vec<[f64; 4]> = std::thread::scope(|scope| {
+            let parts: Vec<_> = r
+                .chunks(chunk)
+                .map(|rs| {
+                    let z = &z;
+                    scope.spawn(move || rs.iter().flat_map(|&ri| column(ri, z)).collect::<Vec<_>>())
+                })
+                .collect();
+            parts
+                .into_iter()
+                .flat_map(|h| h.join().expect("wave-term table thread panicked"))
+                .collect()
+        });
         Self { r, z, values }
     }
 
-    /// The process-wide table (built on first use, ~0.13 s).
+    /// The process-wide table (built on first use, on every core).
     pub fn global() -> &'static WaveTable {
         static TABLE: OnceLock<WaveTable> = OnceLock::new();
         TABLE.get_or_init(WaveTable::build)

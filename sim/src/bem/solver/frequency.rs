@@ -219,13 +219,42 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<Vec<FrequencyResult>, BemError> {
+        Ok(self.solve_with_limits(omegas, headings, false)?.0)
+    }
+
+    /// As [`Self::solve_frequencies`], and with `limits` also the infinite- and
+    /// zero-frequency added mass ([`Self::limit_added_mass`]) in the same parallel set
+    /// (a database needs both; two more systems to keep the cores busy while the
+    /// last frequencies finish).
+    ///
+    /// # Errors
+    /// The first frequency's or limit's error.
+    pub fn solve_with_limits(
+        &self,
+        omegas: &[f64],
+        headings: &[f64],
+        limits: bool,
+    ) -> Result<(Vec<FrequencyResult>, Option<[Mat6; 2]>), BemError> {
         let previous = faer::get_global_parallelism();
         faer::set_global_parallelism(faer::Par::Seq);
-        let out = omegas
-            .par_iter()
-            .map(|&w| self.solve_frequency(w, headings))
-            .collect();
+        let (results, limits) = rayon::join(
+            || {
+                omegas
+                    .par_iter()
+                    .map(|&w| self.solve_frequency(w, headings))
+                    .collect::<Result<Vec<_>, _>>()
+            },
+            || {
+                limits.then(|| {
+                    let (inf, zero) = rayon::join(
+                        || self.limit_added_mass(-1.0),
+                        || self.limit_added_mass(1.0),
+                    );
+                    Ok::<_, BemError>([inf?, zero?])
+                })
+            },
+        );
         faer::set_global_parallelism(previous);
-        out
+        Ok((results?, limits.transpose()?))
     }
 }

@@ -33,6 +33,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::bem::green::rankine::rankine_integral;
+use crate::bem::green::table::WaveTable;
 use crate::bem::mesh::{Mesh, Panel};
 use crate::environment::Environment;
 use crate::math::{Mat6, Vec3};
@@ -238,44 +239,9 @@ impl Prepared {
             Some(group) => group.representatives(),
             None => (0..n).collect(),
         };
-        let pairs: Vec<PairData> = (0..rows.len() * n)
-            .into_par_iter()
-            .map(|idx| {
-                let (i, j) = (rows[idx / n], idx % n);
-                let xi = mesh.panels[i].centroid;
-                let pj = &mesh.panels[j];
-                let direct = rankine_integral(pj, &xi);
-                let image_point = Vec3::new(xi.x, xi.y, -xi.z);
-                let image = rankine_integral(pj, &image_point);
-                let (p_seabed, w_seabed) = if depth_m.is_finite() {
-                    let seabed_point = Vec3::new(xi.x, xi.y, -xi.z - 2.0 * depth_m);
-                    let sb = rankine_integral(pj, &seabed_point);
-                    (sb.potential, -pj.normal.dot(&sb.gradient))
-                } else {
-                    (0.0, 0.0)
-                };
-                let dh = Vec3::new(pj.centroid.x - xi.x, pj.centroid.y - xi.y, 0.0);
-                let rh = dh.norm();
-                let e = if rh > 0.0 {
-                    pj.normal.dot(&dh) / rh
-                } else {
-                    0.0
-                };
-                PairData {
-                    p: direct.potential,
-                    // ∂/∂n_ξ (1/|x − ξ|) = n_ξ·(x − ξ)/R³ = −n_ξ·∇_x ∫ 1/R.
-                    w: -pj.normal.dot(&direct.gradient),
-                    p_image: image.potential,
-                    // 1/R₁ = 1/|x' − ξ|: same formula at the mirrored field point.
-                    w_image: -pj.normal.dot(&image.gradient),
-                    p_seabed,
-                    w_seabed,
-                    rh,
-                    zsum: xi.z + pj.centroid.z,
-                    e,
-                }
-            })
-            .collect();
+        // The wave-term table (needed by every frequency) builds on its own threads
+        // while rayon's compute the Rankine integrals.
+        let (_, pairs) = rayon::join(WaveTable::global, || Self::pair_data(&mesh, &rows, depth_m));
         let normals = mesh
             .panels
             .iter()
@@ -318,6 +284,49 @@ impl Prepared {
             normals,
             env: *env,
         })
+    }
+
+    /// The frequency-independent integrals of every assembled row against every panel.
+    fn pair_data(mesh: &Mesh, rows: &[usize], depth_m: f64) -> Vec<PairData> {
+        let n = mesh.len();
+        (0..rows.len() * n)
+            .into_par_iter()
+            .map(|idx| {
+                let (i, j) = (rows[idx / n], idx % n);
+                let xi = mesh.panels[i].centroid;
+                let pj = &mesh.panels[j];
+                let direct = rankine_integral(pj, &xi);
+                let image_point = Vec3::new(xi.x, xi.y, -xi.z);
+                let image = rankine_integral(pj, &image_point);
+                let (p_seabed, w_seabed) = if depth_m.is_finite() {
+                    let seabed_point = Vec3::new(xi.x, xi.y, -xi.z - 2.0 * depth_m);
+                    let sb = rankine_integral(pj, &seabed_point);
+                    (sb.potential, -pj.normal.dot(&sb.gradient))
+                } else {
+                    (0.0, 0.0)
+                };
+                let dh = Vec3::new(pj.centroid.x - xi.x, pj.centroid.y - xi.y, 0.0);
+                let rh = dh.norm();
+                let e = if rh > 0.0 {
+                    pj.normal.dot(&dh) / rh
+                } else {
+                    0.0
+                };
+                PairData {
+                    p: direct.potential,
+                    // ∂/∂n_ξ (1/|x − ξ|) = n_ξ·(x − ξ)/R³ = −n_ξ·∇_x ∫ 1/R.
+                    w: -pj.normal.dot(&direct.gradient),
+                    p_image: image.potential,
+                    // 1/R₁ = 1/|x' − ξ|: same formula at the mirrored field point.
+                    w_image: -pj.normal.dot(&image.gradient),
+                    p_seabed,
+                    w_seabed,
+                    rh,
+                    zsum: xi.z + pj.centroid.z,
+                    e,
+                }
+            })
+            .collect()
     }
 
     /// Number of unknowns (hull and lid panels).

@@ -32,6 +32,7 @@ use std::f64::consts::TAU;
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use crate::bem::mesh::Panel;
 use crate::math::Vec3;
@@ -229,31 +230,24 @@ impl Group {
         d: &Mat<Complex64>,
         u: &Mat<Complex64>,
     ) -> Mat<Complex64> {
-        let (n, p, m, order) = (u.nrows(), u.ncols(), self.orbits.len(), self.order());
+        let (n, p, order) = (u.nrows(), u.ncols(), self.order());
         // R_a(g) = Σ_j S[r_a, j] U[g·j]: the right-hand side of row (a, g).
         let rhs: Vec<Mat<Complex64>> = self
             .perms
             .iter()
             .map(|perm| s * Mat::from_fn(n, p, |j, c| u[(perm[j], c)]))
             .collect();
+        // The representations' systems are independent: solved in parallel (a lone
+        // frequency keeps both cores busy), summed back in a fixed order.
+        let parts: Vec<Mat<Complex64>> = self
+            .irreps
+            .par_iter()
+            .map(|irrep| self.solve_irrep(irrep, d, &rhs, p))
+            .collect();
         let mut phi = Mat::<Complex64>::zeros(n, p);
-        for irrep in &self.irreps {
+        for (irrep, x) in self.irreps.iter().zip(&parts) {
             let dim = irrep.dim;
             let at = |e: usize, k: usize, l: usize| irrep.matrices[e][k][l];
-            let system = Mat::from_fn(m * dim, m * dim, |row, col| {
-                let (a, k, b, l) = (row / dim, row % dim, col / dim, col % dim);
-                (0..order)
-                    .map(|f| d[(a, self.orbits[b][f])] * at(f, k, l))
-                    .sum::<Complex64>()
-            });
-            // Column (i, c): row i of the transformed right-hand side of problem c.
-            let transformed = Mat::from_fn(m * dim, dim * p, |row, col| {
-                let (a, k, i, c) = (row / dim, row % dim, col / p, col % p);
-                (0..order)
-                    .map(|g| rhs[g][(a, c)] * at(g, i, k))
-                    .sum::<Complex64>()
-            });
-            let x = system.partial_piv_lu().solve(&transformed);
             let weight = dim as f64 / order as f64;
             for (b, orbit) in self.orbits.iter().enumerate() {
                 for (g, &panel) in orbit.iter().enumerate() {
@@ -270,6 +264,34 @@ impl Group {
             }
         }
         phi
+    }
+
+    /// The transformed unknowns of one representation: `x[(b, l), (i, c)] = Φ̂_b(ρ)_il`
+    /// of problem `c`, from `D`'s representative rows and the right-hand sides `R(g)`.
+    fn solve_irrep(
+        &self,
+        irrep: &Irrep,
+        d: &Mat<Complex64>,
+        rhs: &[Mat<Complex64>],
+        p: usize,
+    ) -> Mat<Complex64> {
+        let (m, order) = (self.orbits.len(), self.order());
+        let dim = irrep.dim;
+        let at = |e: usize, k: usize, l: usize| irrep.matrices[e][k][l];
+        let system = Mat::from_fn(m * dim, m * dim, |row, col| {
+            let (a, k, b, l) = (row / dim, row % dim, col / dim, col % dim);
+            (0..order)
+                .map(|f| d[(a, self.orbits[b][f])] * at(f, k, l))
+                .sum::<Complex64>()
+        });
+        // Column (i, c): row i of the transformed right-hand side of problem c.
+        let transformed = Mat::from_fn(m * dim, dim * p, |row, col| {
+            let (a, k, i, c) = (row / dim, row % dim, col / p, col % p);
+            (0..order)
+                .map(|g| rhs[g][(a, c)] * at(g, i, k))
+                .sum::<Complex64>()
+        });
+        system.partial_piv_lu().solve(&transformed)
     }
 }
 
