@@ -112,50 +112,65 @@ fn column(r: f64, z_abs: &[f64]) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// The table: axes and the four regularised functions at every node (row-major in r).
+/// Columns (r nodes) built together, on first use: a run only pays for the `k R_h`
+/// its frequencies and hull reach (the OC4 up to ω = 2 rad/s: about a quarter of
+/// the table).
+const BLOCK_COLUMNS: usize = 32;
+
+/// The table: axes and, per block of r-columns, the four regularised functions at
+/// every node (row-major in r).
 pub struct WaveTable {
-    r: Vec<f64>,
+    r: Axis,
     /// |z| nodes (positive, increasing).
-    z: Vec<f64>,
-    values: Vec<[f64; 4]>,
+    z: Axis,
+    blocks: Vec<OnceLock<Vec<[f64; 4]>>>,
 }
 
 impl WaveTable {
     fn build() -> Self {
-        let r = axis(R_RATIO, R_UNIFORM_STEP, TABLE_R_MAX, 1.0, TABLE_R_MAX);
-        let z = axis(
-            Z_RATIO,
-            Z_UNIFORM_STEP,
-            Z_UNIFORM_END,
-            Z_FAR_RATIO,
-            TABLE_Z_MAX,
+        let r = Axis::new(
+            axis(R_RATIO, R_UNIFORM_STEP, TABLE_R_MAX, 1.0, TABLE_R_MAX),
+            R_UNIFORM_STEP,
         );
-        // On plain scoped threads, not rayon: the table is built lazily from inside
-        // rayon tasks, and a rayon build could steal a task that waits on this same
-        // OnceLock (a deadlock). Each thread fills whole columns, so the values do not
-        // depend on the thread count.
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let chunk = r.len().div_ceil(threads);
-        let values: Vec<[f64; 4]> = std::thread::scope(|scope| {
-            let parts: Vec<_> = r
-                .chunks(chunk)
-                .map(|rs| {
-                    let z = &z;
-                    scope.spawn(move || rs.iter().flat_map(|&ri| column(ri, z)).collect::<Vec<_>>())
-                })
-                .collect();
-            parts
-                .into_iter()
-                .flat_map(|h| h.join().expect("wave-term table thread panicked"))
-                .collect()
-        });
-        Self { r, z, values }
+        let z = Axis::new(
+            axis(
+                Z_RATIO,
+                Z_UNIFORM_STEP,
+                Z_UNIFORM_END,
+                Z_FAR_RATIO,
+                TABLE_Z_MAX,
+            ),
+            Z_UNIFORM_STEP,
+        );
+        let blocks = (0..r.len().div_ceil(BLOCK_COLUMNS))
+            .map(|_| OnceLock::new())
+            .collect();
+        Self { r, z, blocks }
     }
 
-    /// The process-wide table (built on first use, on every core).
+    /// The process-wide table (axes at once, values block by block on first use).
     pub fn global() -> &'static WaveTable {
         static TABLE: OnceLock<WaveTable> = OnceLock::new();
         TABLE.get_or_init(WaveTable::build)
+    }
+
+    /// The values of r-column `i` at every z node. A block is built sequentially by
+    /// the first thread that needs it (a parallel build inside rayon tasks could steal
+    /// a task that waits on the same block: a deadlock); each column is a function of
+    /// its own r alone, so the values do not depend on which thread built them.
+    fn column_values(&self, i: usize) -> &[[f64; 4]] {
+        let nz = self.z.len();
+        let b = i / BLOCK_COLUMNS;
+        let block = self.blocks[b].get_or_init(|| {
+            let start = b * BLOCK_COLUMNS;
+            let end = (start + BLOCK_COLUMNS).min(self.r.len());
+            self.r.nodes[start..end]
+                .iter()
+                .flat_map(|&ri| column(ri, &self.z.nodes))
+                .collect()
+        });
+        let offset = (i % BLOCK_COLUMNS) * nz;
+        &block[offset..offset + nz]
     }
 
     /// Number of nodes (r, z).
@@ -169,14 +184,12 @@ impl WaveTable {
         if r > TABLE_R_MAX || zabs > TABLE_Z_MAX {
             return wave_term_exact(r, z);
         }
-        let (ir, wr) = stencil(&self.r, r);
-        let (iz, wz) = stencil(&self.z, zabs);
-        let nz = self.z.len();
+        let (ir, wr) = self.r.stencil(r);
+        let (iz, wz) = self.z.stencil(zabs);
         let mut acc = [0.0; 4];
         for (a, wa) in wr.iter().enumerate() {
-            let row = (ir + a) * nz + iz;
-            for (b, wb) in wz.iter().enumerate() {
-                let v = &self.values[row + b];
+            let column = &self.column_values(ir + a)[iz..iz + 4];
+            for (v, wb) in column.iter().zip(&wz) {
                 let w = wa * wb;
                 acc[0] += w * v[0];
                 acc[1] += w * v[1];
@@ -192,32 +205,134 @@ impl WaveTable {
     }
 }
 
-/// First index and cubic Lagrange weights of the 4 nodes around `x` (clamped at the
-/// axis ends).
-#[inline]
-fn stencil(nodes: &[f64], x: f64) -> (usize, [f64; 4]) {
-    let cell = nodes.partition_point(|&n| n <= x).saturating_sub(1);
-    let first = cell.saturating_sub(1).min(nodes.len() - 4);
-    let p = [
-        nodes[first],
-        nodes[first + 1],
-        nodes[first + 2],
-        nodes[first + 3],
-    ];
-    let mut w = [1.0; 4];
-    for (j, wj) in w.iter_mut().enumerate() {
-        for (m, pm) in p.iter().enumerate() {
-            if m != j {
-                *wj *= (x - pm) / (p[j] - pm);
+/// A graded axis with what the interpolation needs precomputed: the uniform run's
+/// bounds (its cells are found by one division, the graded ends by bisection) and,
+/// for every 4-node stencil, the reciprocals of the Lagrange denominators.
+struct Axis {
+    nodes: Vec<f64>,
+    /// `1/Π_{m≠j}(p_j − p_m)` for the stencil starting at each node.
+    inverse_denominators: Vec<[f64; 4]>,
+    /// First and last node index of the uniform run, and its spacing.
+    uniform: (usize, usize, f64),
+}
+
+impl Axis {
+    fn new(nodes: Vec<f64>, step: f64) -> Self {
+        let inverse_denominators = (0..nodes.len().saturating_sub(3))
+            .map(|first| {
+                let p = &nodes[first..first + 4];
+                std::array::from_fn(|j| {
+                    1.0 / (0..4)
+                        .filter(|&m| m != j)
+                        .map(|m| p[j] - p[m])
+                        .product::<f64>()
+                })
+            })
+            .collect();
+        // The uniform run: the longest stretch of spacings within 1 % of `step`.
+        let close = |i: usize| ((nodes[i + 1] - nodes[i]) / step - 1.0).abs() < 0.01;
+        let (mut best, mut start) = ((0, 0), None);
+        for i in 0..nodes.len() - 1 {
+            match (close(i), start) {
+                (true, None) => start = Some(i),
+                (false, Some(s)) => {
+                    if i - s > best.1 - best.0 {
+                        best = (s, i);
+                    }
+                    start = None;
+                }
+                _ => {}
             }
         }
+        if let Some(s) = start {
+            if nodes.len() - 1 - s > best.1 - best.0 {
+                best = (s, nodes.len() - 1);
+            }
+        }
+        Self {
+            nodes,
+            inverse_denominators,
+            uniform: (best.0, best.1, step),
+        }
     }
-    (first, w)
+
+    fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The last node at or below `x` (0 below the first).
+    fn cell(&self, x: f64) -> usize {
+        let n = &self.nodes;
+        let (lo, hi, step) = self.uniform;
+        if hi > lo && x >= n[lo] && x < n[hi] {
+            let mut i = (lo + ((x - n[lo]) / step) as usize).min(hi);
+            while i > lo && n[i] > x {
+                i -= 1;
+            }
+            while n[i + 1] <= x {
+                i += 1;
+            }
+            i
+        } else {
+            n.partition_point(|&v| v <= x).saturating_sub(1)
+        }
+    }
+
+    /// Cubic Lagrange stencil around `x`: first node index and the four weights.
+    #[inline]
+    fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
+        let first = self.cell(x).saturating_sub(1).min(self.len() - 4);
+        let p = &self.nodes[first..first + 4];
+        let d = [x - p[0], x - p[1], x - p[2], x - p[3]];
+        let inv = &self.inverse_denominators[first];
+        (
+            first,
+            [
+                inv[0] * d[1] * d[2] * d[3],
+                inv[1] * d[0] * d[2] * d[3],
+                inv[2] * d[0] * d[1] * d[3],
+                inv[3] * d[0] * d[1] * d[2],
+            ],
+        )
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn axis_cells_and_weights_match_bisection_and_the_lagrange_formula() {
+        // The uniform-run shortcut must find the same cell as bisection everywhere
+        // (nodes themselves, just below them, between them), and the precomputed
+        // weights must be the Lagrange weights (they sum to 1 and reproduce cubics).
+        let table = WaveTable::global();
+        for axis in [&table.r, &table.z] {
+            let n = &axis.nodes;
+            let mut xs = vec![0.0, -1.0, n[n.len() - 1] + 1.0];
+            for w in n.windows(2) {
+                xs.extend([
+                    w[0],
+                    w[0] + 0.37 * (w[1] - w[0]),
+                    w[1] - 1e-13 * w[1].max(1.0),
+                ]);
+            }
+            for x in xs {
+                let bisection = n.partition_point(|&v| v <= x).saturating_sub(1);
+                assert_eq!(axis.cell(x), bisection, "x = {x}");
+                if x < 0.0 || x > n[n.len() - 1] {
+                    continue; // extrapolation: the cell is all the table uses there
+                }
+                let (first, w) = axis.stencil(x);
+                let p = &n[first..first + 4];
+                let cubic = |t: f64| 0.3 - t + 0.2 * t * t - 0.01 * t * t * t;
+                let interpolated: f64 = (0..4).map(|j| w[j] * cubic(p[j])).sum();
+                let scale = 1.0 + cubic(x).abs() + x.abs().powi(3);
+                assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-9, "x = {x}");
+                assert!((interpolated - cubic(x)).abs() < 1e-9 * scale, "x = {x}");
+            }
+        }
+    }
 
     /// Interpolation tolerance against the reference evaluator: the relative
     /// cubic-interpolation error is ~(h/L)⁴ with h/L ≤ 0.06 near the corner.

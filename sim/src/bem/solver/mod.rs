@@ -33,7 +33,6 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::bem::green::rankine::rankine_integral;
-use crate::bem::green::table::WaveTable;
 use crate::bem::mesh::{Mesh, Panel};
 use crate::environment::Environment;
 use crate::math::{Mat6, Vec3};
@@ -239,9 +238,7 @@ impl Prepared {
             Some(group) => group.representatives(),
             None => (0..n).collect(),
         };
-        // The wave-term table (needed by every frequency) builds on its own threads
-        // while rayon's compute the Rankine integrals.
-        let (_, pairs) = rayon::join(WaveTable::global, || Self::pair_data(&mesh, &rows, depth_m));
+        let pairs = Self::pair_data(&mesh, &rows, depth_m);
         let normals = mesh
             .panels
             .iter()
