@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# One training step of the Table-2 network (batch 32 × 9 × 18,001, forward + backward +
+# Adam) in moorfarm (`cargo bench -p moorfarm-train --bench step`) beside PyTorch
+# (`pytorch_step.py`, 2 threads) in one command: prints both means and their ratio.
+# On a CPU with AVX-512 it runs both sides a second time held to AVX2 — moorfarm
+# without its AVX-512 kernels (`--no-default-features`), PyTorch with
+# ATEN_CPU_CAPABILITY=avx2 and ONEDNN_MAX_CPU_ISA=AVX2 — the instruction set of a CPU
+# without them.
+#
+#   bash train/reference/compare_step.sh [STEPS]
+#
+# PyTorch is a Python package: it is installed into target/reference-venv if missing
+# (the script says so, and stops, where pip cannot reach it).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+steps="${1:-3}"
+venv=target/reference-venv
+if ! "$venv/bin/python" -c "import torch" 2>/dev/null; then
+    echo "installing PyTorch 2.15.0 into $venv"
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install -q torch==2.15.0 || {
+        echo "cannot install torch (no package registry?): no comparison" >&2
+        exit 1
+    }
+fi
+# "training step, batch 32 …: 2.09 s mean of 3" (moorfarm), "training step 1.82 s" (PyTorch)
+mean_of() {
+    sed -n -e 's/^training step.*: \([0-9.]*\) s mean.*/\1/p' \
+        -e 's/.*: training step \([0-9.]*\) s .*/\1/p' | head -1
+}
+compare() {
+    local label="$1" features="$2"
+    shift 2
+    local ours theirs
+    # shellcheck disable=SC2086 # $features is empty or one flag
+    ours=$(cargo bench -q -p moorfarm-train --bench step $features -- "$steps" | mean_of)
+    theirs=$(env "$@" "$venv/bin/python" train/reference/pytorch_step.py "$steps" --threads 2 |
+        mean_of)
+    python3 -c "import sys; o, t = map(float, sys.argv[2:]); \
+print(f'{sys.argv[1]}: moorfarm {o:.2f} s, PyTorch {t:.2f} s per step: ratio {o / t:.2f}')" \
+        "$label" "$ours" "$theirs"
+}
+compare "native" ""
+if grep -q avx512f /proc/cpuinfo; then
+    compare "AVX2 only" "--no-default-features" ATEN_CPU_CAPABILITY=avx2 ONEDNN_MAX_CPU_ISA=AVX2
+fi
