@@ -8,13 +8,16 @@
 //! behaviour-preserving only if these stay equal; a deliberate physics change updates
 //! them in the same commit and says why.
 //!
-//! The digests were recorded from the engine as of the commit that made the lines'
-//! internal and seabed damping implicit, the radiation memory a contiguous dot product
-//! and the wave sums block products (deliberate changes of the last bits and, for the
-//! damping, of the discretisation: `bash sim/reference/case_before_after.sh` prints
-//! how far every channel moved; before them the digests dated from commit 8ac05ee). They are SHA-256 of `Trace::to_bytes()` (the binary trace format of
-//! `proto::trace`). The BEM solve is deterministic regardless of the thread count:
-//! frequencies are solved in parallel, each one sequentially (see `sim::bem::solver`).
+//! The digests were recorded from the engine as of the commit that solved the BEM with
+//! the hull's whole D3 group (the OC4 mesh made exactly three-fold symmetric, its
+//! offset columns moved by up to 5e-6 m; the wave-term table's interpolation weights
+//! from reciprocals): deliberate changes of the database's last digits, which
+//! `bash sim/reference/case_before_after.sh` shows in every channel. Before, from the
+//! commit that made the lines' internal and seabed damping implicit, and before that
+//! from commit 8ac05ee. They are SHA-256 of `Trace::to_bytes()` (the binary trace
+//! format of `proto::trace`). The BEM solve is deterministic regardless of the thread
+//! count: frequencies, and a frequency's irreducible parts, are solved in parallel,
+//! each one sequentially (see `sim::bem::solver`).
 
 use proto::{CaseKind, Reductions, SeaState, SimSettings, WaveSeeds};
 use sha2::{Digest, Sha256};
@@ -55,21 +58,21 @@ fn goldens() -> Vec<Golden> {
             kind: CaseKind::Grid,
             index: 0,
             sea: SeaState::default(),
-            sha256: "1afabae18f96d79688e2d0ec51c87752ff5ad4dd4d2a13ea57bad31a94d28a99",
+            sha256: "92d0f39f951db0ba944d689591d6c04fd0d67d59e72f24ee94c536b579fb1936",
         },
         Golden {
             fractions: [0.0, 0.7, 0.0],
             kind: CaseKind::Grid,
             index: 5,
             sea: per_case,
-            sha256: "7585e9d81351f98d18eee8f4366cf86d28bcf4d0b1e60a54112c721f2df255fa",
+            sha256: "dbc8883a654b357651a52a62109d418b13f0647b6cf261e2c004b8255d3cd2cc",
         },
         Golden {
             fractions: [0.3, 0.0, 0.8],
             kind: CaseKind::Lhs,
             index: 2,
             sea: current,
-            sha256: "50e822d882692caa26077d2638c745c4f2a08bf8c5bff7f3576eb299408cc7c8",
+            sha256: "718cb982827d82d8b3f48c5e3f413aec06d25a3d9c2b274c258d9c0b605ed825",
         },
     ]
 }

@@ -21,7 +21,7 @@
 //! For `D_3`: two `m × m` systems and one `2m × 2m` (five times fewer LU flops than
 //! the mirror's two `3m × 3m`), and only the `m` representative rows of `S` and `D` are
 //! assembled (a sixth of the Green-function evaluations; the mirror needs half).
-//! docs/bem.md §6 gives the derivation in full.
+//! docs/bem.md §1.4 gives the derivation.
 //!
 //! The action must be free (no panel mapped onto itself by any element other than
 //! the identity: none centred on a mirror plane or on the axis); otherwise the
