@@ -29,9 +29,8 @@ pub fn compute(
 ) -> Result<HydroDatabase, BemError> {
     let reference = Vec3::zeros();
     let prep = Prepared::with_depth(hull, lid, env, reference, depth_m)?;
-    let (results, limits) = prep.solve_with_limits(omegas, headings_rad, true)?;
-    let [added_mass_inf, added_mass_zero] =
-        limits.expect("solve_with_limits(.., true) returns the limits");
+    let (results, [added_mass_inf, added_mass_zero]) =
+        prep.solve_with_limits(omegas, headings_rad)?;
     let hydrostatics = Hydrostatics::of(hull, env, reference);
     Ok(HydroDatabase {
         water_density_kg_m3: env.water_density_kg_m3,

@@ -219,13 +219,12 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<Vec<FrequencyResult>, BemError> {
-        Ok(self.solve_with_limits(omegas, headings, false)?.0)
+        sequential_lu(|| self.frequencies_in_parallel(omegas, headings))
     }
 
-    /// As [`Self::solve_frequencies`], and with `limits` also the infinite- and
-    /// zero-frequency added mass ([`Self::limit_added_mass`]) in the same parallel set
-    /// (a database needs both; two more systems to keep the cores busy while the
-    /// last frequencies finish).
+    /// As [`Self::solve_frequencies`], and also the infinite- and zero-frequency added
+    /// mass ([`Self::limit_added_mass`]) in the same parallel set (a database needs
+    /// both; two more systems keep the cores busy while the last frequencies finish).
     ///
     /// # Errors
     /// The first frequency's or limit's error.
@@ -233,28 +232,39 @@ impl Prepared {
         &self,
         omegas: &[f64],
         headings: &[f64],
-        limits: bool,
-    ) -> Result<(Vec<FrequencyResult>, Option<[Mat6; 2]>), BemError> {
-        let previous = faer::get_global_parallelism();
-        faer::set_global_parallelism(faer::Par::Seq);
-        let (results, limits) = rayon::join(
-            || {
-                omegas
-                    .par_iter()
-                    .map(|&w| self.solve_frequency(w, headings))
-                    .collect::<Result<Vec<_>, _>>()
-            },
-            || {
-                limits.then(|| {
-                    let (inf, zero) = rayon::join(
+    ) -> Result<(Vec<FrequencyResult>, [Mat6; 2]), BemError> {
+        sequential_lu(|| {
+            let (results, (inf, zero)) = rayon::join(
+                || self.frequencies_in_parallel(omegas, headings),
+                || {
+                    rayon::join(
                         || self.limit_added_mass(-1.0),
                         || self.limit_added_mass(1.0),
-                    );
-                    Ok::<_, BemError>([inf?, zero?])
-                })
-            },
-        );
-        faer::set_global_parallelism(previous);
-        Ok((results?, limits.transpose()?))
+                    )
+                },
+            );
+            Ok((results?, [inf?, zero?]))
+        })
     }
+
+    fn frequencies_in_parallel(
+        &self,
+        omegas: &[f64],
+        headings: &[f64],
+    ) -> Result<Vec<FrequencyResult>, BemError> {
+        omegas
+            .par_iter()
+            .map(|&w| self.solve_frequency(w, headings))
+            .collect()
+    }
+}
+
+/// Runs `work` with faer's LUs single-threaded (the parallelism is rayon's, across
+/// frequencies and representations), then restores faer's setting.
+fn sequential_lu<T>(work: impl FnOnce() -> T) -> T {
+    let previous = faer::get_global_parallelism();
+    faer::set_global_parallelism(faer::Par::Seq);
+    let out = work();
+    faer::set_global_parallelism(previous);
+    out
 }
