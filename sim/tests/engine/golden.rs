@@ -11,8 +11,9 @@
 //! The digests were recorded from the engine as of the commit that solved the BEM with
 //! the hull's whole D3 group (the OC4 mesh made exactly three-fold symmetric, its
 //! offset columns moved by up to 5e-6 m; the wave-term table's interpolation weights
-//! from reciprocals): deliberate changes of the database's last digits, which
-//! `bash sim/reference/case_before_after.sh` shows in every channel. Before, from the
+//! from reciprocals, the Rankine limits in real arithmetic): deliberate changes of the
+//! database's last digits, which `bash sim/reference/case_before_after.sh` shows in
+//! every channel. Before, from the
 //! commit that made the lines' internal and seabed damping implicit, and before that
 //! from commit 8ac05ee. They are SHA-256 of `Trace::to_bytes()` (the binary trace
 //! format of `proto::trace`). The BEM solve is deterministic regardless of the thread
@@ -58,14 +59,14 @@ fn goldens() -> Vec<Golden> {
             kind: CaseKind::Grid,
             index: 0,
             sea: SeaState::default(),
-            sha256: "92d0f39f951db0ba944d689591d6c04fd0d67d59e72f24ee94c536b579fb1936",
+            sha256: "29a1d3ca11f8100b2890824377ee07791a016fcea8d4b53b05f1a09560841237",
         },
         Golden {
             fractions: [0.0, 0.7, 0.0],
             kind: CaseKind::Grid,
             index: 5,
             sea: per_case,
-            sha256: "dbc8883a654b357651a52a62109d418b13f0647b6cf261e2c004b8255d3cd2cc",
+            sha256: "5e9f6635c4e81f99dd9249a708dc2f1a06f3edf82795bbd265666ce9e1b83d16",
         },
         Golden {
             fractions: [0.3, 0.0, 0.8],

@@ -13,18 +13,18 @@ use crate::bem::green::table::WaveTable;
 impl Prepared {
     /// Assembles `(S, D)` for the Rankine kernel `1/R + image_sign/R₁` (no wave term):
     /// `image_sign = +1` is the ω → 0 limit, `−1` the ω → ∞ limit.
-    pub(super) fn rankine_matrices(&self, image_sign: f64) -> (Mat<Complex64>, Mat<Complex64>) {
+    pub(super) fn rankine_matrices(&self, image_sign: f64) -> (Mat<f64>, Mat<f64>) {
         let n = self.len();
         let m = self.rows.len();
         let c = -1.0 / (4.0 * PI);
         let s = Mat::from_fn(m, n, |r, j| {
             let q = &self.pairs[r * n + j];
-            Complex64::new(c * (q.p + image_sign * q.p_image), 0.0)
+            c * (q.p + image_sign * q.p_image)
         });
         let d = Mat::from_fn(m, n, |r, j| {
             let q = &self.pairs[r * n + j];
             let jump = if self.rows[r] == j { 0.5 } else { 0.0 };
-            Complex64::new(jump + c * (q.w + image_sign * q.w_image), 0.0)
+            jump + c * (q.w + image_sign * q.w_image)
         });
         (s, d)
     }

@@ -9,6 +9,7 @@ use faer::linalg::solvers::Solve;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
+use super::symmetry::Scalar;
 use super::{BemError, FrequencyResult, Prepared, kochin_angles};
 use crate::bem::green::finite::wavenumber;
 use crate::math::Mat6;
@@ -24,10 +25,7 @@ impl Prepared {
         u: &Mat<Complex64>,
         omega: f64,
     ) -> Result<Mat<Complex64>, BemError> {
-        let phi = match &self.group {
-            None => d.partial_piv_lu().solve(s * u),
-            Some(group) => group.solve(s, d, u),
-        };
+        let phi = self.solve_system(s, d, u);
         if phi
             .col_iter()
             .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
@@ -36,6 +34,14 @@ impl Prepared {
             return Err(BemError::Singular { omega });
         }
         Ok(phi)
+    }
+
+    /// `Φ = D⁻¹ S U` in the scalar of the kernels (real for the Rankine limits).
+    fn solve_system<T: Scalar>(&self, s: &Mat<T>, d: &Mat<T>, u: &Mat<T>) -> Mat<T> {
+        match &self.group {
+            None => d.partial_piv_lu().solve(s * u),
+            Some(group) => group.solve(s, d, u),
+        }
     }
 
     /// Order of the symmetry group the solve exploits: 1 (none), 2 (the mirror
@@ -59,20 +65,20 @@ impl Prepared {
         out
     }
 
-    /// The generalised-normal radiation boundary data: column k holds `n_k`.
-    fn radiation_rhs(&self) -> Mat<Complex64> {
-        Mat::from_fn(self.len(), 6, |p, k| {
-            Complex64::new(self.normals[p][k], 0.0)
-        })
-    }
-
     /// Infinite-frequency (`image_sign = −1`) or zero-frequency (`+1`) added mass.
+    /// The Rankine kernels are real, so is the whole solve (a quarter of the complex
+    /// LU's flops).
     ///
     /// # Errors
     /// [`BemError::Singular`] for a degenerate mesh.
     pub fn limit_added_mass(&self, image_sign: f64) -> Result<Mat6, BemError> {
         let (s, d) = self.rankine_matrices(image_sign);
-        let phi = self.solve(&s, &d, &self.radiation_rhs(), 0.0)?;
+        let u = Mat::from_fn(self.len(), 6, |p, k| self.normals[p][k]);
+        let phi = self.solve_system(&s, &d, &u);
+        if phi.col_iter().any(|c| c.iter().any(|v| !v.is_finite())) {
+            return Err(BemError::Singular { omega: 0.0 });
+        }
+        let phi = Mat::from_fn(phi.nrows(), 6, |i, k| Complex64::new(phi[(i, k)], 0.0));
         let f = self.radiation_integrals(&phi);
         Ok(Mat6::from_fn(|j, k| f[j][k].re))
     }

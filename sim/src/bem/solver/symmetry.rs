@@ -46,6 +46,23 @@ pub const MAX_ROTATION_ORDER: usize = 12;
 /// as exactly symmetric, an error of that relative order in the coefficients.
 const MATCH_RELATIVE: f64 = 1e-7;
 
+/// The scalars the symmetric solve runs in: `f64` for the Rankine limits (real
+/// kernels), `Complex64` at a frequency.
+pub(super) trait Scalar:
+    faer::traits::ComplexField
+    + Copy
+    + Default
+    + Send
+    + Sync
+    + std::ops::Mul<f64, Output = Self>
+    + std::ops::AddAssign
+    + std::iter::Sum
+{
+}
+
+impl Scalar for f64 {}
+impl Scalar for Complex64 {}
+
 /// An element `r^j s^f` of `D_n`.
 #[derive(Debug, Clone, Copy)]
 struct Element {
@@ -224,27 +241,22 @@ impl Group {
 
     /// Solves `D Φ = S U` from the representative rows of `S` and `D` (`m × N`, rows in
     /// the order of [`Self::representatives`]) for every column of `u` (`N × p`).
-    pub(super) fn solve(
-        &self,
-        s: &Mat<Complex64>,
-        d: &Mat<Complex64>,
-        u: &Mat<Complex64>,
-    ) -> Mat<Complex64> {
+    pub(super) fn solve<T: Scalar>(&self, s: &Mat<T>, d: &Mat<T>, u: &Mat<T>) -> Mat<T> {
         let (n, p, order) = (u.nrows(), u.ncols(), self.order());
         // R_a(g) = Σ_j S[r_a, j] U[g·j]: the right-hand side of row (a, g).
-        let rhs: Vec<Mat<Complex64>> = self
+        let rhs: Vec<Mat<T>> = self
             .perms
             .iter()
             .map(|perm| s * Mat::from_fn(n, p, |j, c| u[(perm[j], c)]))
             .collect();
         // The representations' systems are independent: solved in parallel (a lone
         // frequency keeps both cores busy), summed back in a fixed order.
-        let parts: Vec<Mat<Complex64>> = self
+        let parts: Vec<Mat<T>> = self
             .irreps
             .par_iter()
             .map(|irrep| self.solve_irrep(irrep, d, &rhs, p))
             .collect();
-        let mut phi = Mat::<Complex64>::zeros(n, p);
+        let mut phi = Mat::<T>::zeros(n, p);
         for (irrep, x) in self.irreps.iter().zip(&parts) {
             let dim = irrep.dim;
             let at = |e: usize, k: usize, l: usize| irrep.matrices[e][k][l];
@@ -252,7 +264,7 @@ impl Group {
             for (b, orbit) in self.orbits.iter().enumerate() {
                 for (g, &panel) in orbit.iter().enumerate() {
                     for c in 0..p {
-                        let mut sum = Complex64::new(0.0, 0.0);
+                        let mut sum = T::default();
                         for i in 0..dim {
                             for l in 0..dim {
                                 sum += x[(b * dim + l, i * p + c)] * at(g, i, l);
@@ -268,13 +280,13 @@ impl Group {
 
     /// The transformed unknowns of one representation: `x[(b, l), (i, c)] = Φ̂_b(ρ)_il`
     /// of problem `c`, from `D`'s representative rows and the right-hand sides `R(g)`.
-    fn solve_irrep(
+    fn solve_irrep<T: Scalar>(
         &self,
         irrep: &Irrep,
-        d: &Mat<Complex64>,
-        rhs: &[Mat<Complex64>],
+        d: &Mat<T>,
+        rhs: &[Mat<T>],
         p: usize,
-    ) -> Mat<Complex64> {
+    ) -> Mat<T> {
         let (m, order) = (self.orbits.len(), self.order());
         let dim = irrep.dim;
         let at = |e: usize, k: usize, l: usize| irrep.matrices[e][k][l];
@@ -282,14 +294,12 @@ impl Group {
             let (a, k, b, l) = (row / dim, row % dim, col / dim, col % dim);
             (0..order)
                 .map(|f| d[(a, self.orbits[b][f])] * at(f, k, l))
-                .sum::<Complex64>()
+                .sum::<T>()
         });
         // Column (i, c): row i of the transformed right-hand side of problem c.
         let transformed = Mat::from_fn(m * dim, dim * p, |row, col| {
             let (a, k, i, c) = (row / dim, row % dim, col / p, col % p);
-            (0..order)
-                .map(|g| rhs[g][(a, c)] * at(g, i, k))
-                .sum::<Complex64>()
+            (0..order).map(|g| rhs[g][(a, c)] * at(g, i, k)).sum::<T>()
         });
         system.partial_piv_lu().solve(&transformed)
     }
