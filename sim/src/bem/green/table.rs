@@ -128,20 +128,14 @@ pub struct WaveTable {
 
 impl WaveTable {
     fn build() -> Self {
-        let r = Axis::new(
-            axis(R_RATIO, R_UNIFORM_STEP, TABLE_R_MAX, 1.0, TABLE_R_MAX),
-            R_UNIFORM_STEP,
-        );
-        let z = Axis::new(
-            axis(
-                Z_RATIO,
-                Z_UNIFORM_STEP,
-                Z_UNIFORM_END,
-                Z_FAR_RATIO,
-                TABLE_Z_MAX,
-            ),
+        let r = Axis::new(axis(R_RATIO, R_UNIFORM_STEP, TABLE_R_MAX, 1.0, TABLE_R_MAX));
+        let z = Axis::new(axis(
+            Z_RATIO,
             Z_UNIFORM_STEP,
-        );
+            Z_UNIFORM_END,
+            Z_FAR_RATIO,
+            TABLE_Z_MAX,
+        ));
         let blocks = (0..r.len().div_ceil(BLOCK_COLUMNS))
             .map(|_| OnceLock::new())
             .collect();
@@ -205,20 +199,28 @@ impl WaveTable {
     }
 }
 
-/// A graded axis with what the interpolation needs precomputed: the uniform run's
-/// bounds (its cells are found by one division, the graded ends by bisection) and,
-/// for every 4-node stencil, the reciprocals of the Lagrange denominators.
+/// Bits of an `f64` dropped to form a guide key: what is left is the exponent and the
+/// top 8 bits of the mantissa, so a key's bucket spans 2⁻⁸ (0.4 %) of its value — less
+/// than one step of the geometric parts (5–10 %), a few nodes of the uniform part.
+const GUIDE_SHIFT: u32 = 44;
+
+/// A graded axis with what the interpolation needs precomputed: a guide from the
+/// float's leading bits to the cell at its bucket's lower edge (a cell is then one
+/// load and a step or two forward, at any grading), and, for every 4-node stencil,
+/// the reciprocals of the Lagrange denominators.
 struct Axis {
     nodes: Vec<f64>,
     /// `1/Π_{m≠j}(p_j − p_m)` for the stencil starting at each node.
     inverse_denominators: Vec<[f64; 4]>,
-    /// First and last node index of the uniform run, and its spacing.
-    uniform: (usize, usize, f64),
+    /// `guide[key − first_key]`: the cell of the smallest value with that key.
+    guide: Vec<u32>,
+    first_key: u64,
 }
 
 impl Axis {
-    fn new(nodes: Vec<f64>, step: f64) -> Self {
-        let inverse_denominators = (0..nodes.len().saturating_sub(3))
+    /// An axis of increasing nodes from 0 (at least five).
+    fn new(nodes: Vec<f64>) -> Self {
+        let inverse_denominators = (0..nodes.len() - 3)
             .map(|first| {
                 let p = &nodes[first..first + 4];
                 std::array::from_fn(|j| {
@@ -229,30 +231,17 @@ impl Axis {
                 })
             })
             .collect();
-        // The uniform run: the longest stretch of spacings within 1 % of `step`.
-        let close = |i: usize| ((nodes[i + 1] - nodes[i]) / step - 1.0).abs() < 0.01;
-        let (mut best, mut start) = ((0, 0), None);
-        for i in 0..nodes.len() - 1 {
-            match (close(i), start) {
-                (true, None) => start = Some(i),
-                (false, Some(s)) => {
-                    if i - s > best.1 - best.0 {
-                        best = (s, i);
-                    }
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            if nodes.len() - 1 - s > best.1 - best.0 {
-                best = (s, nodes.len() - 1);
-            }
-        }
+        let bisect = |x: f64| nodes.partition_point(|&v| v <= x).saturating_sub(1);
+        let first_key = nodes[1].to_bits() >> GUIDE_SHIFT;
+        let last_key = nodes[nodes.len() - 1].to_bits() >> GUIDE_SHIFT;
+        let guide = (first_key..=last_key)
+            .map(|key| bisect(f64::from_bits(key << GUIDE_SHIFT)) as u32)
+            .collect();
         Self {
             nodes,
             inverse_denominators,
-            uniform: (best.0, best.1, step),
+            guide,
+            first_key,
         }
     }
 
@@ -260,22 +249,20 @@ impl Axis {
         self.nodes.len()
     }
 
-    /// The last node at or below `x` (0 below the first).
+    /// The last node at or below `x` (0 below the first, the last above the end).
     fn cell(&self, x: f64) -> usize {
         let n = &self.nodes;
-        let (lo, hi, step) = self.uniform;
-        if hi > lo && x >= n[lo] && x < n[hi] {
-            let mut i = (lo + ((x - n[lo]) / step) as usize).min(hi);
-            while i > lo && n[i] > x {
-                i -= 1;
-            }
-            while n[i + 1] <= x {
-                i += 1;
-            }
-            i
-        } else {
-            n.partition_point(|&v| v <= x).saturating_sub(1)
+        if !(x >= n[1]) {
+            return 0; // also NaN
         }
+        if x >= n[n.len() - 1] {
+            return n.len() - 1;
+        }
+        let mut i = self.guide[((x.to_bits() >> GUIDE_SHIFT) - self.first_key) as usize] as usize;
+        while n[i + 1] <= x {
+            i += 1;
+        }
+        i
     }
 
     /// Cubic Lagrange stencil around `x`: first node index and the four weights.
@@ -303,7 +290,7 @@ mod tests {
 
     #[test]
     fn axis_cells_and_weights_match_bisection_and_the_lagrange_formula() {
-        // The uniform-run shortcut must find the same cell as bisection everywhere
+        // The guide must find the same cell as bisection everywhere
         // (nodes themselves, just below them, between them), and the precomputed
         // weights must be the Lagrange weights (they sum to 1 and reproduce cubics).
         let table = WaveTable::global();
