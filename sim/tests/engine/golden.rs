@@ -11,7 +11,8 @@
 //! The digests were recorded from the engine as of the commit that solved the BEM with
 //! the hull's whole D3 group (the OC4 mesh made exactly three-fold symmetric, its
 //! offset columns moved by up to 5e-6 m; the wave-term table's interpolation weights
-//! from reciprocals, the Rankine limits in real arithmetic): deliberate changes of the
+//! from reciprocals, the Rankine limits in real arithmetic, `sqrt(r² + z²)` for `hypot`
+//! in the table's singular part): deliberate changes of the
 //! database's last digits, which `bash sim/reference/case_before_after.sh` shows in
 //! every channel. Before, from the
 //! commit that made the lines' internal and seabed damping implicit, and before that
@@ -59,14 +60,14 @@ fn goldens() -> Vec<Golden> {
             kind: CaseKind::Grid,
             index: 0,
             sea: SeaState::default(),
-            sha256: "29a1d3ca11f8100b2890824377ee07791a016fcea8d4b53b05f1a09560841237",
+            sha256: "b2cf5cc9efd6d8d34ad87cd61766663a3a7cf15e6f730e2fe4282730e7740f4d",
         },
         Golden {
             fractions: [0.0, 0.7, 0.0],
             kind: CaseKind::Grid,
             index: 5,
             sea: per_case,
-            sha256: "5e9f6635c4e81f99dd9249a708dc2f1a06f3edf82795bbd265666ce9e1b83d16",
+            sha256: "62164ee8e941c15bcc570d2d26bfe1d55b6f6099994c25922058c22826ab214b",
         },
         Golden {
             fractions: [0.3, 0.0, 0.8],

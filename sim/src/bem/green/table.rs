@@ -73,7 +73,9 @@ fn axis(ratio: f64, step: f64, uniform_end: f64, far_ratio: f64, end: f64) -> Ve
 /// The logarithmic singular parts `(S, S_r)` removed before tabulating.
 #[inline]
 fn singular(r: f64, z: f64) -> (f64, f64) {
-    let d = r.hypot(z);
+    // r, |z| ≤ a few hundred here: no overflow for `hypot` to guard against, and the
+    // square root is a third of its cost in the assembly's inner loop.
+    let d = (r * r + z * z).sqrt();
     let dz = d - z; // ≥ 0, zero only at the origin
     if dz <= 0.0 {
         return (0.0, 0.0);
