@@ -8,13 +8,12 @@
 //! behaviour-preserving only if these stay equal; a deliberate physics change updates
 //! them in the same commit and says why.
 //!
-//! The digests were recorded from the engine as of the commit that solved the BEM with
-//! the hull's whole D3 group (the OC4 mesh made exactly three-fold symmetric, its
-//! offset columns moved by up to 5e-6 m; the wave-term table's interpolation weights
-//! from reciprocals, the Rankine limits in real arithmetic, `sqrt(r² + z²)` for `hypot`
-//! in the table's singular part): deliberate changes of the
-//! database's last digits, which `bash sim/reference/case_before_after.sh` shows in
-//! every channel. Before, from the
+//! The digests were recorded from the engine as of the commits that solved the BEM with
+//! the hull's whole D3 group: the OC4 mesh made exactly three-fold symmetric (its offset
+//! columns moved by up to 5e-6 m), the wave-term table's interpolation weights from
+//! reciprocals and its singular part's distance as `sqrt(r² + z²)`, the Rankine limits
+//! in real arithmetic — deliberate changes of the database's last digits, which
+//! `bash sim/reference/case_before_after.sh` shows in every channel. Before, from the
 //! commit that made the lines' internal and seabed damping implicit, and before that
 //! from commit 8ac05ee. They are SHA-256 of `Trace::to_bytes()` (the binary trace
 //! format of `proto::trace`). The BEM solve is deterministic regardless of the thread
