@@ -254,8 +254,8 @@ impl Axis {
     /// The last node at or below `x` (0 below the first, the last above the end).
     fn cell(&self, x: f64) -> usize {
         let n = &self.nodes;
-        if !(x >= n[1]) {
-            return 0; // also NaN
+        if x.is_nan() || x < n[1] {
+            return 0;
         }
         if x >= n[n.len() - 1] {
             return n.len() - 1;
