@@ -5,7 +5,7 @@
 # On a CPU with AVX-512 it runs both sides a second time held to AVX2 — moorfarm
 # without its AVX-512 kernels (`--no-default-features`), PyTorch with
 # ATEN_CPU_CAPABILITY=avx2 and ONEDNN_MAX_CPU_ISA=AVX2 — the instruction set of a CPU
-# without them.
+# without them (that second build of burn takes minutes the first time).
 #
 #   bash train/reference/compare_step.sh [STEPS]
 #
