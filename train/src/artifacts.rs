@@ -112,10 +112,12 @@ pub fn save_weights(model: &Cnn, dir: &Path) -> Result<(), ArtifactError> {
     };
     // Both files are written in full before either replaces its predecessor, and the
     // two renames follow each other: a process killed while saving leaves the previous
-    // pair (or, within the instant between the renames, new weights beside the old
-    // manifest, which the checksum then reports). Writing the manifest only after the
+    // pair, or — killed between the renames — new weights beside the old manifest with
+    // the new one complete in `manifest.json.tmp`, which [`load_weights`] recognises by
+    // its checksum and takes (finishing the save). Writing the manifest only after the
     // weights' rename left that mismatch open for the manifest's whole write, and a
-    // coordinator stopped mid-epoch hit it.
+    // coordinator stopped mid-epoch hit it; a slow machine still hit the instant
+    // between the renames until the loader learned to finish the save.
     let path = dir.join("weights.bin");
     let tmp = dir.join("weights.bin.tmp");
     std::fs::write(&tmp, &bytes).map_err(io(&tmp))?;
@@ -135,15 +137,27 @@ pub fn save_weights(model: &Cnn, dir: &Path) -> Result<(), ArtifactError> {
 /// # Errors
 /// Missing files, checksum mismatch, wrong shapes.
 pub fn load_weights(dir: &Path, samples: usize, device: &Device) -> Result<Cnn, ArtifactError> {
-    let manifest: Manifest = read_json(&dir.join("manifest.json"))?;
+    let manifest_path = dir.join("manifest.json");
+    let mut manifest: Manifest = read_json(&manifest_path)?;
     let path = dir.join("weights.bin");
     let bytes = std::fs::read(&path).map_err(io(&path))?;
     let corrupt = |reason: String| ArtifactError::Corrupt {
         path: path.clone(),
         reason,
     };
-    if crc32fast::hash(&bytes) != manifest.crc32 {
-        return Err(corrupt("checksum mismatch".into()));
+    let crc = crc32fast::hash(&bytes);
+    if crc != manifest.crc32 {
+        // A save killed between its two renames: the weights are new, their manifest
+        // is complete beside the old one (see `save_weights`). Take it, and finish the
+        // save where the directory is writable.
+        let pending_path = dir.join("manifest.json.tmp");
+        match read_json::<Manifest>(&pending_path) {
+            Ok(pending) if pending.crc32 == crc => {
+                let _ = std::fs::rename(&pending_path, &manifest_path);
+                manifest = pending;
+            }
+            _ => return Err(corrupt("checksum mismatch".into())),
+        }
     }
     let mut offset = 0;
     let mut tensors = Vec::new();

@@ -187,6 +187,40 @@ fn a_tiny_network_overfits_a_tiny_batch() {
 }
 
 #[test]
+fn weights_saved_up_to_the_instant_between_the_renames_load_as_the_new_ones() {
+    // A save killed after the weights' rename and before the manifest's leaves the new
+    // weights, the old manifest and the new one in `manifest.json.tmp`: loading takes
+    // the new pair (and finishes the save); a torn weights file is still refused.
+    let device = crate::device::inference().unwrap();
+    let dir = std::env::temp_dir().join(format!("moorfarm-torn-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let old = crate::model::Cnn::new(40, &device);
+    let new = crate::model::Cnn::new(40, &device);
+    assert_ne!(old.tensors(), new.tensors());
+    crate::artifacts::save_weights(&old, &dir).unwrap();
+    let staged = dir.join("staged");
+    crate::artifacts::save_weights(&new, &staged).unwrap();
+    std::fs::copy(staged.join("weights.bin"), dir.join("weights.bin")).unwrap();
+    std::fs::copy(staged.join("manifest.json"), dir.join("manifest.json.tmp")).unwrap();
+    let loaded = crate::artifacts::load_weights(&dir, 40, &device).unwrap();
+    assert_eq!(loaded.tensors(), new.tensors());
+    assert!(
+        !dir.join("manifest.json.tmp").exists(),
+        "the save was finished"
+    );
+    let back = crate::artifacts::load_weights(&dir, 40, &device).unwrap();
+    assert_eq!(back.tensors(), new.tensors());
+    // Weights that match neither manifest: the checksum error, as before.
+    let mut bytes = std::fs::read(dir.join("weights.bin")).unwrap();
+    bytes[0] ^= 1;
+    std::fs::write(dir.join("weights.bin"), &bytes).unwrap();
+    std::fs::copy(staged.join("manifest.json"), dir.join("manifest.json.tmp")).unwrap();
+    let err = crate::artifacts::load_weights(&dir, 40, &device).unwrap_err();
+    assert!(err.to_string().contains("checksum mismatch"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn saved_weights_predict_the_same() {
     let data = tiny();
     let config = TrainConfig {
