@@ -9,7 +9,7 @@
 #
 # Capytaine is a Python package: it is installed into target/reference-venv if
 # missing (the script says so, and stops, where pip cannot reach it). Its first run
-# on a machine tabulates its Green function into ~/.cache/capytaine (≈ 15 s): a
+# on a machine tabulates its Green function into ~/.cache/capytaine (≈ 18 s here): a
 # warm-up run outside the timing does that, as moorsim's timing excludes its build.
 # Capytaine is given the mesh without symmetry (a .gdf with ISX = ISY = 0); moorsim
 # finds the hull's D3 group itself, which is the comparison the farm cares about.
@@ -17,15 +17,9 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 repeats="${1:-3}"
 omegas="${2:-0.5,1.0,1.5}"
-venv=target/reference-venv
-if ! "$venv/bin/python" -c "import capytaine" 2>/dev/null; then
-    echo "installing Capytaine 3.0.0 into $venv"
-    python3 -m venv "$venv"
-    "$venv/bin/pip" install -q capytaine==3.0.0 || {
-        echo "cannot install capytaine (no package registry?): no comparison" >&2
-        exit 1
-    }
-fi
+# shellcheck source=sim/reference/reference_venv.sh
+source sim/reference/reference_venv.sh
+need_package capytaine capytaine==3.0.0
 cargo build -q --release -p moorfarm-sim --bin moorsim
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -14,15 +14,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 repeats="${1:-3}"
-venv=target/reference-venv
-if ! "$venv/bin/python" -c "import moordyn" 2>/dev/null; then
-    echo "installing MoorDyn 2.7.2 into $venv"
-    python3 -m venv "$venv"
-    "$venv/bin/pip" install -q moordyn==2.7.2 || {
-        echo "cannot install moordyn (no package registry?): no comparison" >&2
-        exit 1
-    }
-fi
+# shellcheck source=sim/reference/reference_venv.sh
+source sim/reference/reference_venv.sh
+need_package moordyn moordyn==2.7.2
 cargo build -q --release -p moorfarm-sim --bin moorsim
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -14,15 +14,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 steps="${1:-3}"
-venv=target/reference-venv
-if ! "$venv/bin/python" -c "import torch" 2>/dev/null; then
-    echo "installing PyTorch 2.15.0 into $venv"
-    python3 -m venv "$venv"
-    "$venv/bin/pip" install -q torch==2.15.0 || {
-        echo "cannot install torch (no package registry?): no comparison" >&2
-        exit 1
-    }
-fi
+# shellcheck source=sim/reference/reference_venv.sh
+source sim/reference/reference_venv.sh
+need_package torch torch==2.15.0
 # "training step, batch 32 …: 2.09 s mean of 3" (moorfarm), "training step 1.82 s" (PyTorch)
 mean_of() {
     sed -n -e 's/^training step.*: \([0-9.]*\) s mean.*/\1/p' \
