@@ -108,6 +108,37 @@ fn bench() -> BenchResult {
         own[0],
         own[1..].iter().copied().fold(f64::INFINITY, f64::min)
     );
+    // The CPU training step in this crate's own kernels (`train::native`: hand-written
+    // back-propagation and a fused Adam), the path every CPU training takes, on the
+    // same batch and starting weights as burn's step above.
+    let initial = Cnn::new(18_001, &inference);
+    let mut params = train::native::Params::from_model(&initial, 18_001)?;
+    let mut adam = train::native::Adam::new(1e-8, &params);
+    let mut backprop = train::native::Backprop::new(18_001);
+    let mut gradient = train::native::Params::zeros(18_001);
+    let batch: Vec<f32> = x.clone().into_data().try_to_vec().map_err(|e| format!("{e:?}"))?;
+    let batch_views: Vec<&[f32]> = batch.chunks_exact(9 * 18_001).collect();
+    let labels: Vec<[f32; 3]> = y
+        .clone()
+        .into_data()
+        .try_to_vec::<f32>()
+        .map_err(|e| format!("{e:?}"))?
+        .chunks_exact(3)
+        .map(|l| [l[0], l[1], l[2]])
+        .collect();
+    let mut native = Vec::new();
+    for _ in 0..=steps {
+        let t = Instant::now();
+        let _ = backprop.loss_and_gradient(&params, &batch_views, &labels, &mut gradient);
+        adam.step(0.01, &mut params, &gradient);
+        native.push(t.elapsed().as_secs_f64());
+    }
+    let n = native[1..].iter().sum::<f64>() / (native.len() - 1) as f64;
+    println!(
+        "training step, batch 32, train::native (the CPU training path): {n:.3} s mean of {steps} (first {:.3} s, min {:.3} s)",
+        native[0],
+        native[1..].iter().copied().fold(f64::INFINITY, f64::min)
+    );
     if epoch {
         let t = Instant::now();
         for _ in 0..25 {

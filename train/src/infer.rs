@@ -48,7 +48,7 @@ pub struct CpuCnn {
 }
 
 /// A convolution's weights `[c_out, c_in, k]` as the matrix `[c_out, k·c_in]`.
-fn stacked_weights(w: &[f32], c_out: usize, c_in: usize) -> Vec<f32> {
+pub(crate) fn stacked_weights(w: &[f32], c_out: usize, c_in: usize) -> Vec<f32> {
     let mut out = vec![0.0; c_out * KERNEL * c_in];
     for o in 0..c_out {
         for c in 0..c_in {
@@ -99,7 +99,7 @@ fn product(dst: &mut [f32], lhs: &[f32], rhs: &[f32], m: usize, k: usize, n: usi
 
 /// The `KERNEL` shifted windows `[start + j, start + j + len)` of the `channels` rows
 /// of `src` (row length `row`) stacked as rows `j·channels + c` of `dst` (`len` wide).
-fn stack(dst: &mut [f32], src: &[f32], row: usize, channels: usize, start: usize, len: usize) {
+pub(crate) fn stack(dst: &mut [f32], src: &[f32], row: usize, channels: usize, start: usize, len: usize) {
     for j in 0..KERNEL {
         for c in 0..channels {
             let from = c * row + start + j;

@@ -13,6 +13,8 @@
 //! - [`fit`]: the training loop (Adam, best-on-validation, checkpoints) and prediction.
 //! - [`trained`]: a trained network with its standardisation and history.
 //! - [`infer`]: the inference forward pass in this crate's own cache-blocked kernels.
+//! - [`native`]: the CPU training step in this crate's own kernels (back-propagation
+//!   and a fused Adam).
 //! - [`artifacts`]: config, weights, normalisation, history and metrics on disk.
 //! - [`physics`]: the physics-guided identifier (per-line signatures, a Gaussian
 //!   process per line, calibrated intervals, verdict, out-of-distribution signal).
@@ -33,6 +35,7 @@ pub mod fit;
 pub mod infer;
 pub mod metrics;
 pub mod model;
+pub mod native;
 pub mod physics;
 pub mod run;
 pub mod trained;
