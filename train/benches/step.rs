@@ -116,7 +116,11 @@ fn bench() -> BenchResult {
     let mut adam = train::native::Adam::new(1e-8, &params);
     let mut backprop = train::native::Backprop::new(18_001);
     let mut gradient = train::native::Params::zeros(18_001);
-    let batch: Vec<f32> = x.clone().into_data().try_to_vec().map_err(|e| format!("{e:?}"))?;
+    let batch: Vec<f32> = x
+        .clone()
+        .into_data()
+        .try_to_vec()
+        .map_err(|e| format!("{e:?}"))?;
     let batch_views: Vec<&[f32]> = batch.chunks_exact(9 * 18_001).collect();
     let labels: Vec<[f32; 3]> = y
         .clone()

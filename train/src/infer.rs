@@ -99,7 +99,14 @@ fn product(dst: &mut [f32], lhs: &[f32], rhs: &[f32], m: usize, k: usize, n: usi
 
 /// The `KERNEL` shifted windows `[start + j, start + j + len)` of the `channels` rows
 /// of `src` (row length `row`) stacked as rows `j·channels + c` of `dst` (`len` wide).
-pub(crate) fn stack(dst: &mut [f32], src: &[f32], row: usize, channels: usize, start: usize, len: usize) {
+pub(crate) fn stack(
+    dst: &mut [f32],
+    src: &[f32],
+    row: usize,
+    channels: usize,
+    start: usize,
+    len: usize,
+) {
     for j in 0..KERNEL {
         for c in 0..channels {
             let from = c * row + start + j;

@@ -30,7 +30,8 @@ pub(super) struct ResumeState {
 
 /// File of the resume state in a checkpoint folder.
 pub(super) const RESUME_FILE: &str = "resume.json";
-/// File of the Adam state (burnpack) in a checkpoint folder.
+/// File of burn's Adam state (burnpack) in a checkpoint folder of a GPU training; a
+/// CPU training writes `crate::native::adam`'s files instead.
 pub(super) const OPTIMIZER_FILE: &str = "optimizer.bpk";
 
 /// The history of the epochs a checkpoint folder can resume from (empty: none).
@@ -59,13 +60,13 @@ pub(super) fn last_dir(dir: &Path) -> std::path::PathBuf {
     }
 }
 
-/// Writes the epoch's checkpoint (weights with parameter ids, Adam state, resume
-/// state) into `last.next/`, then swaps it in for `last/`: a crash leaves either the
+/// Writes the epoch's checkpoint (weights with parameter ids, the Adam state by
+/// `save_optimizer`, resume state) into `last.next/`, then swaps it in for `last/`: a crash leaves either the
 /// previous checkpoint or this one whole, never a mix.
 pub(super) fn save_checkpoint(
     dir: &Path,
     model: &Cnn,
-    optim: &burn::optim::ModuleOptimizer,
+    save_optimizer: impl FnOnce(&Path) -> Result<(), FitError>,
     state: &ResumeState,
 ) -> Result<(), FitError> {
     let io = |path: std::path::PathBuf| {
@@ -76,10 +77,7 @@ pub(super) fn save_checkpoint(
     let old = dir.join("last.old");
     let _ = std::fs::remove_dir_all(&next);
     save_weights(model, &next)?;
-    optim
-        .to_record()
-        .save(next.join(OPTIMIZER_FILE))
-        .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
+    save_optimizer(&next)?;
     crate::artifacts::write_json(&next.join(RESUME_FILE), state)?;
     let _ = std::fs::remove_dir_all(&old);
     if last.exists() {

@@ -72,7 +72,16 @@ pub fn fit(
     checkpoints: Checkpoints<'_>,
     on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
-    train_loop::fit_from(data, train, validation, config, checkpoints, on_epoch)
+    let engine = train_loop::Engine::of_backend()?;
+    train_loop::fit_from(
+        data,
+        train,
+        validation,
+        config,
+        checkpoints,
+        engine,
+        on_epoch,
+    )
 }
 
 #[cfg(test)]

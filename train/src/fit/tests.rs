@@ -271,3 +271,103 @@ fn saved_weights_predict_the_same() {
     assert!(predict(&back, &short).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_cpu_engine_trains_as_burns_autodiff_does() {
+    use train_loop::{Engine, fit_from};
+    let data = tiny();
+    let (train, validation) = ([0, 1, 2], [3]);
+    let config = TrainConfig {
+        learning_rate: 3e-3,
+        batch_size: 2,
+        epochs: 8,
+        ..TrainConfig::default()
+    };
+    let run = |engine: Engine| {
+        fit_from(
+            &data,
+            &train,
+            &validation,
+            &config,
+            Checkpoints::None,
+            engine,
+            |_| true,
+        )
+        .unwrap()
+    };
+    let native = run(Engine::Native);
+    let burn = run(Engine::Burn);
+    // Gradients equal to ~1e-6 of their scale and the same Adam arithmetic
+    // (crate::native's tests); over 8 epochs of 2 steps the rounding differences grow
+    // but stay far below the loss's change per epoch (a wrong gradient or update
+    // changes the first epoch's loss already).
+    for (a, b) in native.history.iter().zip(&burn.history) {
+        let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+        assert!(
+            rel(a.train_loss, b.train_loss) < 1e-4,
+            "epoch {}: {a:?} vs {b:?}",
+            a.epoch
+        );
+        assert!(
+            rel(a.validation_loss, b.validation_loss) < 1e-4,
+            "epoch {}: {a:?} vs {b:?}",
+            a.epoch
+        );
+    }
+    assert_eq!(native.history.len(), burn.history.len());
+    let first = burn.history[0].train_loss;
+    let last = burn.history[burn.history.len() - 1].train_loss;
+    assert!(last < 0.9 * first, "it learns: {first} → {last}");
+}
+
+#[test]
+fn a_cpu_checkpoint_is_not_resumed_by_the_other_engine() {
+    use train_loop::{Engine, fit_from};
+    let data = tiny();
+    let config = TrainConfig {
+        batch_size: 2,
+        epochs: 2,
+        ..TrainConfig::default()
+    };
+    let dir = std::env::temp_dir().join(format!(
+        "moorfarm-engine-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    // Cancelled after its first epoch, whose checkpoint is written.
+    let _ = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Fresh(&dir),
+        Engine::Native,
+        |_| false,
+    );
+    let err = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Resume(&dir),
+        Engine::Burn,
+        |_| true,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("written by a training on the CPU"), "{err}");
+    // The same engine resumes it.
+    let done = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Resume(&dir),
+        Engine::Native,
+        |_| true,
+    )
+    .unwrap();
+    assert_eq!(done.history.len(), 2);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -1,11 +1,18 @@
 //! The training loop: Adam on the mean squared error of the reductions [%], seeded
 //! shuffles per epoch, validation after every epoch, the best-on-validation model
 //! kept, a checkpoint per epoch (and the resume from one).
+//!
+//! The step itself is [`Stepper`]: on the CPU this crate's own back-propagation and
+//! Adam ([`crate::native`], ≈ 4× faster than burn's autodiff on flex), on a GPU
+//! backend burn's autodiff and Adam. Both start from the same seeded weights and take
+//! the same steps up to f32 rounding (the native tests hold them to it).
 
 use std::time::Instant;
 
+use std::path::Path;
+
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 
 use super::{
@@ -14,6 +21,170 @@ use super::{
 use crate::artifacts::save_weights;
 use crate::data::{Dataset, Normalisation, shuffled};
 use crate::model::{CHANNELS, Cnn, OUTPUTS};
+use crate::native::{Adam, Backprop, Params};
+
+/// Which implementation takes the steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Engine {
+    /// [`crate::native`]: the CPU's.
+    Native,
+    /// burn's autodiff and Adam: the GPU backends' (and, in tests, flex's).
+    Burn,
+}
+
+impl Engine {
+    /// The engine of the process's backend.
+    pub(super) fn of_backend() -> Result<Self, FitError> {
+        Ok(
+            if crate::device::backend()? == crate::device::Backend::Flex {
+                Self::Native
+            } else {
+                Self::Burn
+            },
+        )
+    }
+}
+
+/// One training step's machinery and state.
+enum Stepper {
+    /// burn's autodiff and Adam (the GPU backends). The model is taken out for the
+    /// optimizer's step, which consumes it (so burn can update the parameters in
+    /// place), and put back; it is `None` only within [`Stepper::step`].
+    Burn {
+        model: Option<Cnn>,
+        optim: ModuleOptimizer,
+    },
+    /// This crate's back-propagation and Adam (the CPU).
+    Native {
+        params: Params,
+        adam: Adam,
+        backprop: Backprop,
+        gradient: Params,
+    },
+}
+
+impl Stepper {
+    /// A fresh one from `model` (the seeded initial weights).
+    fn new(model: Cnn, samples: usize, epsilon: f32, native: bool) -> Result<Self, FitError> {
+        if native {
+            let params = Params::from_model(&model, samples).map_err(FitError::Invalid)?;
+            Ok(Self::Native {
+                adam: Adam::new(epsilon, &params),
+                backprop: Backprop::new(samples),
+                gradient: Params::zeros(samples),
+                params,
+            })
+        } else {
+            Ok(Self::Burn {
+                model: Some(model),
+                optim: AdamConfig::new().with_epsilon(epsilon).init(),
+            })
+        }
+    }
+
+    /// The state of the checkpoint in `last` (weights and the optimizer's moments).
+    fn resume(
+        last: &Path,
+        samples: usize,
+        epsilon: f32,
+        native: bool,
+        device: &Device,
+    ) -> Result<Self, FitError> {
+        let model = crate::artifacts::load_weights(last, samples, device)?;
+        let written_native = Adam::saved_in(last);
+        if native != written_native {
+            let (by, here) = if written_native {
+                ("the CPU", "a GPU backend")
+            } else {
+                ("a GPU backend", "the CPU")
+            };
+            return Err(FitError::Invalid(format!(
+                "the checkpoint in {} was written by a training on {by}; its optimizer \
+                 state cannot resume on {here} (set {} as it was)",
+                last.display(),
+                crate::device::DEVICE_ENV
+            )));
+        }
+        let mut stepper = Self::new(model, samples, epsilon, native)?;
+        match &mut stepper {
+            Self::Native { params, adam, .. } => *adam = Adam::load(last, epsilon, params)?,
+            Self::Burn { optim, .. } => {
+                let record =
+                    burn::optim::OptimizerRecord::load(last.join(checkpoint::OPTIMIZER_FILE))
+                        .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
+                *optim = std::mem::replace(optim, AdamConfig::new().init()).load_record(record);
+            }
+        }
+        Ok(stepper)
+    }
+
+    /// One step on the batch `ids`; the batch's mean squared error.
+    fn step(
+        &mut self,
+        inputs: &[Vec<f32>],
+        data: &Dataset,
+        ids: &[usize],
+        learning_rate: f64,
+        device: &Device,
+    ) -> f64 {
+        match self {
+            Self::Burn { model, optim } => {
+                let Some(net) = model.take() else {
+                    return f64::NAN;
+                };
+                let (x, y) = batch(inputs, data, ids, device);
+                let diff = net.forward(x) - y;
+                let loss = (diff.clone() * diff).mean();
+                let value = f64::from(loss.clone().into_scalar::<f32>());
+                *model = Some(if value.is_finite() {
+                    let grads = GradientsParams::from_grads(loss.backward(), &net);
+                    optim.step(learning_rate, net, grads)
+                } else {
+                    net
+                });
+                value
+            }
+            Self::Native {
+                params,
+                adam,
+                backprop,
+                gradient,
+            } => {
+                let records: Vec<&[f32]> = ids.iter().map(|&i| inputs[i].as_slice()).collect();
+                let labels: Vec<[f32; OUTPUTS]> =
+                    ids.iter().map(|&i| data.examples[i].label).collect();
+                let value =
+                    f64::from(backprop.loss_and_gradient(params, &records, &labels, gradient));
+                if value.is_finite() {
+                    adam.step(learning_rate, params, gradient);
+                }
+                value
+            }
+        }
+    }
+
+    /// The network as it stands, for validation and saving, on `device`.
+    fn model(&self, device: &Device) -> Result<Cnn, FitError> {
+        match self {
+            Self::Burn { model, .. } => model
+                .as_ref()
+                .map(Module::valid)
+                .ok_or_else(|| FitError::Invalid("the network was lost in a step".into())),
+            Self::Native { params, .. } => params.to_model(device).map_err(FitError::Invalid),
+        }
+    }
+
+    /// Writes the optimizer's state into the checkpoint folder `dir`.
+    fn save_optimizer(&self, dir: &Path) -> Result<(), FitError> {
+        match self {
+            Self::Burn { optim, .. } => optim
+                .to_record()
+                .save(dir.join(checkpoint::OPTIMIZER_FILE))
+                .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}"))),
+            Self::Native { adam, .. } => Ok(adam.save(dir)?),
+        }
+    }
+}
 
 /// A batch tensor `[b, 9, n]` of standardised inputs and `[b, 3]` labels.
 fn batch(
@@ -42,6 +213,7 @@ pub(super) fn fit_from(
     validation: &[usize],
     config: &TrainConfig,
     checkpoints: Checkpoints<'_>,
+    engine: Engine,
     mut on_epoch: impl FnMut(&EpochRecord) -> bool,
 ) -> Result<Trained, FitError> {
     let (checkpoint_dir, resume) = match checkpoints {
@@ -63,8 +235,14 @@ pub(super) fn fit_from(
     let inference = crate::device::inference()?;
     let normalisation = Normalisation::fit(data, train);
     let inputs: Vec<Vec<f32>> = normalisation.apply_all(data);
-    let mut model = Cnn::seeded(data.samples, config.seed, &device);
-    let mut optim = AdamConfig::new().with_epsilon(config.adam_epsilon).init();
+    let native = engine == Engine::Native;
+    let epsilon = config.adam_epsilon;
+    let mut stepper = Stepper::new(
+        Cnn::seeded(data.samples, config.seed, &device),
+        data.samples,
+        epsilon,
+        native,
+    )?;
     let mut history = Vec::with_capacity(config.epochs);
     let mut best: Option<(f64, usize, Cnn)> = None;
     let actual = data.labels(validation);
@@ -80,10 +258,7 @@ pub(super) fn fit_from(
             ));
         }
         let last = checkpoint::last_dir(dir);
-        model = crate::artifacts::load_weights(&last, data.samples, &device)?;
-        let record = burn::optim::OptimizerRecord::load(last.join(checkpoint::OPTIMIZER_FILE))
-            .map_err(|e| FitError::Invalid(format!("optimizer state: {e:?}")))?;
-        optim = optim.load_record(record);
+        stepper = Stepper::resume(&last, data.samples, epsilon, native, &device)?;
         let best_model =
             crate::artifacts::load_weights(&dir.join("best"), data.samples, &inference)?;
         best = Some((state.best_loss, state.best_epoch, best_model));
@@ -104,19 +279,14 @@ pub(super) fn fit_from(
             .collect();
         let (mut loss_sum, mut count) = (0.0, 0usize);
         for ids in order.chunks(config.batch_size) {
-            let (x, y) = batch(&inputs, data, ids, &device);
-            let diff = model.forward(x) - y;
-            let loss = (diff.clone() * diff).mean();
-            let value = f64::from(loss.clone().into_scalar::<f32>());
+            let value = stepper.step(&inputs, data, ids, schedule.learning_rate, &device);
             if !value.is_finite() {
                 return Err(FitError::Diverged(epoch));
             }
             loss_sum += value * ids.len() as f64;
             count += ids.len();
-            let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(schedule.learning_rate, model, grads);
         }
-        let eval = model.valid();
+        let eval = stepper.model(&inference)?;
         let predicted = predict_cases(
             &eval,
             &inputs,
@@ -149,7 +319,7 @@ pub(super) fn fit_from(
             checkpoint::save_checkpoint(
                 dir,
                 &eval,
-                &optim,
+                |next| stepper.save_optimizer(next),
                 &checkpoint::ResumeState {
                     epoch,
                     config: config.clone(),

@@ -74,8 +74,16 @@ impl Adam {
     /// # Panics
     /// A gradient or parameters of another shape.
     pub fn step(&mut self, lr: f64, params: &mut Params, gradient: &Params) {
-        assert_eq!(params.samples(), self.moment_1.samples(), "parameters of this state");
-        assert_eq!(gradient.samples(), params.samples(), "a gradient of these parameters");
+        assert_eq!(
+            params.samples(),
+            self.moment_1.samples(),
+            "parameters of this state"
+        );
+        assert_eq!(
+            gradient.samples(),
+            params.samples(),
+            "a gradient of these parameters"
+        );
         self.time += 1;
         let t = i32::try_from(self.time).unwrap_or(i32::MAX);
         let c2 = (1.0 - BETA_2.powi(t)).sqrt();
@@ -83,11 +91,12 @@ impl Adam {
         let eps = self.epsilon * c2;
         let lr = lr as f32;
         let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
-        let tensors = params
-            .values
-            .iter_mut()
-            .zip(&gradient.values)
-            .zip(self.moment_1.values.iter_mut().zip(&mut self.moment_2.values));
+        let tensors = params.values.iter_mut().zip(&gradient.values).zip(
+            self.moment_1
+                .values
+                .iter_mut()
+                .zip(&mut self.moment_2.values),
+        );
         for ((p, g), (m, v)) in tensors {
             p.par_chunks_mut(TASK)
                 .zip(g.par_chunks(TASK))

@@ -26,9 +26,7 @@
 use faer::{Accum, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
-use super::{
-    CONV1_BIAS, CONV1_WEIGHT, CONV2_BIAS, CONV2_WEIGHT, HEAD_BIAS, HEAD_WEIGHT, Params,
-};
+use super::{CONV1_BIAS, CONV1_WEIGHT, CONV2_BIAS, CONV2_WEIGHT, HEAD_BIAS, HEAD_WEIGHT, Params};
 use crate::infer::{stack, stacked_weights};
 use crate::model::{CHANNELS, FILTERS_1, FILTERS_2, KERNEL, OUTPUTS, POOL, feature_len};
 
@@ -210,8 +208,16 @@ impl Backprop {
         gradient: &mut Params,
     ) -> f32 {
         assert_eq!(records.len(), labels.len(), "one label per record");
-        assert_eq!(params.samples(), self.samples, "parameters for these records");
-        assert_eq!(gradient.samples(), self.samples, "a gradient for these records");
+        assert_eq!(
+            params.samples(),
+            self.samples,
+            "parameters for these records"
+        );
+        assert_eq!(
+            gradient.samples(),
+            self.samples,
+            "a gradient for these records"
+        );
         let b = records.len();
         if self.records.len() < b {
             self.records.resize_with(b, Record::default);
@@ -389,7 +395,15 @@ fn backward(
     let mut u0 = 0;
     while u0 < POOL * m2 {
         let len = CHUNK_2.min(POOL * m2 - u0);
-        pool_backward(&mut s.z2, &mut r.db2, &r.route2, m2, u0 / POOL, len, feature_grad);
+        pool_backward(
+            &mut s.z2,
+            &mut r.db2,
+            &r.route2,
+            m2,
+            u0 / POOL,
+            len,
+            feature_grad,
+        );
         stack(&mut s.x2, &r.p1, m1, FILTERS_1, u0, len);
         let dz = MatRef::from_row_major_slice(&s.z2[..FILTERS_2 * len], FILTERS_2, len);
         product(
@@ -419,9 +433,15 @@ fn backward(
     let mut u0 = 0;
     while u0 < POOL * m1 {
         let len = CHUNK_1.min(POOL * m1 - u0);
-        pool_backward(&mut s.z1, &mut r.db1, &r.route1, m1, u0 / POOL, len, |c, t| {
-            dp1[c * m1 + t]
-        });
+        pool_backward(
+            &mut s.z1,
+            &mut r.db1,
+            &r.route1,
+            m1,
+            u0 / POOL,
+            len,
+            |c, t| dp1[c * m1 + t],
+        );
         stack(&mut s.x1, x, n, CHANNELS, u0, len);
         product(
             MatMut::from_row_major_slice_mut(&mut r.dw1, FILTERS_1, k1),

@@ -22,7 +22,9 @@ pub use backprop::Backprop;
 
 use burn::tensor::Device;
 
-use crate::model::{CHANNELS, Cnn, FILTERS_1, FILTERS_2, KERNEL, NamedTensor, OUTPUTS, feature_len};
+use crate::model::{
+    CHANNELS, Cnn, FILTERS_1, FILTERS_2, KERNEL, NamedTensor, OUTPUTS, feature_len,
+};
 
 /// The parameter tensors' names, in the order of [`Cnn::tensors`].
 pub const NAMES: [&str; 6] = [

@@ -34,7 +34,10 @@ fn burn_gradient(
     device: &Device,
 ) -> (f32, Params, GradientsParams) {
     let samples = xs[0].len() / CHANNELS;
-    let x = Tensor::<3>::from_data(TensorData::new(xs.concat(), [xs.len(), CHANNELS, samples]), device);
+    let x = Tensor::<3>::from_data(
+        TensorData::new(xs.concat(), [xs.len(), CHANNELS, samples]),
+        device,
+    );
     let y = Tensor::<2>::from_data(
         TensorData::new(labels.concat(), [labels.len(), OUTPUTS]),
         device,
@@ -70,7 +73,9 @@ fn native_gradient(params: &Params, xs: &[Vec<f32>], labels: &[[f32; OUTPUTS]]) 
 /// Largest difference of each tensor relative to that tensor's largest magnitude.
 fn relative_differences(a: &Params, b: &Params) -> [f32; 6] {
     std::array::from_fn(|k| {
-        let scale = b.values[k].iter().fold(f32::MIN_POSITIVE, |m, v| m.max(v.abs()));
+        let scale = b.values[k]
+            .iter()
+            .fold(f32::MIN_POSITIVE, |m, v| m.max(v.abs()));
         let worst = a.values[k]
             .iter()
             .zip(&b.values[k])
@@ -99,7 +104,11 @@ fn the_gradient_equals_burns_autodiff() {
         // whole entries (order 1 of the scale).
         let worst = relative_differences(&got, &want);
         for (k, w) in worst.iter().enumerate() {
-            assert!(*w < 1e-5, "samples {samples}, {}: {w:e} of its scale", NAMES[k]);
+            assert!(
+                *w < 1e-5,
+                "samples {samples}, {}: {w:e} of its scale",
+                NAMES[k]
+            );
         }
     }
 }
@@ -139,12 +148,16 @@ fn adam_takes_burns_steps() {
         let theirs = Params::from_model(&model, samples).unwrap();
         // The same f32 operations in the same order: equal to a few ulps of the
         // parameters (|p| ≤ 0.6 here, ulp 6e-8).
-        for k in 0..6 {
-            let worst = params.values[k]
+        for ((name, a), b) in NAMES.iter().zip(&params.values).zip(&theirs.values) {
+            let worst = a
                 .iter()
-                .zip(&theirs.values[k])
+                .zip(b)
                 .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-            assert!(worst <= 2e-7, "{} after step {}: {worst:e}", NAMES[k], ours.time());
+            assert!(
+                worst <= 2e-7,
+                "{name} after step {}: {worst:e}",
+                ours.time()
+            );
         }
     }
 }
@@ -152,7 +165,8 @@ fn adam_takes_burns_steps() {
 #[test]
 fn adam_state_survives_a_save_and_refuses_other_hyper_parameters() {
     let samples = 61;
-    let mut params = Params::from_model(&Cnn::seeded(samples, 2, &Device::flex()), samples).unwrap();
+    let mut params =
+        Params::from_model(&Cnn::seeded(samples, 2, &Device::flex()), samples).unwrap();
     let (xs, labels) = batch(samples, 2);
     let mut adam = Adam::new(1e-8, &params);
     for _ in 0..2 {
