@@ -1,7 +1,8 @@
 //! One training step of the Table-2 network at the paper's size: batch 32 of
-//! 9 × 18,001 inputs, forward + backward + Adam, and the inference forward pass alone,
-//! on burn's flex CPU backend and in `train::infer`'s own kernels; with `epoch`, one
-//! whole epoch of 800 cases (25 steps).
+//! 9 × 18,001 inputs, forward + backward + Adam, through burn's autodiff (flex) and
+//! through `train::native` (this crate's kernels: what a CPU training runs), and the
+//! inference forward pass alone through burn and `train::infer`; with `epoch`, one
+//! whole epoch of 800 cases (25 steps) each way.
 //!
 //! `cargo bench -p moorfarm-train --bench step [-- STEPS] [epoch] [thread]`
 //! (`thread`: everything on a spawned thread, as a training in the coordinator or in
@@ -72,7 +73,7 @@ fn bench() -> BenchResult {
         times[0]
     );
     println!(
-        "⇒ one paper epoch (800 cases, 25 steps) ≈ {:.0} s; 600 epochs ≈ {:.1} h",
+        "⇒ burn autodiff: one paper epoch (800 cases, 25 steps) ≈ {:.0} s; 600 epochs ≈ {:.1} h",
         25.0 * mean,
         600.0 * 25.0 * mean / 3600.0
     );
@@ -143,6 +144,11 @@ fn bench() -> BenchResult {
         native[0],
         native[1..].iter().copied().fold(f64::INFINITY, f64::min)
     );
+    println!(
+        "⇒ train::native: one paper epoch (800 cases, 25 steps) ≈ {:.0} s; 600 epochs ≈ {:.1} h",
+        25.0 * n,
+        600.0 * 25.0 * n / 3600.0
+    );
     if epoch {
         let t = Instant::now();
         for _ in 0..25 {
@@ -152,7 +158,16 @@ fn bench() -> BenchResult {
             model = optim.step(0.01, model, grads);
         }
         println!(
-            "one epoch, 800 cases (25 steps of 32): {:.1} s",
+            "one epoch, 800 cases (25 steps of 32), burn autodiff: {:.1} s",
+            t.elapsed().as_secs_f64()
+        );
+        let t = Instant::now();
+        for _ in 0..25 {
+            let _ = backprop.loss_and_gradient(&params, &batch_views, &labels, &mut gradient);
+            adam.step(0.01, &mut params, &gradient);
+        }
+        println!(
+            "one epoch, 800 cases (25 steps of 32), train::native: {:.1} s",
             t.elapsed().as_secs_f64()
         );
     }

@@ -38,7 +38,7 @@ print(f'{sys.argv[1]}: PyTorch {t:.2f} s per step; moorfarm {n:.3f} s (train::na
 the CPU training path): ratio {n / t:.2f}; burn autodiff {b:.2f} s: ratio {b / t:.2f}')" \
         "$label" "$(mean_of ", train::native" <<<"$bench")" "$(mean_of " ×" <<<"$bench")" "$theirs"
 }
-compare "native" ""
+compare "every instruction set of this CPU" ""
 if grep -q avx512f /proc/cpuinfo; then
     compare "AVX2 only" "--no-default-features" ATEN_CPU_CAPABILITY=avx2 ONEDNN_MAX_CPU_ISA=AVX2
 fi
