@@ -77,8 +77,8 @@ pub fn coordinator_main() -> anyhow::Result<()> {
             config.training_process = Some(std::env::current_exe()?);
             runtime.block_on(coordinator::server::serve(
                 config,
-                |addr| {
-                    println!("moorfarm coordinator listening on http://{addr}");
+                |listening| {
+                    announce(listening);
                     let _ = std::io::stdout().flush();
                 },
                 wait_for_signal(),
@@ -91,6 +91,26 @@ pub fn coordinator_main() -> anyhow::Result<()> {
     // `running`, and the next start resumes it from there.
     runtime.shutdown_timeout(SHUTDOWN_GRACE);
     outcome
+}
+
+/// What `coordinator serve` prints once it listens: its address, the dashboard and
+/// how to sign in (the link with the worker token when this process knows it), and
+/// the command that joins a worker.
+fn announce(listening: &coordinator::server::Listening) {
+    let addr = listening.addr;
+    println!("moorfarm coordinator listening on http://{addr}");
+    match &listening.worker_token {
+        Some(token) => {
+            println!("dashboard: http://{addr}/?token={token} (signs in with the worker token)");
+            println!("join a worker: MOORFARM_WORKER_TOKEN={token} worker --join http://{addr}");
+        }
+        None => {
+            println!(
+                "dashboard: http://{addr}/ (sign in with this database's worker or admin token)"
+            );
+            println!("join a worker: MOORFARM_WORKER_TOKEN=… worker --join http://{addr}");
+        }
+    }
 }
 
 /// Entry point of the `worker` binary.

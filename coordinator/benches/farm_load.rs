@@ -86,8 +86,8 @@ fn main() -> anyhow::Result<()> {
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     server_rt.spawn(coordinator::server::serve(
         config,
-        move |addr| {
-            let _ = tx.send(addr);
+        move |listening| {
+            let _ = tx.send(listening.addr);
         },
         async move {
             let _ = stop_rx.await;

@@ -33,7 +33,19 @@ fn hash_of_hex(key: &str, hex: &str) -> anyhow::Result<[u8; 32]> {
         .map_err(|_| anyhow::anyhow!("stored {key} is corrupt"))
 }
 
-/// The token hash for `role`. A database has one set of tokens, those of whichever
+/// Where a started coordinator listens, for the caller of [`serve`] to announce.
+#[derive(Debug, Clone)]
+pub struct Listening {
+    /// The bound address (the port may have been 0).
+    pub addr: std::net::SocketAddr,
+    /// The worker token when this process knows it (configured, or generated at this
+    /// start): the dashboard's sign-in link `/?token=…` can then be printed. `None`
+    /// when the database's stored token holds (only its hash is kept).
+    pub worker_token: Option<String>,
+}
+
+/// The token hash for `role`, and the token itself when this process knows it. A
+/// database has one set of tokens, those of whichever
 /// command opened it first: a configured token becomes the database's when it has
 /// none yet, must match the stored one otherwise (unless `replace`), and without a
 /// configured token the stored one holds — or a new one is made, printed once and
@@ -46,51 +58,52 @@ async fn token_for(
     role: &str,
     configured: Option<&str>,
     replace: bool,
-) -> anyhow::Result<[u8; 32]> {
+) -> anyhow::Result<([u8; 32], Option<String>)> {
     let key = format!("{role}_token_sha256");
     let stored = match store.setting(&key).await? {
         Some(hex) => Some(hash_of_hex(&key, &hex)?),
         None => None,
     };
-    let hash = match (configured, stored) {
-        (Some(t), Some(s)) if token_hash(t) == s => return Ok(s),
-        (None, Some(s)) => return Ok(s),
+    let (hash, known) = match (configured, stored) {
+        (Some(t), Some(s)) if token_hash(t) == s => return Ok((s, Some(t.to_owned()))),
+        (None, Some(s)) => return Ok((s, None)),
         (Some(_), Some(_)) if !replace => anyhow::bail!(
             "the {role} token given is not this database's: a database keeps the tokens it was \
              first opened with (for a `coordinator run` database they are in DB.tokens.json); \
              give that token, or add --replace-tokens to make the given one the database's"
         ),
-        (Some(t), _) => token_hash(t),
+        (Some(t), _) => (token_hash(t), t.to_owned()),
         (None, None) => {
             let token = random_hex(24);
             println!("{role} token (shown once, store it): {token}");
-            token_hash(&token)
+            (token_hash(&token), token)
         }
     };
     let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
     store.set_setting(&key, &hex).await?;
-    Ok(hash)
+    Ok((hash, Some(known)))
 }
 
 /// Serves `config` until `shutdown` completes (the binary passes SIGTERM/SIGINT).
-/// `on_listen` receives the bound address (the port may have been 0).
+/// `on_listen` receives the bound address (the port may have been 0) and the worker
+/// token when known, once the server accepts connections.
 ///
 /// # Errors
 /// The database cannot be opened, or the address cannot be bound.
 pub async fn serve(
     config: Config,
-    on_listen: impl FnOnce(std::net::SocketAddr),
+    on_listen: impl FnOnce(&Listening),
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> anyhow::Result<()> {
     let store = Store::open(&config.db, &config.data_dir).await?;
-    let worker = token_for(
+    let (worker, worker_token) = token_for(
         &store,
         "worker",
         config.worker_token.as_deref(),
         config.replace_tokens,
     )
     .await?;
-    let admin = token_for(
+    let (admin, _) = token_for(
         &store,
         "admin",
         config.admin_token.as_deref(),
@@ -186,7 +199,7 @@ pub async fn serve(
     let listener = tokio::net::TcpListener::bind(config.listen).await?;
     let addr = listener.local_addr()?;
     tracing::info!(%addr, db = %config.db.display(), "coordinator listening");
-    on_listen(addr);
+    on_listen(&Listening { addr, worker_token });
     let training = state.training.clone();
     crate::listener::serve(
         listener,

@@ -44,5 +44,6 @@ pub mod motion;
 pub mod platform;
 pub mod plot;
 pub mod pose;
+pub mod progress;
 pub mod radiation;
 pub mod waves;

@@ -30,6 +30,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 use proto::Trace;
 use proto::api::{CaseInfo, CaseStatus};
+use sim::progress::Progress;
 use zip::write::SimpleFileOptions;
 
 use coordinator::store::Store;
@@ -104,10 +105,16 @@ pub async fn export(
     }
     let spec = serde_json::to_vec_pretty(&info.spec)?;
     let out = out.to_owned();
-    tokio::task::spawn_blocking(move || match format {
-        Format::Npz => write_npz(&out, &cases, &paths, &spec),
-        Format::Parquet => write_parquet(&out, &cases, &paths),
-        Format::Dir => write_dir(&out, &cases, &paths, &spec),
+    tokio::task::spawn_blocking(move || {
+        // A bar on a terminal, a line every few seconds otherwise (sim::progress).
+        let progress = Progress::new("export", "cases", cases.len() as u64);
+        let written = match format {
+            Format::Npz => write_npz(&out, &cases, &paths, &spec, &progress),
+            Format::Parquet => write_parquet(&out, &cases, &paths, &progress),
+            Format::Dir => write_dir(&out, &cases, &paths, &spec, &progress),
+        };
+        progress.finish();
+        written
     })
     .await
     .context("export thread")?
@@ -118,6 +125,7 @@ fn write_npz(
     cases: &[CaseInfo],
     paths: &[PathBuf],
     spec: &[u8],
+    progress: &Progress,
 ) -> anyhow::Result<Exported> {
     let tmp = out.with_extension("npz.partial");
     let file = std::fs::File::create(&tmp).with_context(|| tmp.display().to_string())?;
@@ -146,6 +154,7 @@ fn write_npz(
                 zip.write_all(&v.to_le_bytes())?;
             }
         }
+        progress.inc("");
     }
     zip.start_file("labels.npy", options)?;
     let labels: Vec<f64> = cases.iter().flat_map(|c| c.reductions).collect();
@@ -210,6 +219,7 @@ fn write_dir(
     cases: &[CaseInfo],
     paths: &[PathBuf],
     spec: &[u8],
+    progress: &Progress,
 ) -> anyhow::Result<Exported> {
     if out.exists() {
         bail!("{} exists: export into a new folder", out.display());
@@ -243,6 +253,7 @@ fn write_dir(
             sea_state: Some(c.sea_state),
             trace: rel,
         });
+        progress.inc("");
     }
     train::artifacts::write_json(&tmp.join("cases.json"), &index)?;
     std::fs::write(tmp.join("campaign.json"), spec)?;
@@ -258,7 +269,12 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
     Ok(proto::trace_file::read(path)?)
 }
 
-fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::Result<Exported> {
+fn write_parquet(
+    out: &Path,
+    cases: &[CaseInfo],
+    paths: &[PathBuf],
+    progress: &Progress,
+) -> anyhow::Result<Exported> {
     let tmp = out.with_extension("parquet.partial");
     let first = read_trace(&paths[0])?;
     let samples = first.len();
@@ -271,6 +287,7 @@ fn write_parquet(out: &Path, cases: &[CaseInfo], paths: &[PathBuf]) -> anyhow::R
                 t.len()
             );
         }
+        progress.inc("");
         Ok(t)
     })?;
     std::fs::rename(&tmp, out).with_context(|| out.display().to_string())?;

@@ -171,8 +171,8 @@ pub async fn run(args: RunArgs, log_json: bool) -> anyhow::Result<()> {
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let server = tokio::spawn(coordinator::server::serve(
         config,
-        move |addr| {
-            let _ = addr_tx.send(addr);
+        move |listening| {
+            let _ = addr_tx.send(listening.addr);
         },
         async move {
             let _ = stop_rx.await;

@@ -28,6 +28,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use proto::CaseKind;
+use sim::progress::Progress;
 
 use crate::artifacts::{load_trained, write_json};
 use crate::fit::{TrainConfig, predict};
@@ -296,14 +297,20 @@ pub fn main() -> anyhow::Result<()> {
             hyper,
         } => {
             let (data, cases) = read(&dataset)?;
-            let (_, summary, _) =
-                crate::run::run(&data, &cases, &hyper.config(), validation, &out, |r| {
-                    eprintln!(
-                        "epoch {:>4}: train {:.4}  validation {:.4}  ({:.1} s)",
-                        r.epoch, r.train_loss, r.validation_loss, r.seconds
-                    );
-                    true
-                })?;
+            let config = hyper.config();
+            // The ETA is to the epoch budget: early stopping may end sooner.
+            let progress = Progress::new("fit", "epochs (at most)", config.epochs as u64);
+            let (_, summary, _) = crate::run::run(&data, &cases, &config, validation, &out, |r| {
+                progress.set(
+                    r.epoch as u64,
+                    &format!(
+                        "train {:.4}, validation {:.4} %² ({:.1} s)",
+                        r.train_loss, r.validation_loss, r.seconds
+                    ),
+                );
+                true
+            })?;
+            progress.finish();
             println!("{}", serde_json::to_string_pretty(&summary)?);
         }
         Command::Cv {
@@ -318,24 +325,45 @@ pub fn main() -> anyhow::Result<()> {
             let grid: Vec<usize> = (0..cases.len())
                 .filter(|&i| cases[i].kind == CaseKind::Grid)
                 .collect();
+            let config = hyper.config();
+            // Every fold's epochs against all folds' budget (folds train at once).
+            let progress = Progress::new(
+                "cv",
+                "fold epochs (at most)",
+                (folds * config.epochs) as u64,
+            );
+            let epochs_of_fold = std::sync::Mutex::new(vec![0u64; folds + 1]);
             let cv = crate::cv::cross_validate(
                 &data,
                 &grid,
                 folds,
-                &hyper.config(),
+                &config,
                 dir.as_deref(),
                 crate::cv::concurrency(concurrent_folds, folds),
                 |fold, r| {
-                    eprintln!(
-                        "fold {fold} epoch {:>4}: train {:.4}  selection {:.4}  ({:.1} s)",
-                        r.epoch, r.train_loss, r.validation_loss, r.seconds
+                    let total = epochs_of_fold.lock().map_or(0, |mut e| {
+                        if let Some(slot) = e.get_mut(fold) {
+                            *slot = r.epoch as u64;
+                        }
+                        e.iter().sum()
+                    });
+                    progress.set(
+                        total,
+                        &format!(
+                            "fold {fold} epoch {}: train {:.4}, selection {:.4} ({:.1} s)",
+                            r.epoch, r.train_loss, r.validation_loss, r.seconds
+                        ),
                     );
                     true
                 },
                 |f| {
-                    eprintln!("fold {}: overall R² {:.4}", f.fold, f.metrics.overall.r2);
+                    progress.say(&format!(
+                        "fold {}: overall R² {:.4}",
+                        f.fold, f.metrics.overall.r2
+                    ));
                 },
             )?;
+            progress.finish();
             print!("{}", crate::cv::table_3_markdown(&cv));
             if let Some(path) = out {
                 write_json(&path, &cv)?;

@@ -329,6 +329,37 @@ fn sea_bin_grid(bins: &[proto::training::SeaBin]) -> (Vec<String>, Vec<Vec<Strin
     (header, rows)
 }
 
+/// The hull row of the campaign table: the source in words and, for the built-in
+/// mesh, its panel counts — `built-in OC4 mesh, 2 m panels: 2,160 hull panels + 288
+/// lid panels`.
+fn hull_in_words(hull: &proto::model::HullSpec) -> String {
+    match hull {
+        proto::model::HullSpec::Oc4 { panel_size_m } if *panel_size_m > 0.0 => {
+            let panels = sim::bem::oc4::oc4_hull(*panel_size_m).len();
+            let lid = sim::bem::oc4::oc4_lid(*panel_size_m).len();
+            format!(
+                "{hull}: {} hull panels + {} lid panels (against irregular frequencies)",
+                thousands(panels),
+                thousands(lid)
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// `2160` → `2,160`.
+fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
 fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
     let s = &info.spec;
     blocks.push(Block::Heading(2, "Campaign".into()));
@@ -336,10 +367,14 @@ fn summary(blocks: &mut Vec<Block>, info: &CampaignInfo, cases: &[CaseInfo]) {
         .model
         .as_ref()
         .map_or("OC4 DeepCwind (built-in)", |m| m.name.as_str());
-    let hull = s
-        .model
-        .as_ref()
-        .map_or_else(|| "built-in".into(), |m| m.hull.to_string());
+    let hull = s.model.as_ref().map_or_else(
+        || {
+            hull_in_words(&proto::model::HullSpec::Oc4 {
+                panel_size_m: sim::bem::oc4::DEFAULT_PANEL_SIZE_M,
+            })
+        },
+        |m| hull_in_words(&m.hull),
+    );
     let sim_s: f64 = cases.iter().filter_map(|c| c.sim_wall_s).sum();
     let simulated = cases.iter().filter(|c| c.sim_wall_s.is_some()).count();
     let first = cases.iter().filter_map(|c| c.leased_ms).min();
@@ -861,5 +896,25 @@ mod tests {
             s.ends_with("; 5-fold CV, 40 epochs at most per fold"),
             "{s}"
         );
+    }
+
+    #[test]
+    fn the_hull_is_described_in_words_with_its_panel_counts() {
+        // The built-in 2 m mesh has 2,160 hull panels (BENCHMARKS.md, the BEM against
+        // Capytaine on its exported .gdf).
+        let words = hull_in_words(&proto::model::HullSpec::Oc4 { panel_size_m: 2.0 });
+        assert!(
+            words.starts_with("built-in OC4 mesh, 2 m panels: 2,160 hull panels + "),
+            "{words}"
+        );
+        assert!(!words.contains('{'), "{words}");
+        assert_eq!(thousands(7), "7");
+        assert_eq!(thousands(1_234_567), "1,234,567");
+        let wamit = proto::model::HullSpec::Wamit {
+            dir: "hydro".into(),
+            stem: "oc4".into(),
+            displaced_volume_m3: 13_917.0,
+        };
+        assert_eq!(hull_in_words(&wamit), "WAMIT files hydro/oc4");
     }
 }

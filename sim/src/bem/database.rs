@@ -27,10 +27,27 @@ pub fn compute(
     omegas: &[f64],
     headings_rad: &[f64],
 ) -> Result<HydroDatabase, BemError> {
+    compute_reporting(hull, lid, env, depth_m, omegas, headings_rad, &|| {})
+}
+
+/// As [`compute`], calling `on_solved` as each frequency is done (for a progress
+/// display; from the solving threads).
+///
+/// # Errors
+/// Invalid mesh or frequency, or a singular system.
+pub fn compute_reporting(
+    hull: &Mesh,
+    lid: Option<&Mesh>,
+    env: &Environment,
+    depth_m: f64,
+    omegas: &[f64],
+    headings_rad: &[f64],
+    on_solved: &(dyn Fn() + Sync),
+) -> Result<HydroDatabase, BemError> {
     let reference = Vec3::zeros();
     let prep = Prepared::with_depth(hull, lid, env, reference, depth_m)?;
     let (results, [added_mass_inf, added_mass_zero]) =
-        prep.solve_with_limits(omegas, headings_rad)?;
+        prep.solve_with_limits_reporting(omegas, headings_rad, on_solved)?;
     let hydrostatics = Hydrostatics::of(hull, env, reference);
     Ok(HydroDatabase {
         water_density_kg_m3: env.water_density_kg_m3,

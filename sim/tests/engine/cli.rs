@@ -315,3 +315,42 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("KIND:INDEX"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn hydro_reports_its_frequencies_while_it_solves() {
+    use std::io::BufRead as _;
+    // Not a terminal (a pipe): plain lines on stderr, the first as soon as one
+    // frequency is solved, while the others still are.
+    let out = std::env::temp_dir().join(format!("moorfarm-progress-{}", std::process::id()));
+    let mut child = super::moorsim_cmd()
+        .args([
+            "hydro",
+            "--panel-size",
+            "3",
+            "--omega",
+            "0.1:2.4:0.1",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("moorsim runs");
+    let stderr = child.stderr.take().expect("piped stderr");
+    let mut lines = std::io::BufReader::new(stderr).lines();
+    let first = lines.next().expect("a progress line").expect("utf-8");
+    let still_running = child.try_wait().expect("status").is_none();
+    let rest: Vec<String> = lines.map_while(Result::ok).collect();
+    assert!(child.wait().expect("exit").success());
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(
+        first.starts_with("hydro: 1/24 frequencies (4 %), "),
+        "first line: {first}"
+    );
+    assert!(still_running, "the first line came only after the solve");
+    let last = rest.last().map_or(first.as_str(), String::as_str);
+    assert!(
+        last.starts_with("hydro: 24/24 frequencies (100 %)"),
+        "last: {last}"
+    );
+}

@@ -225,7 +225,7 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<Vec<FrequencyResult>, BemError> {
-        sequential_lu(|| self.frequencies_in_parallel(omegas, headings))
+        sequential_lu(|| self.frequencies_in_parallel(omegas, headings, &|| {}))
     }
 
     /// As [`Self::solve_frequencies`], and also the infinite- and zero-frequency added
@@ -239,9 +239,23 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<(Vec<FrequencyResult>, [Mat6; 2]), BemError> {
+        self.solve_with_limits_reporting(omegas, headings, &|| {})
+    }
+
+    /// As [`Self::solve_with_limits`], calling `on_solved` (from the solving thread)
+    /// as each frequency is done, for a progress display.
+    ///
+    /// # Errors
+    /// The first frequency's or limit's error.
+    pub fn solve_with_limits_reporting(
+        &self,
+        omegas: &[f64],
+        headings: &[f64],
+        on_solved: &(dyn Fn() + Sync),
+    ) -> Result<(Vec<FrequencyResult>, [Mat6; 2]), BemError> {
         sequential_lu(|| {
             let (results, (inf, zero)) = rayon::join(
-                || self.frequencies_in_parallel(omegas, headings),
+                || self.frequencies_in_parallel(omegas, headings, on_solved),
                 || {
                     rayon::join(
                         || self.limit_added_mass(-1.0),
@@ -257,10 +271,15 @@ impl Prepared {
         &self,
         omegas: &[f64],
         headings: &[f64],
+        on_solved: &(dyn Fn() + Sync),
     ) -> Result<Vec<FrequencyResult>, BemError> {
         omegas
             .par_iter()
-            .map(|&w| self.solve_frequency(w, headings))
+            .map(|&w| {
+                let result = self.solve_frequency(w, headings);
+                on_solved();
+                result
+            })
             .collect()
     }
 }

@@ -81,6 +81,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let sea = SeaInput::default();
     let mut runs = Vec::new();
+    let progress = sim::progress::Progress::new(
+        match args.study {
+            Study::Dt => "convergence dt",
+            Study::Segments => "convergence segments",
+            Study::PanelSize => "convergence panel-size",
+        },
+        "runs",
+        values.len() as u64,
+    );
     for &value in &values {
         let (dt, segments, panel) = match args.study {
             Study::Dt => (value, BASE_SEGMENTS, BASE_PANEL_M),
@@ -102,13 +111,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             &IntegrationParameters::new(args.duration, dt),
         )
         .with_context(|| format!("run with {value}"))?;
-        runs.push((
-            value,
-            dt,
-            start.elapsed().as_secs_f64(),
-            trace.channels[7].clone(),
-        ));
+        let wall = start.elapsed().as_secs_f64();
+        progress.inc(&format!("{value} took {wall:.1} s"));
+        runs.push((value, dt, wall, trace.channels[7].clone()));
     }
+    progress.finish();
     let mut rows = Vec::new();
     for (i, (value, dt, wall, t2)) in runs.iter().enumerate() {
         let change = runs.get(i + 1).map(|(_, dt_next, _, next)| {

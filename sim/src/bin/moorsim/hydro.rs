@@ -125,8 +125,18 @@ pub fn run_hydro(args: &HydroArgs) -> anyhow::Result<()> {
         hs.restoring_buoyancy[(4, 4)],
     );
     let start = Instant::now();
-    let db = sim::bem::database::compute(&hull, lid.as_ref(), &env, depth_m, &omegas, &headings)
-        .context("BEM solve failed")?;
+    let progress = sim::progress::Progress::new("hydro", "frequencies", omegas.len() as u64);
+    let db = sim::bem::database::compute_reporting(
+        &hull,
+        lid.as_ref(),
+        &env,
+        depth_m,
+        &omegas,
+        &headings,
+        &|| progress.inc(""),
+    )
+    .context("BEM solve failed")?;
+    progress.finish();
     let wall = start.elapsed();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;

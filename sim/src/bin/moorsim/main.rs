@@ -23,7 +23,12 @@ mod statics;
 
 /// moorfarm physics engine.
 #[derive(Debug, Parser)]
-#[command(name = "moorsim", version, about)]
+#[command(
+    name = "moorsim",
+    version,
+    about,
+    after_help = "Examples:\n  moorsim case --reductions 0,0.5,0 --out trace.csv\n  moorsim hydro --out hydro\nEach command's own help (moorsim COMMAND --help) ends with examples."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -32,23 +37,48 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Quasi-static line loads and the mooring stiffness matrix at zero offset.
+    #[command(
+        after_help = "Examples:\n  moorsim statics --reductions 0,0.5,0\n  moorsim statics --line-length 835.35 --json"
+    )]
     Statics(statics::Args),
     /// Writes the built-in model as an editable TOML file, or checks one.
+    #[command(
+        after_help = "Examples:\n  moorsim model --write model.toml\n  moorsim model --check model.toml"
+    )]
     Model(model::Args),
     /// Dynamic lines under a prescribed sinusoidal platform motion; writes t,T1,T2,T3.
+    #[command(
+        after_help = "Examples:\n  moorsim mooring --motion surge --amplitude 5 --period 10 --duration 200 --segments 20 --out tensions.csv\n  moorsim mooring --motion pitch --amplitude 3 --period 25 --reductions 0,0.5,0 --out pitch.csv"
+    )]
     Mooring(mooring::Args),
     /// BEM hydrodynamic database of the OC4 hull, written as WAMIT .1/.3/.hst files.
+    #[command(
+        after_help = "Examples:\n  moorsim hydro --out hydro\n  moorsim hydro --mesh hull.gdf --omega 0.5:1.5:0.5 --depth inf --out hydro-deep"
+    )]
     Hydro(hydro::HydroArgs),
     /// The OC4 hull mesh as a WAMIT .gdf file.
+    #[command(
+        after_help = "Examples:\n  moorsim mesh --out oc4.gdf\n  moorsim mesh --panel-size 4 --out oc4-coarse.gdf"
+    )]
     Mesh(hydro::MeshArgs),
     /// One time-domain case (irregular waves, damaged lines); writes the 9-channel trace.
+    #[command(
+        after_help = "Examples:\n  moorsim case --reductions 0,0.5,0 --out trace.csv\n  moorsim case --hs 9 --tp 13 --heading 30 --current 0.5 --reductions 0,0,0.8 --out trace.bin"
+    )]
     Case(case::Args),
     /// Free decay in still water from an initial offset; prints period and damping.
+    #[command(
+        after_help = "Examples:\n  moorsim decay --dof heave --offset 2 --out decay.csv\n  moorsim decay --dof pitch --offset 3 --out pitch-decay.csv --json"
+    )]
     Decay(decay::Args),
     /// Regular-wave response from the time domain next to the frequency-domain RAO.
+    #[command(after_help = "Examples:\n  moorsim rao --dof heave --omega 0.3,0.5,0.8,1.2")]
     Rao(rao::Args),
     /// The paper's Fig. 4: line-2 tension change between neighbouring dt, segment
     /// counts or panel sizes, with the cost of each.
+    #[command(
+        after_help = "Examples:\n  moorsim convergence --study segments --plot segments.svg\n  moorsim convergence --study dt --values 0.1,0.05,0.025 --json"
+    )]
     Convergence(convergence::Args),
 }
 
@@ -63,5 +93,39 @@ fn main() -> anyhow::Result<()> {
         Command::Decay(args) => decay::run(&args),
         Command::Rao(args) => rao::run(&args),
         Command::Convergence(args) => convergence::run(&args),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory as _;
+
+    use super::*;
+
+    /// Every subcommand's help ends with examples, and each example parses.
+    #[test]
+    fn every_subcommand_has_examples_that_parse() {
+        for sub in Cli::command().get_subcommands() {
+            let help = sub
+                .get_after_help()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            let examples: Vec<&str> = help
+                .lines()
+                .map(str::trim)
+                .filter(|l| l.starts_with("moorsim "))
+                .collect();
+            assert!(
+                !examples.is_empty(),
+                "`moorsim {}` has no examples",
+                sub.get_name()
+            );
+            for example in examples {
+                let words = example.split_whitespace();
+                if let Err(e) = Cli::try_parse_from(words) {
+                    panic!("`{example}` does not parse: {e}");
+                }
+            }
+        }
     }
 }
