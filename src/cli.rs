@@ -31,11 +31,20 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Serve the API and the dashboard (migrations applied at start).
+    #[command(
+        after_help = "Examples:\n  coordinator serve --db farm.db\n  coordinator serve --db farm.db --listen 0.0.0.0:8080 --data-dir traces"
+    )]
     Serve(coordinator::cli::ServeArgs),
     /// The whole pipeline on this machine: coordinator, local workers, campaign,
     /// training, cross-validation, LHS test and report (resumes from its database).
+    #[command(
+        after_help = "Examples:\n  coordinator run --preset quick\n  coordinator run --preset paper-cpu --cv-folds 0 --db paper.db\n  coordinator run --preset field --listen 0.0.0.0:8080"
+    )]
     Run(crate::pipeline::RunArgs),
     /// Export a campaign's dataset (traces, labels, case metadata) for numpy/pandas.
+    #[command(
+        after_help = "Examples:\n  coordinator export --db farm.db --campaign 1 --format npz --out dataset.npz\n  coordinator export --db farm.db --campaign 1 --format dir --out dataset"
+    )]
     Export(crate::export::ExportArgs),
     /// Run a worker (what `coordinator run` starts locally; same as the `worker` binary).
     #[command(hide = true)]
@@ -126,4 +135,57 @@ pub fn worker_main() -> anyhow::Result<()> {
 fn run_worker(args: worker::args::Args) -> anyhow::Result<()> {
     init_tracing(args.log_json, "info");
     multi_thread()?.block_on(worker::run::run(args, wait_for_signal()))
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory as _;
+
+    use super::*;
+
+    /// Every visible subcommand's help (and the worker's) ends with examples, and
+    /// each example parses.
+    #[test]
+    fn every_command_has_examples_that_parse() {
+        for sub in Cli::command()
+            .get_subcommands()
+            .filter(|s| !s.is_hide_set())
+        {
+            let help = sub
+                .get_after_help()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            let examples = sim::help_examples::examples(&help, "coordinator");
+            assert!(
+                !examples.is_empty(),
+                "`coordinator {}` has no examples",
+                sub.get_name()
+            );
+            for example in examples {
+                let words = &example.args;
+                if let Err(e) = Cli::try_parse_from(words) {
+                    panic!("`{}` does not parse: {e}", words.join(" "));
+                }
+            }
+        }
+        let worker = <worker::args::Args as clap::CommandFactory>::command();
+        let help = worker
+            .get_after_help()
+            .map(ToString::to_string)
+            .unwrap_or_default();
+        let examples = sim::help_examples::examples(&help, "worker");
+        assert_eq!(examples.len(), 2, "{help}");
+        for example in examples {
+            // The token comes by environment, which clap reads as `--token`.
+            let mut words = example.args.clone();
+            for (name, value) in &example.env {
+                if name == "MOORFARM_WORKER_TOKEN" {
+                    words.extend(["--token".to_owned(), value.clone()]);
+                }
+            }
+            if let Err(e) = <worker::args::Args as Parser>::try_parse_from(&words) {
+                panic!("`{}` does not parse: {e}", words.join(" "));
+            }
+        }
+    }
 }

@@ -37,6 +37,7 @@
 
 pub mod bem;
 pub mod environment;
+pub mod help_examples;
 pub mod math;
 pub mod model;
 pub mod mooring;

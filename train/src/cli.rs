@@ -114,6 +114,9 @@ impl Hyper {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Train on the grid cases and test on the LHS cases.
+    #[command(
+        after_help = "Examples:\n  train fit --dataset dataset --out run\n  train fit --dataset dataset --out run --epochs 200 --lr 0.001 --early-stop 30 --plateau 10"
+    )]
     Fit {
         /// Dataset folder (cases.json + traces/).
         #[arg(long)]
@@ -128,6 +131,9 @@ enum Command {
         hyper: Hyper,
     },
     /// k-fold cross-validation over the grid cases.
+    #[command(
+        after_help = "Examples:\n  train cv --dataset dataset --folds 5\n  train cv --dataset dataset --folds 5 --epochs 40 --dir cv --out cv.json"
+    )]
     Cv {
         /// Dataset folder.
         #[arg(long)]
@@ -149,6 +155,9 @@ enum Command {
         hyper: Hyper,
     },
     /// Score a trained model on the cases of a dataset folder.
+    #[command(
+        after_help = "Examples:\n  train evaluate --model run --dataset other-dataset\n  train evaluate --model run --dataset other-dataset --cases all --json"
+    )]
     Evaluate {
         /// Run folder of `train fit` (or of a coordinator training run).
         #[arg(long)]
@@ -166,6 +175,9 @@ enum Command {
     /// Train the physics-guided identifier (per-line signatures + a Gaussian process
     /// per line, calibrated 90 % intervals) on the grid cases; calibrate on part of the
     /// LHS cases (or of the grid's, `--calibrate-on grid`), test on the other LHS cases.
+    #[command(
+        after_help = "Examples:\n  train physics --dataset dataset --out physics-run\n  train physics --dataset dataset --out physics-run --sensor default"
+    )]
     Physics {
         /// Dataset folder (cases.json + traces/).
         #[arg(long)]
@@ -224,6 +236,9 @@ enum Command {
     },
     /// Identify a long record window by window (a physics identifier's run folder):
     /// when did a line start to lose stiffness?
+    #[command(
+        after_help = "Examples:\n  train monitor --model models/field-physics --trace long.mftr --window 900 --step 300"
+    )]
     Monitor {
         /// Run folder of `train physics` (or `models/NAME`).
         #[arg(long)]
@@ -247,6 +262,9 @@ enum Command {
         commissioning: Vec<PathBuf>,
     },
     /// Predict the reductions of one trace.
+    #[command(
+        after_help = "Examples:\n  train predict --model run --trace trace.bin\n  train predict --model models/field-physics --trace models/field-physics/example.mftr --sensor default --json"
+    )]
     Predict {
         /// Run folder of `train fit`.
         #[arg(long)]
@@ -746,6 +764,30 @@ fn load_identifier(dir: &std::path::Path) -> anyhow::Result<crate::physics::Iden
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every subcommand's help ends with examples, and each example parses.
+    #[test]
+    fn every_subcommand_has_examples_that_parse() {
+        use clap::CommandFactory as _;
+        for sub in Cli::command().get_subcommands() {
+            let help = sub
+                .get_after_help()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            let examples = sim::help_examples::examples(&help, "train");
+            assert!(
+                !examples.is_empty(),
+                "`train {}` has no examples",
+                sub.get_name()
+            );
+            for example in examples {
+                let words = &example.args;
+                if let Err(e) = Cli::try_parse_from(words) {
+                    panic!("`{}` does not parse: {e}", words.join(" "));
+                }
+            }
+        }
+    }
 
     #[test]
     fn sensor_names_and_files() {

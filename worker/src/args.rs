@@ -10,7 +10,8 @@ use clap::Parser;
 #[command(
     name = "worker",
     version,
-    about = "moorfarm worker: simulates cases leased from a coordinator"
+    about = "moorfarm worker: simulates cases leased from a coordinator",
+    after_help = "Examples (the worker token from the coordinator, by environment):\n  MOORFARM_WORKER_TOKEN=… worker --join http://127.0.0.1:8080\n  MOORFARM_WORKER_TOKEN=… worker --join http://coordinator:8080 --jobs 8 --exit-when-idle"
 )]
 pub struct Args {
     /// Coordinator URL, e.g. http://127.0.0.1:8080.

@@ -110,20 +110,16 @@ mod tests {
                 .get_after_help()
                 .map(ToString::to_string)
                 .unwrap_or_default();
-            let examples: Vec<&str> = help
-                .lines()
-                .map(str::trim)
-                .filter(|l| l.starts_with("moorsim "))
-                .collect();
+            let examples = sim::help_examples::examples(&help, "moorsim");
             assert!(
                 !examples.is_empty(),
                 "`moorsim {}` has no examples",
                 sub.get_name()
             );
             for example in examples {
-                let words = example.split_whitespace();
+                let words = &example.args;
                 if let Err(e) = Cli::try_parse_from(words) {
-                    panic!("`{example}` does not parse: {e}");
+                    panic!("`{}` does not parse: {e}", words.join(" "));
                 }
             }
         }
