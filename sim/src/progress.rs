@@ -158,10 +158,15 @@ impl Progress {
         )
     }
 
-    /// Ends the display (the bar is left on screen).
+    /// Ends the display: the bar is left on screen, or cleared when nothing was done
+    /// (a database that came from the cache shows nothing).
     pub fn finish(&self) {
         if let Some(bar) = &self.bar {
-            bar.finish();
+            if self.done() == 0 {
+                bar.finish_and_clear();
+            } else {
+                bar.finish();
+            }
         }
     }
 

@@ -141,6 +141,19 @@ pub fn oc4_database_cached(
     key: &Oc4HydroKey,
     cache_dir: Option<&std::path::Path>,
 ) -> Result<(HydroDatabase, f64), BemError> {
+    oc4_database_cached_reporting(key, cache_dir, &|| {})
+}
+
+/// As [`oc4_database_cached`], calling `on_solved` as each frequency is solved (not
+/// at all on a cache hit).
+///
+/// # Errors
+/// A failed solve.
+pub fn oc4_database_cached_reporting(
+    key: &Oc4HydroKey,
+    cache_dir: Option<&std::path::Path>,
+    on_solved: &(dyn Fn() + Sync),
+) -> Result<(HydroDatabase, f64), BemError> {
     use crate::bem::oc4::{oc4_hull, oc4_lid};
     let env = Environment::default();
     let hull = oc4_hull(key.panel_size_m);
@@ -150,13 +163,14 @@ pub fn oc4_database_cached(
         return Ok((db, volume));
     }
     let lid = oc4_lid(key.panel_size_m);
-    let db = crate::bem::database::compute(
+    let db = compute_reporting(
         &hull,
         Some(&lid),
         &env,
         key.depth_m,
         &key.omegas,
         &key.headings_rad,
+        on_solved,
     )?;
     if let Some(p) = &path {
         write_cache(p, &db);

@@ -43,6 +43,22 @@ pub trait BuildModel {
         headings_rad: &[f64],
         segments: usize,
         cache_dir: Option<&Path>,
+    ) -> Result<CaseModel, ModelError> {
+        self.build_for_reporting(headings_rad, segments, cache_dir, &|| {})
+    }
+
+    /// As [`Self::build_for`], calling `on_solved` (from the solving threads) as each
+    /// frequency of a database that has to be solved is done — for a progress
+    /// display; never called when the database comes from the cache or from files.
+    ///
+    /// # Errors
+    /// As [`Self::build`].
+    fn build_for_reporting(
+        &self,
+        headings_rad: &[f64],
+        segments: usize,
+        cache_dir: Option<&Path>,
+        on_solved: &(dyn Fn() + Sync),
     ) -> Result<CaseModel, ModelError>;
 
     /// The case model around an existing database (of this spec's hull).
@@ -69,18 +85,34 @@ pub trait BuildModel {
         &self,
         headings_rad: &[f64],
         cache_dir: Option<&Path>,
+    ) -> Result<(HydroDatabase, f64), ModelError> {
+        self.database_for_reporting(headings_rad, cache_dir, &|| {})
+    }
+
+    /// As [`Self::database_for`], calling `on_solved` as each frequency is solved
+    /// (see [`Self::build_for_reporting`]).
+    ///
+    /// # Errors
+    /// As [`Self::database_for`].
+    fn database_for_reporting(
+        &self,
+        headings_rad: &[f64],
+        cache_dir: Option<&Path>,
+        on_solved: &(dyn Fn() + Sync),
     ) -> Result<(HydroDatabase, f64), ModelError>;
 }
 
 impl BuildModel for ModelSpec {
-    fn build_for(
+    fn build_for_reporting(
         &self,
         headings_rad: &[f64],
         segments: usize,
         cache_dir: Option<&Path>,
+        on_solved: &(dyn Fn() + Sync),
     ) -> Result<CaseModel, ModelError> {
         self.validate()?;
-        let (hydro, hull_volume_m3) = self.database_for(headings_rad, cache_dir)?;
+        let (hydro, hull_volume_m3) =
+            self.database_for_reporting(headings_rad, cache_dir, on_solved)?;
         Ok(self.assemble(hydro, hull_volume_m3, segments))
     }
 
@@ -152,10 +184,11 @@ impl BuildModel for ModelSpec {
         }
     }
 
-    fn database_for(
+    fn database_for_reporting(
         &self,
         headings_rad: &[f64],
         cache_dir: Option<&Path>,
+        on_solved: &(dyn Fn() + Sync),
     ) -> Result<(HydroDatabase, f64), ModelError> {
         if headings_rad.is_empty() || headings_rad.iter().any(|h| !h.is_finite()) {
             return Err(ModelError::Invalid {
@@ -175,9 +208,16 @@ impl BuildModel for ModelSpec {
                 if env != Environment::default() {
                     let hull = crate::bem::oc4::oc4_hull(*panel_size_m);
                     let lid = crate::bem::oc4::oc4_lid(*panel_size_m);
-                    return solve_cached(self, &hull, Some(&lid), headings_rad, cache_dir);
+                    return solve_cached(
+                        self,
+                        &hull,
+                        Some(&lid),
+                        headings_rad,
+                        cache_dir,
+                        on_solved,
+                    );
                 }
-                crate::bem::database::oc4_database_cached(&key, cache_dir)
+                crate::bem::database::oc4_database_cached_reporting(&key, cache_dir, on_solved)
                     .map_err(|e| hydro_err(&e))
             }
             HullSpec::Gdf { mesh, lid } => {
@@ -187,7 +227,14 @@ impl BuildModel for ModelSpec {
                     .map(|p| crate::bem::gdf::read_gdf(p))
                     .transpose()
                     .map_err(|e| hydro_err(&e))?;
-                solve_cached(self, &hull, lid.as_ref(), headings_rad, cache_dir)
+                solve_cached(
+                    self,
+                    &hull,
+                    lid.as_ref(),
+                    headings_rad,
+                    cache_dir,
+                    on_solved,
+                )
             }
             HullSpec::Wamit {
                 dir,
@@ -227,6 +274,7 @@ fn solve_cached(
     lid: Option<&Mesh>,
     headings_rad: &[f64],
     cache_dir: Option<&Path>,
+    on_solved: &(dyn Fn() + Sync),
 ) -> Result<(HydroDatabase, f64), ModelError> {
     let env = spec.environment;
     let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;
@@ -254,13 +302,14 @@ fn solve_cached(
     if let Some(db) = path.as_deref().and_then(crate::bem::database::read_cache) {
         return Ok((db, volume));
     }
-    let db = crate::bem::database::compute(
+    let db = crate::bem::database::compute_reporting(
         hull,
         lid,
         &env,
         env.water_depth_m,
         &spec.omegas(),
         headings_rad,
+        on_solved,
     )
     .map_err(|e| ModelError::Hydro(e.to_string()))?;
     if let Some(p) = &path {

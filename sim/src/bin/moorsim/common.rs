@@ -42,8 +42,13 @@ pub fn oc4_case_model(
     cache_dir: &std::path::Path,
 ) -> anyhow::Result<sim::platform::simulate::CaseModel> {
     let key = sim::bem::database::Oc4HydroKey::standard(panel_size_m, depth_m, heading_rad);
+    let progress = database_progress(key.omegas.len());
     let (hydro, volume) =
-        sim::bem::database::oc4_database_cached(&key, Some(cache_dir)).context("BEM database")?;
+        sim::bem::database::oc4_database_cached_reporting(&key, Some(cache_dir), &|| {
+            progress.inc("")
+        })
+        .context("BEM database")?;
+    progress.finish();
     Ok(sim::model::oc4_model(
         hydro, volume, depth_m, segments, true,
     ))
@@ -102,8 +107,24 @@ impl ModelArgs {
         headings_rad: &[f64],
         segments: usize,
     ) -> anyhow::Result<sim::platform::simulate::CaseModel> {
-        self.spec()?
-            .build_for(headings_rad, segments, Some(&self.cache_dir))
-            .context("building the model")
+        let spec = self.spec()?;
+        let progress = database_progress(spec.omegas().len());
+        let model = spec
+            .build_for_reporting(headings_rad, segments, Some(&self.cache_dir), &|| {
+                progress.inc("");
+            })
+            .context("building the model")?;
+        progress.finish();
+        Ok(model)
     }
+}
+
+/// The display of a hydrodynamic database solved on first use (nothing shows when it
+/// comes from the cache: the counter is only moved by a solve).
+fn database_progress(frequencies: usize) -> sim::progress::Progress {
+    sim::progress::Progress::new(
+        "hydrodynamic database (first use, then cached)",
+        "frequencies",
+        frequencies as u64,
+    )
 }
