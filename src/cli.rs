@@ -106,20 +106,29 @@ pub fn coordinator_main() -> anyhow::Result<()> {
 /// how to sign in (the link with the worker token when this process knows it), and
 /// the command that joins a worker.
 fn announce(listening: &coordinator::server::Listening) {
+    print!("{}", announcement(listening));
+}
+
+fn announcement(listening: &coordinator::server::Listening) -> String {
     let addr = listening.addr;
-    println!("moorfarm coordinator listening on http://{addr}");
+    let mut out = format!("moorfarm coordinator listening on http://{addr}\n");
     match &listening.worker_token {
         Some(token) => {
-            println!("dashboard: http://{addr}/?token={token} (signs in with the worker token)");
-            println!("join a worker: MOORFARM_WORKER_TOKEN={token} worker --join http://{addr}");
+            out += &format!(
+                "dashboard: http://{addr}/?token={token} (signs in with the worker token)\n"
+            );
+            out += &format!(
+                "join a worker: MOORFARM_WORKER_TOKEN={token} worker --join http://{addr}\n"
+            );
         }
         None => {
-            println!(
-                "dashboard: http://{addr}/ (sign in with this database's worker or admin token)"
+            out += &format!(
+                "dashboard: http://{addr}/ (sign in with this database's worker or admin token)\n"
             );
-            println!("join a worker: MOORFARM_WORKER_TOKEN=… worker --join http://{addr}");
+            out += &format!("join a worker: MOORFARM_WORKER_TOKEN=… worker --join http://{addr}\n");
         }
     }
+    out
 }
 
 /// Entry point of the `worker` binary.
@@ -142,6 +151,30 @@ mod tests {
     use clap::CommandFactory as _;
 
     use super::*;
+
+    #[test]
+    fn serve_says_where_the_dashboard_is_and_how_to_sign_in() {
+        let addr = "127.0.0.1:8080".parse().unwrap();
+        let known = announcement(&coordinator::server::Listening {
+            addr,
+            worker_token: Some("abc".into()),
+        });
+        // The first line is what the farm tests wait for.
+        assert!(known.starts_with("moorfarm coordinator listening on http://127.0.0.1:8080\n"));
+        assert!(
+            known.contains("dashboard: http://127.0.0.1:8080/?token=abc "),
+            "{known}"
+        );
+        let stored = announcement(&coordinator::server::Listening {
+            addr,
+            worker_token: None,
+        });
+        assert!(
+            stored.contains("dashboard: http://127.0.0.1:8080/ (sign in"),
+            "{stored}"
+        );
+        assert!(!stored.contains("token="), "{stored}");
+    }
 
     /// Every visible subcommand's help (and the worker's) ends with examples, and
     /// each example parses.
