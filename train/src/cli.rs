@@ -446,7 +446,11 @@ pub fn main() -> anyhow::Result<()> {
                     records_per_platform: commissioning_records,
                 }),
             };
-            let (_, summary, _) = crate::physics::run::run(&inputs, &out)?;
+            let stages = crate::physics::run::RUN_STAGES;
+            let progress = Progress::new("physics", "stages", stages.len() as u64);
+            let (_, summary, _) =
+                crate::physics::run::run_reporting(&inputs, &out, &|stage| progress.inc(stage))?;
+            progress.finish();
             eprintln!(
                 "trained and scored in {:.1} s",
                 started.elapsed().as_secs_f64()

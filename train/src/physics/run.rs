@@ -177,6 +177,28 @@ pub fn run(
     inputs: &RunInputs<'_>,
     out: &Path,
 ) -> Result<(Identifier, RunMetrics, Vec<CasePrediction>), PhysicsRunError> {
+    run_reporting(inputs, out, &|_| {})
+}
+
+/// The stages [`run_reporting`] reports, in order.
+pub const RUN_STAGES: [&str; 5] = [
+    "training records' features",
+    "calibration records' features",
+    "Gaussian processes fitted and intervals calibrated",
+    "calibration set scored",
+    "LHS test scored",
+];
+
+/// As [`run`], calling `on_stage` with each of [`RUN_STAGES`] as it is done (for a
+/// progress display).
+///
+/// # Errors
+/// As [`run`].
+pub fn run_reporting(
+    inputs: &RunInputs<'_>,
+    out: &Path,
+    on_stage: &dyn Fn(&str),
+) -> Result<(Identifier, RunMetrics, Vec<CasePrediction>), PhysicsRunError> {
     let RunInputs {
         data,
         cases,
@@ -207,7 +229,9 @@ pub fn run(
     let features = (&config.features, lines);
     let identifier = {
         let train_records = SetRecords::of(data, cases, &train, fit_platforms, features)?;
+        on_stage(RUN_STAGES[0]);
         let cal_records = SetRecords::of(data, cases, &cal, fit_platforms, features)?;
+        on_stage(RUN_STAGES[1]);
         let (train_views, train_baselines) = train_records.views();
         let (cal_views, cal_baselines) = cal_records.views();
         Identifier::fit(
@@ -226,12 +250,14 @@ pub fn run(
             },
         )?
     };
+    on_stage(RUN_STAGES[2]);
     std::fs::create_dir_all(out).map_err(|source| ArtifactError::Io {
         path: out.to_path_buf(),
         source,
     })?;
     write_json(&out.join(IDENTIFIER_FILE), identifier.file())?;
     let (validation, _) = evaluate(&identifier, data, cases, &cal, fit_platforms)?;
+    on_stage(RUN_STAGES[3]);
     let (test_lhs, predictions) = if lhs.is_empty() {
         (None, Vec::new())
     } else {
@@ -239,6 +265,7 @@ pub fn run(
         let (m, p) = evaluate(&identifier, data, cases, &lhs, test_platforms)?;
         (Some(m), p)
     };
+    on_stage(RUN_STAGES[4]);
     let seas: Option<Vec<_>> = lhs
         .iter()
         .zip(&predictions)
