@@ -133,11 +133,7 @@ impl Progress {
     /// The plain line for `done` items.
     fn line(&self, done: u64, note: &str) -> String {
         let elapsed = self.start.elapsed();
-        let percent = if self.total > 0 {
-            100 * done / self.total
-        } else {
-            100
-        };
+        let percent = (100 * done).checked_div(self.total).unwrap_or(100);
         let eta = if done > 0 && done < self.total {
             let per_item = elapsed.as_secs_f64() / done as f64;
             format!(", ETA {}", duration((self.total - done) as f64 * per_item))

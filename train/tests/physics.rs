@@ -142,6 +142,10 @@ fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // Not a terminal: progress as plain lines, the first and the last epoch at least.
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("fit: 1/3 epochs (at most) (33 %)"), "{said}");
+    assert!(said.contains("fit: 3/3 epochs (at most) (100 %)"), "{said}");
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(
         summary["test_lhs"]["overall"]["mse"]
