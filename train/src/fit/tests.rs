@@ -357,6 +357,7 @@ fn a_cpu_checkpoint_is_not_resumed_by_the_other_engine() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("written by a training on the CPU"), "{err}");
+    assert!(err.contains("MOORFARM_DEVICE=flex"), "{err}");
     // The same engine resumes it.
     let done = fit_from(
         &data,
@@ -369,5 +370,60 @@ fn a_cpu_checkpoint_is_not_resumed_by_the_other_engine() {
     )
     .unwrap();
     assert_eq!(done.history.len(), 2);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_checkpoint_of_burns_engine_resumes_on_the_cpu_with_it() {
+    use train_loop::{Engine, fit_from};
+    let data = tiny();
+    let config = TrainConfig {
+        batch_size: 2,
+        epochs: 3,
+        ..TrainConfig::default()
+    };
+    let dir = std::env::temp_dir().join(format!(
+        "moorfarm-burn-resume-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let uninterrupted = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::None,
+        Engine::Burn,
+        |_| true,
+    )
+    .unwrap();
+    // Written by burn's engine (as every CPU training before the native one), cancelled
+    // after its first epoch, then resumed where the CPU's engine is the default.
+    let _ = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Fresh(&dir),
+        Engine::Burn,
+        |_| false,
+    );
+    let resumed = fit_from(
+        &data,
+        &[0, 1, 2],
+        &[3],
+        &config,
+        Checkpoints::Resume(&dir),
+        Engine::Native,
+        |_| true,
+    )
+    .unwrap();
+    assert_eq!(resumed.history.len(), 3);
+    // burn's engine went on from burn's Adam state: the run ends as the uninterrupted
+    // one did (same engine, same steps).
+    for (a, b) in resumed.history.iter().zip(&uninterrupted.history) {
+        assert_eq!(a.train_loss, b.train_loss, "epoch {}", a.epoch);
+    }
     let _ = std::fs::remove_dir_all(dir);
 }

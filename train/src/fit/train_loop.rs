@@ -91,16 +91,10 @@ impl Stepper {
         device: &Device,
     ) -> Result<Self, FitError> {
         let model = crate::artifacts::load_weights(last, samples, device)?;
-        let written_native = Adam::saved_in(last);
-        if native != written_native {
-            let (by, here) = if written_native {
-                ("the CPU", "a GPU backend")
-            } else {
-                ("a GPU backend", "the CPU")
-            };
+        if !native && Adam::saved_in(last) {
             return Err(FitError::Invalid(format!(
-                "the checkpoint in {} was written by a training on {by}; its optimizer \
-                 state cannot resume on {here} (set {} as it was)",
+                "the checkpoint in {} was written by a training on the CPU (this crate's \
+                 engine); its optimizer state resumes only there (set {}=flex)",
                 last.display(),
                 crate::device::DEVICE_ENV
             )));
@@ -235,6 +229,20 @@ pub(super) fn fit_from(
     let inference = crate::device::inference()?;
     let normalisation = Normalisation::fit(data, train);
     let inputs: Vec<Vec<f32>> = normalisation.apply_all(data);
+    // A checkpoint holding burn's Adam state (written by a GPU training, or on the CPU
+    // before it had its own engine) resumes with burn's engine, which runs on the CPU
+    // too: an interrupted run is never lost to the engine change.
+    let burn_checkpoint = checkpoint_dir.filter(|_| resume).is_some_and(|dir| {
+        let last = checkpoint::last_dir(dir);
+        checkpoint::saved_state(dir).is_some()
+            && !Adam::saved_in(&last)
+            && last.join(checkpoint::OPTIMIZER_FILE).exists()
+    });
+    let engine = if burn_checkpoint {
+        Engine::Burn
+    } else {
+        engine
+    };
     let native = engine == Engine::Native;
     let epsilon = config.adam_epsilon;
     let mut stepper = Stepper::new(
