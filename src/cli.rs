@@ -180,27 +180,13 @@ mod tests {
     /// each example parses.
     #[test]
     fn every_command_has_examples_that_parse() {
-        for sub in Cli::command()
-            .get_subcommands()
-            .filter(|s| !s.is_hide_set())
-        {
-            let help = sub
-                .get_after_help()
-                .map(ToString::to_string)
-                .unwrap_or_default();
-            let examples = sim::help_examples::examples(&help, "coordinator");
-            assert!(
-                !examples.is_empty(),
-                "`coordinator {}` has no examples",
-                sub.get_name()
-            );
-            for example in examples {
-                let words = &example.args;
-                if let Err(e) = Cli::try_parse_from(words) {
-                    panic!("`{}` does not parse: {e}", words.join(" "));
-                }
-            }
-        }
+        let problems =
+            sim::help_examples::unparsed_examples(&Cli::command(), "coordinator", |example| {
+                Cli::try_parse_from(&example.args)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            });
+        assert!(problems.is_empty(), "{}", problems.join("\n"));
         let worker = <worker::args::Args as clap::CommandFactory>::command();
         let help = worker
             .get_after_help()

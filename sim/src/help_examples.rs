@@ -33,6 +33,34 @@ pub fn examples(help: &str, program: &str) -> Vec<Example> {
         .collect()
 }
 
+/// Every example of every visible subcommand of `command` (whose program is
+/// `program`), given to `parse`: the commands whose help has none, and the examples
+/// `parse` refuses with its reason. For each binary's test that its help examples
+/// parse.
+pub fn unparsed_examples(
+    command: &clap::Command,
+    program: &str,
+    parse: impl Fn(&Example) -> Result<(), String>,
+) -> Vec<String> {
+    let mut problems = Vec::new();
+    for sub in command.get_subcommands().filter(|s| !s.is_hide_set()) {
+        let help = sub
+            .get_after_help()
+            .map(ToString::to_string)
+            .unwrap_or_default();
+        let found = examples(&help, program);
+        if found.is_empty() {
+            problems.push(format!("`{program} {}` has no examples", sub.get_name()));
+        }
+        for example in found {
+            if let Err(e) = parse(&example) {
+                problems.push(format!("`{}` does not parse: {e}", example.args.join(" ")));
+            }
+        }
+    }
+    problems
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

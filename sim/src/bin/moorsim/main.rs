@@ -105,23 +105,12 @@ mod tests {
     /// Every subcommand's help ends with examples, and each example parses.
     #[test]
     fn every_subcommand_has_examples_that_parse() {
-        for sub in Cli::command().get_subcommands() {
-            let help = sub
-                .get_after_help()
-                .map(ToString::to_string)
-                .unwrap_or_default();
-            let examples = sim::help_examples::examples(&help, "moorsim");
-            assert!(
-                !examples.is_empty(),
-                "`moorsim {}` has no examples",
-                sub.get_name()
-            );
-            for example in examples {
-                let words = &example.args;
-                if let Err(e) = Cli::try_parse_from(words) {
-                    panic!("`{}` does not parse: {e}", words.join(" "));
-                }
-            }
-        }
+        let problems =
+            sim::help_examples::unparsed_examples(&Cli::command(), "moorsim", |example| {
+                Cli::try_parse_from(&example.args)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            });
+        assert!(problems.is_empty(), "{}", problems.join("\n"));
     }
 }
