@@ -10,7 +10,7 @@
 #
 # Needs chromium and chromedriver (Debian: `apt-get install chromium chromium-driver`,
 # as .ci/run installs them) and python3. The run (`coordinator run --preset quick
-# --cv-folds 0`, ≈ 2 minutes on 2 cores after the build) goes into a temporary folder
+# --cv-folds 0`, under a minute on 2 cores after the build and the database) goes into a temporary folder
 # and is removed afterwards.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
