@@ -265,6 +265,24 @@ pub enum Verdict {
     },
 }
 
+/// In words for a table or a log: `intact (p 0.93)`, `damaged: lines 1, 3 (p 0.48)`.
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Intact { probability } => write!(f, "intact (p {probability:.2})"),
+            Self::Damaged { lines, probability } => {
+                let names: Vec<String> = lines.iter().map(usize::to_string).collect();
+                let noun = if lines.len() == 1 { "line" } else { "lines" };
+                write!(
+                    f,
+                    "damaged: {noun} {} (p {probability:.2})",
+                    names.join(", ")
+                )
+            }
+        }
+    }
+}
+
 /// A platform's baseline: its load cells' constant offsets, estimated from its
 /// commissioning records (intact lines, read by the instruments it keeps) as each
 /// line's mean tension deficit below its intact catenary there. An identifier
@@ -422,6 +440,22 @@ mod tests {
         // u = −ln(1 − r): half the stiffness lost is ln 2.
         assert!((Target::LogStiffness.forward(50.0) - std::f64::consts::LN_2).abs() < 1e-12);
         PhysicsConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn a_verdict_reads_in_words() {
+        let intact = Verdict::Intact { probability: 0.934 };
+        assert_eq!(intact.to_string(), "intact (p 0.93)");
+        let one = Verdict::Damaged {
+            lines: vec![2],
+            probability: 0.5,
+        };
+        assert_eq!(one.to_string(), "damaged: line 2 (p 0.50)");
+        let two = Verdict::Damaged {
+            lines: vec![1, 3],
+            probability: 0.479,
+        };
+        assert_eq!(two.to_string(), "damaged: lines 1, 3 (p 0.48)");
     }
 
     #[test]

@@ -95,6 +95,12 @@ impl Progress {
         self.show(done, note);
     }
 
+    /// `n` more items done (a block of records scored at once).
+    pub fn add(&self, n: u64, note: &str) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        self.show(done, note);
+    }
+
     /// `done` items done in all (a resumed training starts past 0; concurrent folds
     /// add up their epochs); never moves back.
     pub fn set(&self, done: u64, note: &str) {
@@ -215,5 +221,12 @@ mod tests {
             }
         });
         assert_eq!(p.done(), 1_000);
+        // Blocks add up with single items; `set` never moves the count back.
+        let p = Progress::with_style("t", "records", 600, Style::Off);
+        p.add(256, "");
+        p.inc("");
+        p.add(256, "");
+        p.set(100, "");
+        assert_eq!(p.done(), 513);
     }
 }

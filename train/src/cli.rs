@@ -470,8 +470,16 @@ pub fn main() -> anyhow::Result<()> {
                 !identifier.needs_commissioning(),
                 "this identifier is referenced to commissioning: score it with `train physics --commissioning`"
             );
-            let (m, predictions) =
-                crate::physics::run::evaluate(&identifier, &data, &cases, &ids, None)?;
+            let progress = Progress::new("evaluate", "records", ids.len() as u64);
+            let (m, predictions) = crate::physics::run::evaluate_reporting(
+                &identifier,
+                &data,
+                &cases,
+                &ids,
+                None,
+                &|| progress.inc(""),
+            )?;
+            progress.finish();
             print_evaluation(json, &m, &predictions);
         }
         Command::Evaluate {
@@ -483,7 +491,12 @@ pub fn main() -> anyhow::Result<()> {
             let trained = load_trained(&model).context("model")?;
             let (data, cases) = read(&dataset)?;
             let ids = select(&cases, which)?;
-            let (m, predictions) = crate::run::evaluate(&trained, &data, &cases, &ids)?;
+            let progress = Progress::new("evaluate", "records", ids.len() as u64);
+            let (m, predictions) =
+                crate::run::evaluate_reporting(&trained, &data, &cases, &ids, &|n| {
+                    progress.add(n as u64, "")
+                })?;
+            progress.finish();
             print_evaluation(json, &m, &predictions);
         }
         Command::Monitor {
@@ -505,14 +518,21 @@ pub fn main() -> anyhow::Result<()> {
             let window =
                 window.unwrap_or_else(|| crate::physics::monitor::default_window_s(&identifier));
             let channels: Vec<&[f32]> = t.channels.iter().map(Vec::as_slice).collect();
-            let windows = crate::physics::monitor::monitor(
+            let samples = channels.iter().map(|c| c.len()).min().unwrap_or(0);
+            let progress = Progress::new(
+                "monitor",
+                "windows",
+                crate::physics::monitor::window_count(samples, t.dt_s, window, step) as u64,
+            );
+            let windows = crate::physics::monitor::monitor_reporting(
                 &identifier,
                 &channels,
                 baseline.as_ref(),
                 t.dt_s,
-                window,
-                step,
+                (window, step),
+                &|_| progress.inc(""),
             )?;
+            progress.finish();
             let report = crate::physics::monitor::report(windows, window, step);
             let (windows, onsets) = (&report.windows, &report.onset_s);
             if json {
@@ -533,7 +553,7 @@ pub fn main() -> anyhow::Result<()> {
                         cell(0),
                         cell(1),
                         cell(2),
-                        serde_json::to_string(&w.identification.verdict)?,
+                        w.identification.verdict,
                         w.identification.out_of_distribution
                     );
                 }
@@ -578,7 +598,7 @@ pub fn main() -> anyhow::Result<()> {
                         l.p_damaged
                     );
                 }
-                println!("verdict: {}", serde_json::to_string(&id.verdict)?);
+                println!("verdict: {}", id.verdict);
                 if id.out_of_distribution {
                     println!(
                         "out of distribution (score {:.2}): the record is unlike the training records",

@@ -11,7 +11,7 @@ use proto::CaseKind;
 use crate::artifacts::{RunConfig, save_config, save_trained, write_json};
 use crate::data::{Dataset, damage_groups, grouped_split};
 use crate::dataset_dir::DatasetCase;
-use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, Trained, fit, score};
+use crate::fit::{Checkpoints, EpochRecord, FitError, TrainConfig, Trained, fit};
 use crate::metrics::Metrics;
 
 pub use proto::training::{CasePrediction, RunMetrics};
@@ -155,6 +155,21 @@ pub fn evaluate(
     cases: &[DatasetCase],
     ids: &[usize],
 ) -> Result<(Metrics, Vec<CasePrediction>), FitError> {
+    evaluate_reporting(trained, data, cases, ids, &|_| {})
+}
+
+/// As [`evaluate`], calling `on_records` with the number of records of each block as
+/// it is scored (for a progress display).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_reporting(
+    trained: &Trained,
+    data: &Dataset,
+    cases: &[DatasetCase],
+    ids: &[usize],
+    on_records: &dyn Fn(usize),
+) -> Result<(Metrics, Vec<CasePrediction>), FitError> {
     if data.samples != trained.samples {
         return Err(FitError::Invalid(format!(
             "the dataset's records have {} samples per channel, the model was trained on {}",
@@ -162,7 +177,14 @@ pub fn evaluate(
         )));
     }
     let device = crate::device::inference()?;
-    let (metrics, predicted) = score(&trained.model, &trained.normalisation, data, ids, &device);
+    let (metrics, predicted) = crate::fit::score_reporting(
+        &trained.model,
+        &trained.normalisation,
+        data,
+        ids,
+        &device,
+        on_records,
+    );
     let predictions = ids
         .iter()
         .zip(&predicted)

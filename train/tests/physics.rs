@@ -167,6 +167,22 @@ fn the_cli_trains_from_a_dataset_folder_tests_on_lhs_and_predicts_a_trace() {
     let predictions: Vec<serde_json::Value> =
         serde_json::from_slice(&std::fs::read(run.join("predictions.json")).unwrap()).unwrap();
     assert_eq!(predictions.len(), 6);
+    // The trained network scored on the whole folder, with progress over its records.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["evaluate", "--cases", "all", "--model"])
+        .arg(&run)
+        .arg("--dataset")
+        .arg(dir.join("data"))
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    assert!(said.contains("evaluate: 33/33 records (100 %)"), "{said}");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("| overall |"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let trace = dir.join("data").join(&entries[30].0.trace);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
         .args(["predict", "--json", "--model"])

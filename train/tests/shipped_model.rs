@@ -153,3 +153,106 @@ fn the_commissioned_field_identifier_identifies_its_example_record_with_its_base
     // Without its platform's baseline it refuses the record.
     assert!(without.is_err());
 }
+
+#[test]
+fn train_monitor_follows_a_damaged_record_window_by_window_and_reports_progress() {
+    // The example record twice over (1,800 s; the junction at 900 s is no stationary
+    // record), 900 s windows 300 s apart: four windows, the first and the last the
+    // example itself.
+    let example = proto::trace_file::read(&model_dir().join("example.mftr")).unwrap();
+    let twice = proto::Trace {
+        dt_s: example.dt_s,
+        channels: example
+            .channels
+            .iter()
+            .map(|c| [&c[..c.len() - 1], &c[..]].concat())
+            .collect(),
+    };
+    let dir = std::env::temp_dir().join(format!("moorfarm-monitor-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("twice.bin");
+    std::fs::write(&path, twice.to_bytes()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["monitor", "--step", "300", "--model"])
+        .arg(model_dir())
+        .arg("--trace")
+        .arg(&path)
+        .env("MOORFARM_PROGRESS", "lines")
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    // Progress as plain lines: the first window and the last at least.
+    assert!(said.contains("monitor: 1/4 windows (25 %)"), "{said}");
+    assert!(said.contains("monitor: 4/4 windows (100 %)"), "{said}");
+    let table = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| window"))
+        .collect();
+    assert_eq!(rows.len(), 4, "{table}");
+    // The windows that hold the example whole call line 1 damaged, in words.
+    for row in [rows[0], rows[3]] {
+        let verdict = row.split('|').nth(5).unwrap().trim();
+        assert!(
+            verdict.starts_with("damaged: line 1 ") || verdict.starts_with("damaged: lines 1,"),
+            "{row}"
+        );
+    }
+    assert!(
+        table.contains("line 1: damaged from the window starting at 0 s"),
+        "{table}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn train_evaluate_scores_a_folder_with_the_shipped_identifier_and_reports_progress() {
+    // A dataset folder of the example record as it is and as the documented
+    // instruments read it (one damage state, two records).
+    use train::dataset_dir::{DatasetCase, write};
+    let example = proto::trace_file::read(&model_dir().join("example.mftr")).unwrap();
+    let measured =
+        proto::sensor::SensorModel::default().apply(&example, proto::training::DEFAULT_SENSOR_SEED);
+    let entries: Vec<(DatasetCase, proto::Trace)> = [example, measured]
+        .into_iter()
+        .enumerate()
+        .map(|(id, trace)| {
+            (
+                DatasetCase {
+                    id: id as i64,
+                    kind: proto::CaseKind::Lhs,
+                    index: id as u32,
+                    reductions: TRUTH_PERCENT.map(|p| p / 100.0),
+                    wave_seed: None,
+                    sea_state: None,
+                    trace: format!("traces/{id}.mftr"),
+                },
+                trace,
+            )
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("moorfarm-evaluate-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    write(&dir, &entries).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["evaluate", "--json", "--cases", "all", "--model"])
+        .arg(model_dir())
+        .arg("--dataset")
+        .arg(&dir)
+        .env("MOORFARM_PROGRESS", "lines")
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    assert!(said.contains("evaluate: 1/2 records (50 %)"), "{said}");
+    assert!(said.contains("evaluate: 2/2 records (100 %)"), "{said}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["cases"], 2);
+    // Both records: line 1 (51 % lost) found within the identifier's MAE of it.
+    for p in v["predictions"].as_array().unwrap() {
+        let line1 = p["predicted_percent"][0].as_f64().unwrap();
+        assert!((line1 - TRUTH_PERCENT[0]).abs() < 10.0, "{p}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

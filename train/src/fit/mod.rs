@@ -15,7 +15,7 @@ mod train_loop;
 
 pub use crate::trained::Trained;
 pub use checkpoint::{checkpoint_history, remove_checkpoint};
-pub use predict::{predict, predict_cases, score};
+pub use predict::{predict, predict_cases, score, score_reporting};
 pub use proto::training::{
     CPU_LEARNING_RATE, DEFAULT_PLATEAU_FACTOR, EpochRecord, MAX_BATCH_SIZE, MAX_EPOCHS,
     PAPER_BATCH_SIZE, PAPER_EPOCHS, PAPER_LEARNING_RATE, PYTORCH_ADAM_EPSILON, TrainConfig,

@@ -32,17 +32,43 @@ pub fn score(
     ids: &[usize],
     device: &Device,
 ) -> (crate::metrics::Metrics, Vec<[f32; OUTPUTS]>) {
-    let standardised: Vec<Vec<f32>> = ids
-        .iter()
-        .map(|&i| normalisation.apply(&data.examples[i].input, data.samples))
-        .collect();
-    let records: Vec<&[f32]> = standardised.iter().map(Vec::as_slice).collect();
-    let predicted = predict_records(model, &records, data.samples, SCORING_BATCH, device);
+    score_reporting(model, normalisation, data, ids, device, &|_| {})
+}
+
+/// As [`score`], calling `on_records` with the number of records of each block of
+/// [`SCORING_BLOCK`] as it is predicted (for a progress display). Only a block's
+/// records are standardised at a time, so a large dataset is not held twice.
+pub fn score_reporting(
+    model: &Cnn,
+    normalisation: &Normalisation,
+    data: &Dataset,
+    ids: &[usize],
+    device: &Device,
+    on_records: &dyn Fn(usize),
+) -> (crate::metrics::Metrics, Vec<[f32; OUTPUTS]>) {
+    let cpu = cpu_network(model, data.samples, device);
+    let mut predicted = Vec::with_capacity(ids.len());
+    for block in ids.chunks(SCORING_BLOCK) {
+        let standardised: Vec<Vec<f32>> = block
+            .iter()
+            .map(|&i| normalisation.apply(&data.examples[i].input, data.samples))
+            .collect();
+        let records: Vec<&[f32]> = standardised.iter().map(Vec::as_slice).collect();
+        predicted.extend(match &cpu {
+            Some(cpu) => cpu.forward(&records),
+            None => burn_forward(model, &records, data.samples, SCORING_BATCH, device),
+        });
+        on_records(block.len());
+    }
     (
         crate::metrics::metrics(&data.labels(ids), &predicted),
         predicted,
     )
 }
+
+/// Records standardised and predicted at a time by [`score_reporting`]: enough for
+/// every core and a GPU's batches, few enough to report progress every second or so.
+pub const SCORING_BLOCK: usize = 256;
 
 /// Records per batch where [`score`] uses burn's forward pass (a GPU); the CPU path
 /// streams one record at a time.
@@ -62,6 +88,17 @@ fn predict_records(
     if let Some(cpu) = cpu_network(model, samples, device) {
         return cpu.forward(records);
     }
+    burn_forward(model, records, samples, batch_size, device)
+}
+
+/// Predictions [%] through burn's forward pass, `batch_size` records at a time.
+fn burn_forward(
+    model: &Cnn,
+    records: &[&[f32]],
+    samples: usize,
+    batch_size: usize,
+    device: &Device,
+) -> Vec<[f32; OUTPUTS]> {
     let mut out = Vec::with_capacity(records.len());
     for chunk in records.chunks(batch_size.max(1)) {
         let x: Vec<f32> = chunk.concat();

@@ -1030,6 +1030,10 @@ pub(crate) mod synthetic {
         let window_s = SAMPLES as f64 * DT_S;
         let windows = monitor(&id, &views(&[long])[0], None, DT_S, window_s, 150.0).unwrap();
         assert_eq!(windows.len(), 25);
+        assert_eq!(
+            super::super::monitor::window_count(4 * SAMPLES, DT_S, window_s, 150.0),
+            25
+        );
         for w in &windows {
             let l1 = &w.identification.lines[0];
             if w.end_s <= step_s {

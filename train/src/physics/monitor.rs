@@ -67,6 +67,44 @@ pub fn monitor(
     window_s: f64,
     step_s: f64,
 ) -> Result<Vec<WindowIdentification>, MonitorError> {
+    monitor_reporting(
+        identifier,
+        channels,
+        baseline,
+        dt_s,
+        (window_s, step_s),
+        &|_| {},
+    )
+}
+
+/// The number of windows [`monitor`] identifies in a record of `samples` samples at
+/// `dt_s` (none when the record is shorter than one window).
+pub fn window_count(samples: usize, dt_s: f64, window_s: f64, step_s: f64) -> usize {
+    if !(window_s > 0.0 && step_s > 0.0 && dt_s > 0.0) {
+        return 0;
+    }
+    let window = (window_s / dt_s).round() as usize;
+    let step = ((step_s / dt_s).round() as usize).max(1);
+    match samples.checked_sub(window) {
+        Some(rest) if window > 0 => rest / step + 1,
+        _ => 0,
+    }
+}
+
+/// As [`monitor`] (`(window_s, step_s)` as a pair), calling `on_window` with each
+/// window's start [s] as it is identified (from the worker threads; for a progress
+/// display).
+///
+/// # Errors
+/// As [`monitor`].
+pub fn monitor_reporting(
+    identifier: &Identifier,
+    channels: &[&[f32]],
+    baseline: Option<&super::features::Baseline>,
+    dt_s: f64,
+    (window_s, step_s): (f64, f64),
+    on_window: &(dyn Fn(f64) + Sync),
+) -> Result<Vec<WindowIdentification>, MonitorError> {
     use rayon::prelude::*;
     if !(window_s > 0.0 && step_s > 0.0 && dt_s > 0.0) {
         return Err(MonitorError::Invalid(format!(
@@ -108,6 +146,7 @@ pub fn monitor(
                     identification,
                 })
                 .map_err(|source| MonitorError::Features { start_s, source })
+                .inspect(|_| on_window(start_s))
         })
         .collect()
 }
@@ -143,5 +182,23 @@ pub fn report(
         step_s,
         onset_s,
         windows,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::window_count;
+
+    #[test]
+    fn windows_are_counted_as_the_monitor_cuts_them() {
+        // An hour at 0.05 s (72,001 samples), 900 s windows 300 s apart: starts at
+        // 0, 300, …, 2,700 s — ten windows; the eleventh would end past the record.
+        assert_eq!(window_count(72_001, 0.05, 900.0, 300.0), 10);
+        // Exactly one window's length, and one sample short of it.
+        assert_eq!(window_count(18_000, 0.05, 900.0, 300.0), 1);
+        assert_eq!(window_count(17_999, 0.05, 900.0, 300.0), 0);
+        // Nonsense windows count none (monitor refuses them with a reason).
+        assert_eq!(window_count(72_001, 0.05, 0.0, 300.0), 0);
+        assert_eq!(window_count(72_001, 0.05, 900.0, -1.0), 0);
     }
 }

@@ -302,6 +302,22 @@ pub fn evaluate(
     ids: &[usize],
     platforms: Option<(&Platforms<'_>, Pool)>,
 ) -> Result<(Metrics, Vec<CasePrediction>), PhysicsError> {
+    evaluate_reporting(identifier, data, cases, ids, platforms, &|| {})
+}
+
+/// As [`evaluate`], calling `on_record` as each record is identified (from the worker
+/// threads; for a progress display).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_reporting(
+    identifier: &Identifier,
+    data: &Dataset,
+    cases: &[DatasetCase],
+    ids: &[usize],
+    platforms: Option<(&Platforms<'_>, Pool)>,
+    on_record: &(dyn Fn() + Sync),
+) -> Result<(Metrics, Vec<CasePrediction>), PhysicsError> {
     use rayon::prelude::*;
     let file = identifier.file();
     let records = SetRecords::of(
@@ -320,6 +336,7 @@ pub fn evaluate(
             let (identification, intervals) = identifier
                 .identify_at(&views[k], baseline, data.dt_s, &RELIABILITY_LEVELS)
                 .map_err(|source| PhysicsError::Features { index: i, source })?;
+            on_record();
             let predicted_percent = std::array::from_fn(|l| identification.lines[l].percent as f32);
             Ok((
                 CasePrediction {
