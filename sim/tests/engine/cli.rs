@@ -317,6 +317,78 @@ fn moorsim_case_writes_the_bits_of_the_library_simulation() {
 }
 
 #[test]
+fn case_reports_the_simulated_time_as_it_integrates() {
+    let dir = std::env::temp_dir().join(format!("moorsim-case-progress-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "case",
+                "--duration",
+                "150",
+                "--panel-size",
+                "8",
+                "--segments",
+                "10",
+            ])
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .arg("--out")
+            .arg(dir.join("trace.bin"))
+            .env("MOORFARM_PROGRESS", "lines"),
+    );
+    let said = String::from_utf8_lossy(&out.stderr);
+    // A line for the first minute simulated (the first report) and one at the end.
+    assert!(said.contains("case: 60/150 s simulated (40 %), "), "{said}");
+    assert!(
+        said.contains("case: 150/150 s simulated (100 %), "),
+        "{said}"
+    );
+    // The record is whole (its bits against the library's `simulate`: the
+    // `--waves-of-case` test above).
+    let trace = proto::trace_file::read(&dir.join("trace.bin")).unwrap();
+    assert_eq!(trace.len(), 3_001);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn rao_agrees_with_the_frequency_domain_and_reports_each_frequency() {
+    // As the library test `small_regular_waves_reproduce_the_frequency_domain_rao`:
+    // heave within 3 % of the frequency-domain RAO away from resonance, here from the
+    // command line on the coarse hull.
+    let dir = std::env::temp_dir().join(format!("moorsim-rao-{}", std::process::id()));
+    let out = super::run_ok(
+        super::moorsim_cmd()
+            .args([
+                "rao",
+                "--dof",
+                "heave",
+                "--omega",
+                "0.6,0.8",
+                "--panel-size",
+                "8",
+                "--json",
+            ])
+            .arg("--cache-dir")
+            .arg(dir.join("cache"))
+            .env("MOORFARM_PROGRESS", "lines"),
+    );
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("rao: 1/2 frequencies (50 %), "), "{said}");
+    assert!(said.contains("rao: 2/2 frequencies (100 %), "), "{said}");
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        let (td, fd) = (
+            r["time_domain"].as_f64().unwrap(),
+            r["frequency_domain"].as_f64().unwrap(),
+        );
+        assert!((td / fd - 1.0).abs() < 0.03, "{r}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn hydro_reports_its_frequencies_while_it_solves() {
     use std::io::BufRead as _;
     // Not a terminal (a pipe): plain lines on stderr, the first as soon as one

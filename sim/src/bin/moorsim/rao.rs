@@ -65,6 +65,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         (1.0, "m/m")
     };
     let mut rows = Vec::new();
+    let progress = sim::progress::Progress::new("rao", "frequencies", args.omega.len() as u64);
     for &omega in &args.omega {
         let waves = WaveComponents::regular(args.amplitude, omega, 0.0);
         let trace = simulate_waves(
@@ -88,7 +89,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             frequency_domain: fd,
             unit,
         });
+        progress.inc(&format!("ω {omega:.3} rad/s"));
     }
+    progress.finish();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {

@@ -188,6 +188,26 @@ pub fn simulate_from(
     simulate_waves(model, reductions, &forcing, run, initial_offset)
 }
 
+/// As [`simulate`], calling `on_steps(done, total)` with the output steps integrated
+/// every [`REPORT_EVERY_S`] of simulated time and at the end (for a progress display;
+/// the calls do not change the result).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_reporting(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    sea: &SeaInput,
+    run: &IntegrationParameters,
+    on_steps: &dyn Fn(usize, usize),
+) -> Result<Trace, SimError> {
+    let forcing = Forcing::irregular(sea, &model.hydro)?;
+    integrate(model, reductions, &forcing, run, &Vec6::zeros(), on_steps)
+}
+
+/// Simulated time between two calls of [`simulate_reporting`]'s `on_steps` [s].
+pub const REPORT_EVERY_S: f64 = 60.0;
+
 /// The loads on the platform over one output step `n`, apart from the state-dependent
 /// ones (restoring, radiation, drag) evaluated per RK4 stage.
 struct StepLoads<'a> {
@@ -240,6 +260,18 @@ pub fn simulate_waves(
     forcing: &Forcing,
     run: &IntegrationParameters,
     initial_offset: &Vec6,
+) -> Result<Trace, SimError> {
+    integrate(model, reductions, forcing, run, initial_offset, &|_, _| {})
+}
+
+/// [`simulate_waves`], calling `on_steps` as [`simulate_reporting`] describes.
+fn integrate(
+    model: &CaseModel,
+    reductions: &proto::Reductions,
+    forcing: &Forcing,
+    run: &IntegrationParameters,
+    initial_offset: &Vec6,
+    on_steps: &dyn Fn(usize, usize),
 ) -> Result<Trace, SimError> {
     run.validate()?;
     let dt_s = run.dt_s;
@@ -305,7 +337,11 @@ pub fn simulate_waves(
             std::array::from_fn::<f64, 3, _>(|l| after[l] / before[l]),
         )
     });
+    let report_every = ((REPORT_EVERY_S / dt_s).round() as usize).max(1);
     for n in 0..steps {
+        if n % report_every == 0 && n > 0 {
+            on_steps(n, steps);
+        }
         let t0 = n as f64 * dt_s;
         if let Some((_, ratios)) = damage.filter(|(at, _)| *at == n) {
             lines.weaken(&ratios);
@@ -344,5 +380,6 @@ pub fn simulate_waves(
         memory.push(&v);
         recorder::record(&mut trace, &x, &lines);
     }
+    on_steps(steps, steps);
     Ok(trace)
 }
