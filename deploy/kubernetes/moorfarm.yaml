@@ -28,6 +28,8 @@ spec:
       labels: { app: moorfarm-coordinator }
     spec:
       terminationGracePeriodSeconds: 30
+      # The image's numeric user; fsGroup makes the volumes writable by it.
+      securityContext: { runAsNonRoot: true, runAsUser: 10001, runAsGroup: 10001, fsGroup: 10001 }
       containers:
         - name: coordinator
           image: moorfarm:latest
@@ -71,6 +73,8 @@ spec:
       labels: { app: moorfarm-worker }
     spec:
       terminationGracePeriodSeconds: 20   # SIGTERM releases the leases in flight
+      # The image's numeric user; fsGroup makes the volumes writable by it.
+      securityContext: { runAsNonRoot: true, runAsUser: 10001, runAsGroup: 10001, fsGroup: 10001 }
       containers:
         - name: worker
           image: moorfarm:latest

@@ -12,6 +12,8 @@ spec:
   template:
     spec:
       restartPolicy: OnFailure
+      # The image's numeric user; fsGroup makes the volumes writable by it.
+      securityContext: { runAsNonRoot: true, runAsUser: 10001, runAsGroup: 10001, fsGroup: 10001 }
       containers:
         - name: worker
           image: moorfarm:latest

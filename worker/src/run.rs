@@ -1,7 +1,7 @@
 //! The worker loop: `jobs` slots, each leasing, simulating (blocking pool) with a
 //! heartbeat alongside, and uploading; graceful shutdown releases what is in flight.
 
-use std::collections::HashSet;
+use std::collections::HashMap;
 use std::future::Future;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -26,7 +26,8 @@ struct Shared {
     heartbeat_every: Duration,
     models: Models,
     pending_dir: PathBuf,
-    inflight: Mutex<HashSet<String>>,
+    /// Leases in flight: token → the case's label (`grid-0008`), for the release log.
+    inflight: Mutex<HashMap<String, String>>,
     shutdown: watch::Receiver<bool>,
     exit_when_idle: bool,
 }
@@ -66,7 +67,7 @@ pub async fn run(
         Err(ClientError::Cancelled) => return Ok(()),
         Err(e) => anyhow::bail!("registration failed: {e}"),
     };
-    tracing::info!(worker = %registered.worker_id, jobs, "registered");
+    tracing::info!(worker = %registered.worker_id, %name, jobs, "registered");
     retry_pending(&client, &pending_dir).await;
     let shared = Arc::new(Shared {
         client,
@@ -88,11 +89,11 @@ pub async fn run(
             tracing::info!("no work left: exiting");
         }
         _ = shutdown.changed() => {
-            let tokens: Vec<String> = shared.inflight.lock().await.drain().collect();
-            for token in tokens {
+            let leases: Vec<(String, String)> = shared.inflight.lock().await.drain().collect();
+            for (token, case) in leases {
                 match shared.client.release(&token).await {
-                    Ok(()) => tracing::info!(%token, "lease released"),
-                    Err(e) => tracing::warn!(%token, error = %e, "release failed; the lease will expire"),
+                    Ok(()) => tracing::info!(%case, %token, "lease released"),
+                    Err(e) => tracing::warn!(%case, %token, error = %e, "release failed; the lease will expire"),
                 }
             }
         }
@@ -149,7 +150,11 @@ async fn slot(shared: Arc<Shared>) {
 async fn run_case(shared: &Shared, grant: LeaseGrant) {
     let token = grant.token.clone();
     let label = grant.case.label();
-    shared.inflight.lock().await.insert(token.clone());
+    shared
+        .inflight
+        .lock()
+        .await
+        .insert(token.clone(), label.clone());
     let lost = Arc::new(AtomicBool::new(false));
     let heartbeat = {
         let client = shared.client.clone();
