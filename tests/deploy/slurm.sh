@@ -160,7 +160,9 @@ echo "coordinator: $url, campaign $campaign of $CASES cases"
 progress() { curl -sf -H "Authorization: Bearer $MOORFARM_WORKER_TOKEN" "$url/v1/campaigns/$campaign"; }
 
 # --- the job array: the committed script, resources sized for this machine.
-job=$(cd "$work/jobs" && WORKER=$worker MOORFARM_JOIN=$url sbatch --parsable \
+# The script keeps each task's cache under $TMPDIR: here, inside the test's folder.
+mkdir -p "$work/tmp"
+job=$(cd "$work/jobs" && TMPDIR=$work/tmp WORKER=$worker MOORFARM_JOIN=$url sbatch --parsable \
     --array=0-1 --cpus-per-task=1 --mem-per-cpu=1G --time=00:15:00 \
     --output="$work/jobs/worker-%A_%a.log" "$repo/deploy/slurm/moorfarm-workers.sbatch")
 echo "sbatch: job array $job"
