@@ -132,8 +132,11 @@ fn case_writes_a_nine_channel_trace_and_decay_reports_a_period() {
             .arg("--cache-dir")
             .arg(&cache)
             .arg("--out")
-            .arg(dir.join("decay.csv")),
+            .arg(dir.join("decay.csv"))
+            .env("MOORFARM_PROGRESS", "lines"),
     );
+    let said = String::from_utf8_lossy(&decay.stderr);
+    assert!(said.contains("decay: 80/80 s simulated (100 %)"), "{said}");
     let v: serde_json::Value = serde_json::from_slice(&decay.stdout).unwrap();
     let period = v["period_s"].as_f64().unwrap();
     assert!((15.0..20.0).contains(&period), "heave period {period}");

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use sim::platform::simulate::{IntegrationParameters, SeaInput, simulate_reporting};
+use sim::platform::simulate::{IntegrationParameters, SeaInput};
 use sim::platform::trace::Trace;
 
 use crate::common::ModelArgs;
@@ -185,22 +185,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let hydro_s = start.elapsed().as_secs_f64();
     let sea = SeaInput::from_state(&sea_state);
     let start = Instant::now();
-    let progress =
-        sim::progress::Progress::new("case", "s simulated", args.duration.round() as u64);
-    let trace = simulate_reporting(
+    let trace = super::common::simulate_with_progress(
+        "case",
         &model,
         &reductions,
         &sea,
         &IntegrationParameters::from(&settings),
-        &|done, total| {
-            progress.set(
-                (args.duration * done as f64 / total.max(1) as f64).round() as u64,
-                "",
-            )
-        },
+        &sim::math::Vec6::zeros(),
     )
     .context("simulation failed")?;
-    progress.finish();
     let sim_s = start.elapsed().as_secs_f64();
     let format = args
         .format

@@ -128,3 +128,32 @@ fn database_progress(frequencies: usize) -> sim::progress::Progress {
         frequencies as u64,
     )
 }
+
+/// One simulation with its progress shown as seconds simulated (`label`: the command,
+/// `case` or `decay`).
+pub fn simulate_with_progress(
+    label: &str,
+    model: &sim::platform::simulate::CaseModel,
+    reductions: &Reductions,
+    sea: &sim::platform::simulate::SeaInput,
+    run: &sim::platform::simulate::IntegrationParameters,
+    initial_offset: &sim::math::Vec6,
+) -> Result<proto::Trace, sim::platform::simulate::SimError> {
+    let progress =
+        sim::progress::Progress::new(label, "s simulated", run.duration_s.round() as u64);
+    let trace = sim::platform::simulate::simulate_reporting(
+        model,
+        reductions,
+        sea,
+        run,
+        initial_offset,
+        &|done, total| {
+            progress.set(
+                (run.duration_s * done as f64 / total.max(1) as f64).round() as u64,
+                "",
+            );
+        },
+    );
+    progress.finish();
+    trace
+}

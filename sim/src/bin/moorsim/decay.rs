@@ -6,9 +6,7 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 use sim::math::Vec6;
 use sim::motion::Dof;
-use sim::platform::simulate::{
-    IntegrationParameters, SeaInput, decay_period_and_damping, simulate_from,
-};
+use sim::platform::simulate::{IntegrationParameters, SeaInput, decay_period_and_damping};
 
 /// Arguments of `moorsim decay`.
 #[derive(Debug, clap::Args)]
@@ -69,7 +67,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         seed: 0,
         ..SeaInput::default()
     };
-    let trace = simulate_from(
+    let trace = super::common::simulate_with_progress(
+        "decay",
         &model,
         &reductions,
         &calm,

@@ -188,9 +188,9 @@ pub fn simulate_from(
     simulate_waves(model, reductions, &forcing, run, initial_offset)
 }
 
-/// As [`simulate`], calling `on_steps(done, total)` with the output steps integrated
-/// every [`REPORT_EVERY_S`] of simulated time and at the end (for a progress display;
-/// the calls do not change the result).
+/// As [`simulate_from`], calling `on_steps(done, total)` with the output steps
+/// integrated every [`REPORT_EVERY_S`] of simulated time and at the end (for a progress
+/// display; the calls do not change the result).
 ///
 /// # Errors
 /// As [`simulate`].
@@ -199,10 +199,11 @@ pub fn simulate_reporting(
     reductions: &proto::Reductions,
     sea: &SeaInput,
     run: &IntegrationParameters,
+    initial_offset: &Vec6,
     on_steps: &dyn Fn(usize, usize),
 ) -> Result<Trace, SimError> {
     let forcing = Forcing::irregular(sea, &model.hydro)?;
-    integrate(model, reductions, &forcing, run, &Vec6::zeros(), on_steps)
+    integrate(model, reductions, &forcing, run, initial_offset, on_steps)
 }
 
 /// Simulated time between two calls of [`simulate_reporting`]'s `on_steps` [s].
