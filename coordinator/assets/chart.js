@@ -102,6 +102,32 @@ function mfLiveCampaign(id) {
   setInterval(tick, 2000);
 }
 
+// Cancel or delete the campaign from its page, with the admin token typed into the form.
+function mfCampaignAdmin() {
+  const form = document.getElementById("campaign-admin");
+  if (!form) return;
+  const id = form.dataset.campaign;
+  const out = document.getElementById("campaign-admin-result");
+  const send = async (method, path, confirmText) => {
+    const token = document.getElementById("admin-token").value.trim();
+    if (!token) { out.textContent = "type the admin token first"; return; }
+    if (!window.confirm(confirmText)) return;
+    const r = await fetch(path, { method, headers: { Authorization: "Bearer " + token } });
+    if (r.ok) {
+      out.textContent = method === "DELETE" ? "deleted" : "cancelled: " + (await r.json()).cases_ended + " cases ended";
+      if (method === "DELETE") window.location.href = "/";
+    } else {
+      const e = await r.json().catch(() => ({ reason: r.status }));
+      out.textContent = "refused: " + e.reason;
+    }
+  };
+  document.getElementById("campaign-cancel").addEventListener("click", () =>
+    send("POST", "/v1/campaigns/" + id + "/cancel", "Cancel campaign " + id + "? Its queued and running cases end."));
+  document.getElementById("campaign-delete").addEventListener("click", () =>
+    send("DELETE", "/v1/campaigns/" + id, "Delete campaign " + id + " with its traces and training runs?"));
+}
+document.addEventListener("DOMContentLoaded", mfCampaignAdmin);
+
 // The 9 channels of a case, one canvas each.
 async function mfTrace(id) {
   const t = await mfJson("/v1/cases/" + id + "/trace?format=json");
@@ -122,12 +148,20 @@ async function mfTrace(id) {
 
 // Live training curves, metrics and the predicted-vs-actual plot of a run.
 function mfTraining(id) {
+  // The history arrives a page at a time, each poll asking only for the epochs after
+  // the last one it has.
+  const h = [];
   const draw = async () => {
     const r = await mfJson("/v1/training-runs/" + id);
     document.getElementById("run-status").textContent =
       r.status + (r.status === "running" && r.phase ? " — " + r.phase : "");
     document.getElementById("run-epoch").textContent = r.epoch;
-    const h = r.history || [];
+    for (;;) {
+      const last = h.length ? h[h.length - 1].epoch : 0;
+      const page = await mfJson("/v1/training-runs/" + id + "/history?after_epoch=" + last);
+      h.push(...page);
+      if (page.length < 10000) break;
+    }
     const log = (v) => (v > 0 ? Math.log10(v) : NaN);
     mfPlot(document.getElementById("history"), [
       { name: "training", points: h.map((e) => [e.epoch, log(e.train_loss)]), style: "line" },

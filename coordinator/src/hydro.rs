@@ -7,6 +7,7 @@
 
 use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use proto::api::{CampaignSpec, FieldError, HydroPayload};
 use sim::model::{BuildModel, HullSpec, ModelFile, ModelSpec};
@@ -178,6 +179,93 @@ pub fn confine_files(mut model: ModelSpec, root: Option<&Path>) -> Result<ModelS
     Ok(model)
 }
 
+/// Budget of one campaign's hydrodynamic solve, in estimated seconds on one core
+/// ([`solve_seconds`]): the built-in OC4 at 2 m panels, 40 frequencies and 25
+/// headings is ≈ 25 s; the budget admits a 12,000-panel mesh at 80 frequencies. A
+/// solve holds the one hydrodynamic permit of the server, so a spec past it would hold
+/// every other campaign's solve back for hours.
+pub const HYDRO_BUDGET_S: f64 = 3_600.0;
+
+/// Seconds per panel² of one frequency on one core: the assembly of S and D with the
+/// tabulated wave term (fitted, with [`LU_S_PER_PANEL3`], to the BEM benchmark's
+/// 91 ms at 1,024 and 2.51 s at 4,096 panels, BENCHMARKS.md "BEM").
+const ASSEMBLY_S_PER_PANEL2: f64 = 6.6e-8;
+/// Seconds per panel³ of one frequency on one core: the LU.
+const LU_S_PER_PANEL3: f64 = 2.05e-11;
+/// Seconds per panel² of one more heading's diffraction right-hand side (two
+/// triangular solves of the factorisation the headings share).
+const HEADING_S_PER_PANEL2: f64 = 2.0e-9;
+
+/// The estimated single-core time of a solve of `panels` panels at `frequencies`
+/// frequencies and `headings` wave headings [s] (the symmetry group the solver finds
+/// only makes it faster).
+#[must_use]
+pub fn solve_seconds(panels: usize, frequencies: usize, headings: usize) -> f64 {
+    let n = panels as f64;
+    frequencies as f64
+        * (ASSEMBLY_S_PER_PANEL2 * n * n
+            + LU_S_PER_PANEL3 * n * n * n
+            + HEADING_S_PER_PANEL2 * n * n * headings as f64)
+}
+
+/// The panels a resolved model's solve would have (hull and lid; none for WAMIT
+/// files, which are read, not solved).
+///
+/// # Errors
+/// A mesh file that does not read.
+pub fn panel_count(resolved: &ModelSpec) -> Result<usize, String> {
+    match &resolved.hull {
+        HullSpec::Oc4 { panel_size_m } => Ok(sim::bem::oc4::oc4_hull(*panel_size_m).panels.len()
+            + sim::bem::oc4::oc4_lid(*panel_size_m).panels.len()),
+        HullSpec::Gdf { mesh, lid } => {
+            let read = |p: &Path| {
+                sim::bem::gdf::read_gdf(p)
+                    .map(|m| m.panels.len())
+                    .map_err(|e| e.to_string())
+            };
+            Ok(read(mesh)? + lid.as_deref().map(read).transpose()?.unwrap_or(0))
+        }
+        HullSpec::Wamit { .. } => Ok(0),
+    }
+}
+
+/// Checks a resolved model's solve against the panel cap and [`HYDRO_BUDGET_S`]
+/// before the campaign is stored (where the count is known, rather than at the
+/// solve).
+///
+/// # Errors
+/// A [`FieldError`] naming `model.hull` (too many panels, an unreadable mesh) or
+/// `model.omega_count` (over the budget).
+pub fn check_solve(resolved: &ModelSpec, headings: usize) -> Result<(), FieldError> {
+    let panels = panel_count(resolved).map_err(|e| FieldError {
+        field: "model.hull".into(),
+        reason: format!("the mesh does not read: {e}"),
+    })?;
+    if panels == 0 {
+        return Ok(());
+    }
+    let max = sim::bem::solver::MAX_PANELS;
+    if panels > max {
+        return Err(FieldError {
+            field: "model.hull".into(),
+            reason: format!(
+                "{panels} panels (hull and lid); the solver takes at most {max}: a coarser panel size or mesh"
+            ),
+        });
+    }
+    let seconds = solve_seconds(panels, resolved.omega_count, headings);
+    if seconds > HYDRO_BUDGET_S {
+        return Err(FieldError {
+            field: "model.omega_count".into(),
+            reason: format!(
+                "{panels} panels × {} frequencies × {headings} headings is an estimated {seconds:.0} s solve on one core; the budget is {HYDRO_BUDGET_S} s (fewer frequencies or headings, or coarser panels)",
+                resolved.omega_count
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// `reason` with the model folder's path taken out, so that a solve's error shown to
 /// clients names files as the campaign did, not where the server keeps them.
 pub fn scrub_paths(reason: &str, root: Option<&Path>) -> String {
@@ -228,6 +316,36 @@ pub fn hydro_hash(model: &ModelSpec, headings_deg: &[f64], files: Option<u64>) -
     format!("{:016x}", sim::bem::database::fnv1a(&bytes))
 }
 
+/// The solves under way or waiting, each with the flag that stops it: a cancelled
+/// campaign's solve ends before its next frequency and gives its permit back.
+#[derive(Debug, Default)]
+pub struct Solves(std::sync::Mutex<std::collections::HashMap<i64, Arc<AtomicBool>>>);
+
+impl Solves {
+    /// The stop flag of campaign `id`'s solve (made on first use).
+    fn flag(&self, id: i64) -> Arc<AtomicBool> {
+        self.0
+            .lock()
+            .map(|mut m| m.entry(id).or_default().clone())
+            .unwrap_or_default()
+    }
+
+    /// Stops campaign `id`'s solve, if one is under way or waiting.
+    pub fn cancel(&self, id: i64) {
+        if let Ok(m) = self.0.lock() {
+            if let Some(flag) = m.get(&id) {
+                flag.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn done(&self, id: i64) {
+        if let Ok(mut m) = self.0.lock() {
+            m.remove(&id);
+        }
+    }
+}
+
 /// Solves (or finds) the database of campaign `id` and marks it ready or failed.
 /// One solve at a time (`permits`), each on the blocking pool, which the BEM
 /// parallelises over frequencies itself.
@@ -238,10 +356,15 @@ pub async fn ensure(
     permits: Arc<Semaphore>,
     notify: Arc<Notify>,
     model_dir: Option<PathBuf>,
+    solves: Arc<Solves>,
 ) {
-    if let Err(e) = ensure_inner(&store, id, &permits, model_dir.as_deref()).await {
+    let stop = solves.flag(id);
+    let outcome = ensure_inner(&store, id, &permits, model_dir.as_deref(), &stop).await;
+    solves.done(id);
+    if let Err(e) = outcome {
         tracing::error!(campaign = id, error = %e, "hydrodynamic database failed");
         let reason = scrub_paths(&e.to_string(), model_dir.as_deref());
+        let reason = crate::redact::server_paths(&reason, &[store.data_dir()]);
         if let Err(e2) = store.hydro_failed(id, &reason).await {
             tracing::error!(campaign = id, error = %e2, "could not record the failure");
         }
@@ -263,12 +386,16 @@ async fn ensure_inner(
     id: i64,
     permits: &Semaphore,
     model_dir: Option<&Path>,
+    stop: &Arc<AtomicBool>,
 ) -> Result<(), HydroError> {
     let Some(meta) = store.campaign_meta(id).await? else {
         return Ok(());
     };
     let hash = meta.hydro_hash.clone();
     let _permit = permits.acquire().await;
+    if stop.load(Ordering::Relaxed) {
+        return Err(HydroError::Model("campaign cancelled".into()));
+    }
     if let Some(existing) = store.hydro_payload(&hash).await? {
         store.hydro_ready(&hash, &existing).await?;
         return Ok(());
@@ -286,9 +413,12 @@ async fn ensure_inner(
     let started = std::time::Instant::now();
     tracing::info!(campaign = id, hash = %hash, "solving the hydrodynamic database");
     let hash_for_payload = hash.clone();
+    let stop_solve = stop.clone();
     let payload = tokio::task::spawn_blocking(move || -> Result<String, String> {
         let (db, volume) = model
-            .database_for(&headings, Some(&cache))
+            .database_for_reporting(&headings, Some(&cache), &|| {
+                !stop_solve.load(Ordering::Relaxed)
+            })
             .map_err(|e| e.to_string())?;
         let payload = HydroPayload {
             hash: hash_for_payload,

@@ -42,6 +42,7 @@
 //! - [`hydro`]: the per-campaign hydrodynamic database (solved off the async runtime).
 //! - [`api`]: the axum router: auth, errors, endpoints, metrics, OpenAPI.
 //! - [`metrics`]: counters and latency histograms in Prometheus text format.
+//! - [`redact`]: server paths taken out of the errors clients read.
 //! - [`trace_file`]: reading a stored trace, packed or plain.
 //! - [`training`]: CNN training runs off the request path, and served models.
 //! - [`report`]: a training run's report (Markdown and self-contained HTML), also
@@ -58,6 +59,7 @@ pub(crate) mod dashboard;
 pub(crate) mod hydro;
 pub(crate) mod listener;
 pub(crate) mod metrics;
+pub(crate) mod redact;
 pub mod report;
 pub mod server;
 pub mod store;

@@ -131,7 +131,11 @@ pub async fn serve(
         metrics: Arc::new(Metrics::default()),
         work_available: Arc::new(Notify::new()),
         hydro_permits: Arc::new(Semaphore::new(1)),
+        hydro_solves: Arc::default(),
         upload_permits: Arc::new(Semaphore::new(
+            std::thread::available_parallelism().map_or(1, usize::from),
+        )),
+        compute_permits: Arc::new(Semaphore::new(
             std::thread::available_parallelism().map_or(1, usize::from),
         )),
         body_reads: Arc::new(Semaphore::new(crate::api::body::BODY_READ_SLOTS)),
@@ -149,6 +153,7 @@ pub async fn serve(
             state.hydro_permits.clone(),
             state.work_available.clone(),
             config.model_dir.clone(),
+            state.hydro_solves.clone(),
         ));
     }
     for id in store.requeue_interrupted_runs().await? {

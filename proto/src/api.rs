@@ -429,6 +429,9 @@ pub struct CampaignInfo {
     pub throughput_cases_per_s: f64,
     /// Estimated seconds to completion at that throughput.
     pub eta_s: Option<f64>,
+    /// When it was cancelled [Unix ms] (absent while it runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cancelled_ms: Option<i64>,
 }
 
 impl CampaignInfo {
@@ -440,6 +443,15 @@ impl CampaignInfo {
             _ => self.hydro.to_string(),
         }
     }
+}
+
+/// `POST /v1/campaigns/{id}/cancel` answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct CampaignCancelled {
+    /// The campaign.
+    pub id: i64,
+    /// Queued and leased cases it ended (0 when it was finished or cancelled before).
+    pub cases_ended: u64,
 }
 
 /// One case as the API shows it.

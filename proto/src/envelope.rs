@@ -21,7 +21,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::sea_state::splitmix64;
+use crate::sea_state::{MAX_CURRENT_M_S, MAX_HS_M, MAX_TP_S, MIN_TP_S, splitmix64};
 use crate::{CaseKind, ProtoError, SeaState};
 
 /// Standard gravity [m/s²] of the steepness limit (DNV-RP-C205 uses g = 9.81).
@@ -45,6 +45,9 @@ pub const MIN_FEASIBLE_FRACTION: f64 = 0.01;
 pub const HEADING_STEP_DEG: f64 = 2.5;
 /// Largest heading span of an envelope [deg]: the database covers it in one interval.
 pub const MAX_HEADING_SPAN_DEG: f64 = 360.0;
+/// Most bins along either axis of a scatter diagram (site diagrams have 10–30; each
+/// bin's steepness check costs a 64 × 64 grid).
+pub const MAX_SCATTER_BINS: usize = 100;
 /// Scatter-diagram probabilities must sum to 1 within this [-].
 pub const PROBABILITY_TOLERANCE: f64 = 1e-6;
 /// Salt that separates the sea-state draws from the wave-phase seeds of a case.
@@ -229,17 +232,18 @@ fn feasible_fraction(hs: (f64, f64), tp: (f64, f64)) -> f64 {
 
 impl ScatterDiagram {
     fn validate(&self, field: &str, limit_steepness: bool) -> Result<(), ProtoError> {
-        let increasing = |edges: &[f64], name: &str, lo: f64| {
-            if edges.len() < 2 {
+        let increasing = |edges: &[f64], name: &str, lo: f64, hi: f64| {
+            if !(2..=MAX_SCATTER_BINS + 1).contains(&edges.len()) {
                 return Err(invalid(
                     &format!("{field}.{name}"),
-                    "needs at least two edges",
+                    &format!("needs 2 to {} edges", MAX_SCATTER_BINS + 1),
                 ));
             }
-            if edges.iter().any(|e| !e.is_finite()) || edges[0] < lo {
+            if edges.iter().any(|e| !e.is_finite()) || edges[0] < lo || edges[edges.len() - 1] > hi
+            {
                 return Err(invalid(
                     &format!("{field}.{name}"),
-                    &format!("must be finite and ≥ {lo}"),
+                    &format!("must be finite and lie in [{lo}, {hi}]"),
                 ));
             }
             if edges.windows(2).any(|w| w[1] <= w[0]) {
@@ -250,8 +254,8 @@ impl ScatterDiagram {
             }
             Ok(())
         };
-        increasing(&self.hs_edges_m, "hs_edges_m", 0.0)?;
-        increasing(&self.tp_edges_s, "tp_edges_s", f64::MIN_POSITIVE)?;
+        increasing(&self.hs_edges_m, "hs_edges_m", 0.0, MAX_HS_M)?;
+        increasing(&self.tp_edges_s, "tp_edges_s", MIN_TP_S, MAX_TP_S)?;
         let (rows, cols) = (self.hs_edges_m.len() - 1, self.tp_edges_s.len() - 1);
         if self.probabilities.len() != rows {
             return Err(invalid(
@@ -339,8 +343,8 @@ impl SeaEnvelope {
     pub fn validate(&self, field: &str) -> Result<(), ProtoError> {
         match &self.hs_tp {
             HsTp::Ranges { hs_m, tp_s } => {
-                hs_m.validate(&format!("{field}.hs_tp.hs_m"), 0.0, f64::MAX)?;
-                tp_s.validate(&format!("{field}.hs_tp.tp_s"), f64::MIN_POSITIVE, f64::MAX)?;
+                hs_m.validate(&format!("{field}.hs_tp.hs_m"), 0.0, MAX_HS_M)?;
+                tp_s.validate(&format!("{field}.hs_tp.tp_s"), MIN_TP_S, MAX_TP_S)?;
                 if self.limit_steepness
                     && feasible_fraction(hs_m.bounds(), tp_s.bounds()) < MIN_FEASIBLE_FRACTION
                 {
@@ -368,7 +372,7 @@ impl SeaEnvelope {
             ));
         }
         self.current_m_s
-            .validate(&format!("{field}.current_m_s"), 0.0, f64::MAX)?;
+            .validate(&format!("{field}.current_m_s"), 0.0, MAX_CURRENT_M_S)?;
         self.current_heading_deg.validate(
             &format!("{field}.current_heading_deg"),
             -360.0,

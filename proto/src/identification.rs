@@ -358,6 +358,15 @@ pub struct MonitoredRecord {
 pub const MAX_GP_ITERATIONS: usize = 10_000;
 /// Most points a GP's likelihood may be climbed on (each iteration is O(n³)).
 pub const MAX_FIT_POINTS: usize = 3_000;
+/// Longest start of a record the features may skip [s]: the longest record.
+pub const MAX_SKIP_S: f64 = crate::settings::MAX_DURATION_S;
+/// Highest edge of a feature band [Hz]: a floating platform's motions and its lines'
+/// tensions hold nothing above a few hertz (the Nyquist frequency of the default
+/// 0.05 s record is 10 Hz).
+pub const MAX_BAND_HZ: f64 = 10.0;
+/// Largest step of the Gaussian processes' hyper-parameter ascent (Adam on log
+/// parameters: a step of 1 is a factor e per iteration).
+pub const MAX_GP_LEARNING_RATE: f64 = 1.0;
 /// Fewest samples per Welch segment.
 pub const MIN_SEGMENT: usize = 16;
 /// Most samples per Welch segment.
@@ -377,8 +386,11 @@ impl PhysicsConfig {
             reason,
         };
         let f = &self.features;
-        if !(f.skip_s.is_finite() && f.skip_s >= 0.0) {
-            return Err(invalid("features.skip_s", "must be ≥ 0".into()));
+        if !(f.skip_s.is_finite() && (0.0..=MAX_SKIP_S).contains(&f.skip_s)) {
+            return Err(invalid(
+                "features.skip_s",
+                format!("must be in [0, {MAX_SKIP_S}] s (the longest record)"),
+            ));
         }
         if !(MIN_SEGMENT..=MAX_SEGMENT).contains(&f.segment) {
             return Err(invalid(
@@ -393,10 +405,10 @@ impl PhysicsConfig {
             ));
         }
         for (k, [lo, hi]) in f.bands_hz.iter().enumerate() {
-            if !(lo.is_finite() && hi.is_finite() && *lo >= 0.0 && lo < hi) {
+            if !(lo.is_finite() && hi.is_finite() && *lo >= 0.0 && lo < hi && *hi <= MAX_BAND_HZ) {
                 return Err(invalid(
                     &format!("features.bands_hz[{k}]"),
-                    "must be [low, high) with 0 ≤ low < high [Hz]".into(),
+                    format!("must be [low, high) with 0 ≤ low < high ≤ {MAX_BAND_HZ} [Hz]"),
                 ));
             }
         }
@@ -414,8 +426,14 @@ impl PhysicsConfig {
                 format!("must be in [1, {MAX_GP_ITERATIONS}]"),
             ));
         }
-        if !(g.learning_rate.is_finite() && g.learning_rate > 0.0) {
-            return Err(invalid("gp.learning_rate", "must be > 0".into()));
+        if !(g.learning_rate.is_finite()
+            && g.learning_rate > 0.0
+            && g.learning_rate <= MAX_GP_LEARNING_RATE)
+        {
+            return Err(invalid(
+                "gp.learning_rate",
+                format!("must be in (0, {MAX_GP_LEARNING_RATE}]"),
+            ));
         }
         if !(2..=MAX_FIT_POINTS).contains(&g.max_fit_points) {
             return Err(invalid(

@@ -20,6 +20,20 @@ pub const DEFAULT_GAMMA: f64 = 2.87;
 /// Default random-phase seed shared by every case of a campaign.
 pub const DEFAULT_WAVE_SEED: u64 = 20_140_601;
 
+/// Largest significant wave height a sea state may have [m]: above the 100-year Hs of
+/// the most exposed sites (≈ 18–20 m in the northern North Atlantic), so every storm a
+/// platform is designed for fits.
+pub const MAX_HS_M: f64 = 30.0;
+/// Shortest spectral peak period [s]: a wind sea steeper than DNV-RP-C205's limit at
+/// any Hs the platform's motions notice.
+pub const MIN_TP_S: f64 = 1.0;
+/// Longest spectral peak period [s]: long swell reaches 25–30 s.
+pub const MAX_TP_S: f64 = 40.0;
+/// Largest uniform current [m/s]: the strongest tidal streams (≈ 4 m/s) with margin.
+pub const MAX_CURRENT_M_S: f64 = 5.0;
+/// Largest magnitude of a wave or current heading [deg] (one turn either way).
+pub const MAX_HEADING_ABS_DEG: f64 = 360.0;
+
 /// Which wave realisation each case of a campaign sees.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
@@ -36,23 +50,25 @@ pub enum WaveSeeds {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SeaState {
-    /// Significant wave height [m], ≥ 0 (0 = calm water).
-    #[schema(minimum = 0.0)]
+    /// Significant wave height [m], in [0, 30] (0 = calm water).
+    #[schema(minimum = 0.0, maximum = 30.0)]
     pub hs_m: f64,
-    /// Spectral peak period [s], > 0.
-    #[schema(exclusive_minimum = 0.0)]
+    /// Spectral peak period [s], in [1, 40].
+    #[schema(minimum = 1.0, maximum = 40.0)]
     pub tp_s: f64,
     /// JONSWAP peak-enhancement factor γ [-], in [1, 10].
     #[schema(minimum = 1.0, maximum = 10.0)]
     pub gamma: f64,
-    /// Direction the waves travel towards [deg], 0 = +x (surge).
+    /// Direction the waves travel towards [deg], 0 = +x (surge), in [-360, 360].
+    #[schema(minimum = -360.0, maximum = 360.0)]
     pub heading_deg: f64,
-    /// Uniform current speed [m/s], ≥ 0, travelling towards `current_heading_deg`.
+    /// Uniform current speed [m/s], in [0, 5], travelling towards `current_heading_deg`.
     #[serde(default)]
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 5.0)]
     pub current_m_s: f64,
-    /// Direction the current flows towards [deg], 0 = +x.
+    /// Direction the current flows towards [deg], 0 = +x, in [-360, 360].
     #[serde(default)]
+    #[schema(minimum = -360.0, maximum = 360.0)]
     pub current_heading_deg: f64,
     /// Seed of the random wave phases.
     pub seed: u64,
@@ -145,21 +161,29 @@ impl SeaState {
         finite("heading_deg", self.heading_deg)?;
         finite("current_m_s", self.current_m_s)?;
         finite("current_heading_deg", self.current_heading_deg)?;
-        if self.hs_m < 0.0 {
-            return Err(out_of_range("hs_m", self.hs_m, "must be >= 0"));
+        if !(0.0..=MAX_HS_M).contains(&self.hs_m) {
+            return Err(out_of_range("hs_m", self.hs_m, "must be in [0, 30] m"));
         }
-        if self.tp_s <= 0.0 {
-            return Err(out_of_range("tp_s", self.tp_s, "must be > 0"));
+        if !(MIN_TP_S..=MAX_TP_S).contains(&self.tp_s) {
+            return Err(out_of_range("tp_s", self.tp_s, "must be in [1, 40] s"));
         }
         if !(1.0..=10.0).contains(&self.gamma) {
             return Err(out_of_range("gamma", self.gamma, "must be in [1, 10]"));
         }
-        if self.current_m_s < 0.0 {
+        if !(0.0..=MAX_CURRENT_M_S).contains(&self.current_m_s) {
             return Err(out_of_range(
                 "current_m_s",
                 self.current_m_s,
-                "must be >= 0",
+                "must be in [0, 5] m/s",
             ));
+        }
+        for (field, v) in [
+            ("heading_deg", self.heading_deg),
+            ("current_heading_deg", self.current_heading_deg),
+        ] {
+            if v.abs() > MAX_HEADING_ABS_DEG {
+                return Err(out_of_range(field, v, "must be in [-360, 360] deg"));
+            }
         }
         Ok(())
     }

@@ -47,6 +47,29 @@ pub const DEFAULT_DROPOUT_MEAN_S: f64 = 2.0;
 /// Seconds per hour.
 const S_PER_H: f64 = 3600.0;
 
+/// The largest value of each figure of a [`SensorModel`], in field order, with why:
+/// each is far past any instrument a platform carries, and small enough that
+/// applying the model costs what reading the record costs (the dropout rate and
+/// length bound the gaps per channel: at most one a second).
+pub const SENSOR_BOUNDS: [(&str, f64, &str); 12] = [
+    ("noise_fraction", 1.0, "noise as large as the signal"),
+    ("tension_bias_fraction", 0.5, "half the mean tension"),
+    ("position_bias_m", 100.0, "a GNSS without corrections"),
+    ("heave_bias_m", 10.0, "m"),
+    ("tilt_bias_deg", 10.0, "deg"),
+    ("yaw_bias_deg", 180.0, "deg"),
+    (
+        "tension_drift_fraction_per_h",
+        0.5,
+        "half the mean per hour",
+    ),
+    ("tension_step_n", 1.0e6, "a 1 MN quantisation step"),
+    ("position_step_m", 10.0, "m"),
+    ("angle_step_deg", 10.0, "deg"),
+    ("dropouts_per_h", S_PER_H, "one a second"),
+    ("dropout_mean_s", S_PER_H, "an hour"),
+];
+
 /// The channel groups of a trace: index ranges of the trace layout.
 const POSITION: [usize; 2] = [0, 1];
 const HEAVE: usize = 2;
@@ -167,7 +190,10 @@ fn mean_and_std(x: &[f32]) -> (f64, f64) {
 
 fn quantise(v: f64, step: f64) -> f64 {
     if step > 0.0 {
-        (v / step).round() * step
+        // A step far below the value (a subnormal one) would overflow the quotient:
+        // such a converter resolves the value exactly.
+        let q = (v / step).round() * step;
+        if q.is_finite() { q } else { v }
     } else {
         v
     }
@@ -199,41 +225,33 @@ impl SensorModel {
         *self == Self::perfect()
     }
 
-    /// Checks that every figure is finite and ≥ 0 (`field` prefixes the names).
+    /// Checks that every figure is finite and inside its bound ([`SENSOR_BOUNDS`];
+    /// `field` prefixes the names).
     ///
     /// # Errors
     /// [`ProtoError::Invalid`] naming the first field at fault.
     pub fn validate(&self, field: &str) -> Result<(), ProtoError> {
         let figures = [
-            ("noise_fraction", self.noise_fraction),
-            ("tension_bias_fraction", self.tension_bias_fraction),
-            ("position_bias_m", self.position_bias_m),
-            ("heave_bias_m", self.heave_bias_m),
-            ("tilt_bias_deg", self.tilt_bias_deg),
-            ("yaw_bias_deg", self.yaw_bias_deg),
-            (
-                "tension_drift_fraction_per_h",
-                self.tension_drift_fraction_per_h,
-            ),
-            ("tension_step_n", self.tension_step_n),
-            ("position_step_m", self.position_step_m),
-            ("angle_step_deg", self.angle_step_deg),
-            ("dropouts_per_h", self.dropouts_per_h),
-            ("dropout_mean_s", self.dropout_mean_s),
+            self.noise_fraction,
+            self.tension_bias_fraction,
+            self.position_bias_m,
+            self.heave_bias_m,
+            self.tilt_bias_deg,
+            self.yaw_bias_deg,
+            self.tension_drift_fraction_per_h,
+            self.tension_step_n,
+            self.position_step_m,
+            self.angle_step_deg,
+            self.dropouts_per_h,
+            self.dropout_mean_s,
         ];
-        for (name, v) in figures {
-            if !(v.is_finite() && v >= 0.0) {
+        for (v, (name, max, why)) in figures.into_iter().zip(SENSOR_BOUNDS) {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ProtoError::Invalid {
                     field: format!("{field}{name}"),
-                    reason: format!("= {v} must be finite and ≥ 0"),
+                    reason: format!("= {v} must be in [0, {max}] ({why})"),
                 });
             }
-        }
-        if self.noise_fraction > 1.0 {
-            return Err(ProtoError::Invalid {
-                field: format!("{field}noise_fraction"),
-                reason: "must be at most 1 (noise as large as the signal)".into(),
-            });
         }
         Ok(())
     }
@@ -336,8 +354,8 @@ impl SensorModel {
         let mut t = -(1.0 - rng.random::<f64>()).ln() / rate_per_s;
         while t < end_s {
             let length = -(1.0 - rng.random::<f64>()).ln() * self.dropout_mean_s;
-            let first = (t / dt_s) as usize;
-            let last = (((t + length) / dt_s) as usize).min(channel.len() - 1);
+            let first = ((t / dt_s) as usize).min(channel.len() - 1);
+            let last = (((t + length) / dt_s) as usize).clamp(first, channel.len() - 1);
             let held = channel[first.saturating_sub(1)];
             for v in &mut channel[first..=last] {
                 *v = held;

@@ -22,6 +22,11 @@ pub const PYTORCH_ADAM_EPSILON: f32 = 1e-8;
 
 /// Most epochs a run may ask for (the paper trains 600).
 pub const MAX_EPOCHS: usize = 100_000;
+/// Largest Adam learning rate a run may ask for: above it Adam's steps (of the
+/// order of the rate per weight) move the network's ReLUs past any data.
+pub const MAX_LEARNING_RATE: f64 = 1.0;
+/// Largest Adam ε: past it Adam is plain gradient descent with a vanishing step.
+pub const MAX_ADAM_EPSILON: f32 = 1.0;
 /// Largest batch a run may ask for (the paper's is 32; a batch of the paper's traces
 /// takes about 2.3 MB per case in the forward pass alone).
 pub const MAX_BATCH_SIZE: usize = 4_096;
@@ -30,8 +35,8 @@ pub const MAX_BATCH_SIZE: usize = 4_096;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainConfig {
-    /// Adam learning rate.
-    #[schema(exclusive_minimum = 0.0)]
+    /// Adam learning rate, in (0, 1].
+    #[schema(exclusive_minimum = 0.0, maximum = 1.0)]
     pub learning_rate: f64,
     /// Cases per batch.
     #[schema(minimum = 1, maximum = 4096)]
@@ -39,17 +44,19 @@ pub struct TrainConfig {
     /// Passes over the training cases.
     #[schema(minimum = 1, maximum = 100_000)]
     pub epochs: usize,
-    /// Adam ε.
-    #[schema(exclusive_minimum = 0.0)]
+    /// Adam ε, in (0, 1].
+    #[schema(exclusive_minimum = 0.0, maximum = 1.0)]
     pub adam_epsilon: f32,
     /// Seed of initialisation and shuffling.
     pub seed: u64,
     /// Stop when the validation loss has not improved for this many epochs
     /// (0: never; the paper trains all its epochs).
+    #[schema(maximum = 100_000)]
     pub early_stopping_patience: usize,
     /// Multiply the learning rate by [`TrainConfig::plateau_factor`] when the
     /// validation loss has not improved for this many epochs (0: constant rate, as the
     /// paper).
+    #[schema(maximum = 100_000)]
     pub plateau_patience: usize,
     /// Learning-rate factor on a plateau, in (0, 1).
     #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1.0)]
@@ -92,8 +99,14 @@ impl TrainConfig {
             field: field.to_owned(),
             reason,
         };
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return Err(invalid("learning_rate", "must be > 0".into()));
+        if !(self.learning_rate.is_finite()
+            && self.learning_rate > 0.0
+            && self.learning_rate <= MAX_LEARNING_RATE)
+        {
+            return Err(invalid(
+                "learning_rate",
+                format!("must be in (0, {MAX_LEARNING_RATE}]"),
+            ));
         }
         if !(1..=MAX_BATCH_SIZE).contains(&self.batch_size) {
             return Err(invalid(
@@ -107,8 +120,22 @@ impl TrainConfig {
         if !(self.plateau_factor > 0.0 && self.plateau_factor < 1.0) {
             return Err(invalid("plateau_factor", "must be in (0, 1)".into()));
         }
-        if !(self.adam_epsilon.is_finite() && self.adam_epsilon > 0.0) {
-            return Err(invalid("adam_epsilon", "must be > 0".into()));
+        if !(self.adam_epsilon.is_finite()
+            && self.adam_epsilon > 0.0
+            && self.adam_epsilon <= MAX_ADAM_EPSILON)
+        {
+            return Err(invalid(
+                "adam_epsilon",
+                format!("must be in (0, {MAX_ADAM_EPSILON}]"),
+            ));
+        }
+        for (field, patience) in [
+            ("early_stopping_patience", self.early_stopping_patience),
+            ("plateau_patience", self.plateau_patience),
+        ] {
+            if patience > MAX_EPOCHS {
+                return Err(invalid(field, format!("must be at most {MAX_EPOCHS}")));
+            }
         }
         Ok(())
     }
@@ -538,7 +565,7 @@ pub struct TrainingRequest {
     /// paper scale). The results do
     /// not depend on it.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1)]
+    #[schema(minimum = 1, maximum = 20)]
     pub concurrent_folds: Option<usize>,
     /// Epochs each cross-validation fold trains at most (default: the main fit's
     /// `config.epochs`; early stopping may end a fold sooner). A budget for the folds
@@ -612,6 +639,8 @@ fn default_records_per_platform() -> usize {
 
 /// Most named test sets of one training run.
 pub const MAX_TEST_CAMPAIGNS: usize = 16;
+/// Longest name of a test or monitoring set [characters].
+pub const MAX_SET_NAME_CHARS: usize = 100;
 
 /// A named test set: a campaign the model never trained on.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -668,6 +697,115 @@ impl Default for TrainingRequest {
 }
 
 impl TrainingRequest {
+    /// Checks every field that needs no other campaign to judge (the campaigns it
+    /// names are checked where they are known: the coordinator's store).
+    ///
+    /// # Errors
+    /// [`ProtoError::Invalid`] naming the first field at fault by its path in the
+    /// request.
+    pub fn validate(&self) -> Result<(), ProtoError> {
+        let invalid = |field: &str, reason: String| ProtoError::Invalid {
+            field: field.to_owned(),
+            reason,
+        };
+        self.config.validate().map_err(|e| match e {
+            ProtoError::Invalid { field, reason } => invalid(&format!("config.{field}"), reason),
+            other => invalid("config", other.to_string()),
+        })?;
+        if !valid_folds(self.cross_validation_folds) {
+            return Err(invalid(
+                "cross_validation_folds",
+                format!("must be 0 (none) or in [2, {MAX_CV_FOLDS}]"),
+            ));
+        }
+        if self
+            .concurrent_folds
+            .is_some_and(|k| !(1..=MAX_CV_FOLDS).contains(&k))
+        {
+            return Err(invalid(
+                "concurrent_folds",
+                format!("must be in [1, {MAX_CV_FOLDS}] (or absent: one per core)"),
+            ));
+        }
+        if self
+            .cross_validation_epochs
+            .is_some_and(|e| !(1..=MAX_EPOCHS).contains(&e))
+        {
+            return Err(invalid(
+                "cross_validation_epochs",
+                format!("must be in [1, {MAX_EPOCHS}] (or absent: the main fit's epochs)"),
+            ));
+        }
+        if let Some(sensor) = &self.sensor {
+            sensor.validate("sensor.")?;
+        }
+        if !(self.validation_fraction > 0.0 && self.validation_fraction < 1.0) {
+            return Err(invalid("validation_fraction", "must be in (0, 1)".into()));
+        }
+        for (list, sets) in [
+            ("test_campaigns", &self.test_campaigns),
+            ("monitoring", &self.monitoring),
+        ] {
+            if sets.len() > MAX_TEST_CAMPAIGNS {
+                return Err(invalid(
+                    list,
+                    format!("at most {MAX_TEST_CAMPAIGNS} campaigns"),
+                ));
+            }
+            for (i, set) in sets.iter().enumerate() {
+                if set.name.trim().is_empty() || set.name.chars().count() > MAX_SET_NAME_CHARS {
+                    return Err(invalid(
+                        &format!("{list}[{i}].name"),
+                        format!("must be 1–{MAX_SET_NAME_CHARS} characters"),
+                    ));
+                }
+            }
+        }
+        if self.physics.is_none() && !self.monitoring.is_empty() {
+            return Err(invalid(
+                "monitoring",
+                "needs `physics`: the CNN gives no probabilities to follow".into(),
+            ));
+        }
+        let referenced = self
+            .physics
+            .as_ref()
+            .is_some_and(|p| p.features.commissioning);
+        match (&self.commissioning, referenced) {
+            (Some(_), false) => {
+                return Err(invalid(
+                    "commissioning",
+                    "needs `physics` with `features.commissioning`: only that identifier corrects records by their platform's baseline".into(),
+                ));
+            }
+            (None, true) => {
+                return Err(invalid(
+                    "physics.features.commissioning",
+                    "needs `commissioning`: the campaign of intact records the platforms are commissioned with".into(),
+                ));
+            }
+            (Some(c), true)
+                if !(1..=MAX_RECORDS_PER_PLATFORM).contains(&c.records_per_platform) =>
+            {
+                return Err(invalid(
+                    "commissioning.records_per_platform",
+                    format!("must be in [1, {MAX_RECORDS_PER_PLATFORM}]"),
+                ));
+            }
+            _ => {}
+        }
+        if let Some(physics) = &self.physics {
+            physics.validate()?;
+            if self.cross_validation_folds != 0 {
+                return Err(invalid(
+                    "cross_validation_folds",
+                    "must be 0 with `physics`: its intervals are calibrated on held-out damage states instead".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Which identifier the run trains, for people: `CNN` or `physics`.
     #[must_use]
     pub fn identifier_name(&self) -> &'static str {
@@ -768,8 +906,11 @@ pub struct TrainingRun {
     /// What the run is doing now (`training`, `cross-validation fold 2/5, epoch 13:
     /// train 0.412, selection 0.530 %²`, …), for people.
     pub phase: String,
-    /// Loss per epoch so far.
-    pub history: Vec<EpochRecord>,
+    /// The last epoch's losses (the whole history, one record per epoch, is
+    /// `GET /v1/training-runs/{id}/history`, in pages: a run's document stays the
+    /// same size however many epochs it trains).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_epoch: Option<EpochRecord>,
     /// Scores when done; while a cross-validation runs, the main fit's with the folds
     /// finished so far.
     pub metrics: Option<TrainingMetrics>,

@@ -510,8 +510,7 @@ async fn train(
         let run = api.training_run(id).await?;
         // The main fit's last losses; a cross-validation's phase carries its fold's.
         let last = run
-            .history
-            .last()
+            .last_epoch
             .map(|r| (r.train_loss, r.validation_loss))
             .filter(|_| !run.phase.starts_with("cross-validation"));
         let phase = if run.phase.is_empty() {

@@ -74,7 +74,14 @@ async fn a_campaign_database_its_traces_and_its_model_from_before_the_typed_cont
     let run = store.training_run(1).await.unwrap().expect("run 1");
     assert_eq!(run.status, TrainingStatus::Done);
     assert_eq!(run.request.cross_validation_folds, 2);
-    assert_eq!(run.history.len(), run.request.config.epochs);
+    // The history moved from a JSON column to a row per epoch (migration 0004).
+    let history = store.training_history(1, 0, 10_000).await.unwrap();
+    assert_eq!(history.len(), run.request.config.epochs);
+    assert_eq!(
+        history.iter().map(|r| r.epoch).collect::<Vec<_>>(),
+        (1..=run.request.config.epochs).collect::<Vec<_>>()
+    );
+    assert_eq!(run.last_epoch, history.last().copied());
     let metrics = run.metrics.as_ref().expect("metrics");
     assert!(metrics.run.test_lhs.is_some());
     let cv = metrics

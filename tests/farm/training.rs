@@ -26,7 +26,9 @@ async fn until_finished(url: &str, id: i64) -> serde_json::Value {
     }
 }
 
-/// Cancels run `id` (202) and waits until it reads `cancelled` (at most 60 s).
+/// Cancels run `id` (202) and waits until it reads `cancelled`: within the cancel's
+/// grace (1 s) and the control poll, whatever the stage (5 s with a debug build's
+/// slack; before, a cancel waited for the epoch or stage to end).
 async fn cancel(url: &str, id: i64) {
     let r = http()
         .post(format!("{url}/v1/training-runs/{id}/cancel"))
@@ -41,7 +43,7 @@ async fn cancel(url: &str, id: i64) {
         if s["status"] == "cancelled" {
             return;
         }
-        assert!(start_t.elapsed() < Duration::from_secs(60), "{s}");
+        assert!(start_t.elapsed() < Duration::from_secs(5), "{s}");
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
 }
@@ -119,7 +121,22 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     let status = until_finished(&url, run_id).await;
     assert_eq!(status["status"], "done", "{status}");
     assert_eq!(status["epoch"], 3);
-    assert_eq!(status["history"].as_array().unwrap().len(), 3);
+    // The run's document carries the last epoch; the history is its own resource, in
+    // pages.
+    assert!(status.get("history").is_none(), "{status}");
+    assert_eq!(status["last_epoch"]["epoch"], 3);
+    let history: Vec<proto::training::EpochRecord> =
+        get_json(&url, &format!("/v1/training-runs/{run_id}/history")).await;
+    assert_eq!(
+        history.iter().map(|r| r.epoch).collect::<Vec<_>>(),
+        [1, 2, 3]
+    );
+    let page: Vec<proto::training::EpochRecord> = get_json(
+        &url,
+        &format!("/v1/training-runs/{run_id}/history?after_epoch=1&limit=1"),
+    )
+    .await;
+    assert_eq!(page.iter().map(|r| r.epoch).collect::<Vec<_>>(), [2]);
     assert!(
         status["metrics"]["test_lhs"]["overall"]["mse"]
             .as_f64()
@@ -228,16 +245,12 @@ async fn a_finished_campaign_trains_serves_predictions_and_runs_can_be_cancelled
     };
     let e1 = resumed["epoch"].as_i64().unwrap();
     assert!(e1 > e0, "continued from epoch {e0}, not from 0: now {e1}");
-    let epochs: Vec<i64> = resumed["history"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["epoch"].as_i64().unwrap())
-        .collect();
-    assert_eq!(
-        epochs,
-        (1..=e1).collect::<Vec<_>>(),
-        "history kept across the restart"
+    let history: Vec<proto::training::EpochRecord> =
+        get_json(&url, &format!("/v1/training-runs/{long_id}/history")).await;
+    let epochs: Vec<i64> = history.iter().map(|r| r.epoch as i64).collect();
+    assert!(
+        epochs.len() as i64 >= e1 && epochs == (1..=epochs.len() as i64).collect::<Vec<_>>(),
+        "history kept across the restart: {epochs:?} at epoch {e1}"
     );
     cancel(&url, long_id).await;
 
@@ -417,6 +430,53 @@ async fn a_physics_identifier_trains_serves_intervals_and_follows_a_damage_event
         .await
         .unwrap();
     assert_eq!(error_of(r, 422).await.field.as_deref(), Some("trace"));
+    // Records sampled too coarsely for the identifier's bands (its upper band reaches
+    // 0.6 Hz; a 2 s or 5 s step resolves 0.25 or 0.1 Hz): 422 naming the trace, on
+    // predict and monitor alike, with the dashboard's cookie too. Before, the band's
+    // first bin lay past the spectrum and slicing it was a 500.
+    for dt_s in [2.0, 5.0] {
+        let mut coarse = proto::Trace::with_capacity(dt_s, 400);
+        for k in 0..400 {
+            let s = (k as f64 * 0.7).sin();
+            coarse.push([
+                s,
+                0.1 * s,
+                0.2 * s,
+                0.1 * s,
+                0.5 * s,
+                0.1 * s,
+                1.1e6 + 4e4 * s,
+                1.1e6,
+                1.1e6,
+            ]);
+        }
+        for (path, cookie) in [
+            ("predict", false),
+            ("monitor?window_s=600&step_s=200", false),
+            ("predict", true),
+        ] {
+            let request = http()
+                .post(format!("{url}/v1/models/{run_id}/{path}"))
+                .json(&coarse);
+            let request = if cookie {
+                request
+                    .header("cookie", format!("moorfarm_token={WORKER_TOKEN}"))
+                    .header("origin", &url)
+            } else {
+                request.bearer_auth(WORKER_TOKEN)
+            };
+            let e = error_of(request.send().await.unwrap(), 422).await;
+            assert_eq!(e.field.as_deref(), Some("trace"), "{dt_s} s, {path}");
+            assert!(e.reason.contains("Hz"), "{}", e.reason);
+        }
+    }
+    // The history is served a page at a time (a physics run has none: no epochs).
+    let page: Vec<proto::training::EpochRecord> = get_json(
+        &url,
+        &format!("/v1/training-runs/{run_id}/history?after_epoch=0&limit=5"),
+    )
+    .await;
+    assert!(page.is_empty());
     // Monitoring over the API: the 40 s record in 20 s windows, 10 s apart.
     let long_case = all_cases(&url, monitoring).await[0].id;
     let long_bytes = trace_bytes(&url, long_case).await;

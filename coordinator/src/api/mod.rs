@@ -9,6 +9,7 @@
 pub mod body;
 pub mod campaigns;
 pub mod cases;
+pub mod compute;
 pub mod leases;
 pub mod openapi;
 pub mod ops;
@@ -47,8 +48,13 @@ pub struct AppState {
     pub work_available: Arc<Notify>,
     /// One hydrodynamic solve at a time.
     pub hydro_permits: Arc<Semaphore>,
+    /// The solves under way, each stoppable (a campaign cancelled).
+    pub hydro_solves: Arc<crate::hydro::Solves>,
     /// Uploads validated at once (one per core).
     pub upload_permits: Arc<Semaphore>,
+    /// Predictions, baselines and monitoring computed at once (one per core; see
+    /// [`compute`]).
+    pub compute_permits: Arc<Semaphore>,
     /// Large bodies being read at once (see [`body`]).
     pub body_reads: Arc<Semaphore>,
     /// Leases and heartbeats before uploads on the writer connection.
@@ -138,8 +144,26 @@ where
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
-        match axum::Json::<T>::from_request(req, state).await {
-            Ok(axum::Json(v)) => Ok(Self(v)),
+        // The body is read once here and handed to axum's extractor (content type,
+        // syntax, shape), then checked to be an object: serde reads a struct from a
+        // JSON array too, and `[]` would be every field's default.
+        let headers = req.headers().clone();
+        let bytes = match axum::body::Bytes::from_request(req, state).await {
+            Ok(b) => b,
+            Err(r) => {
+                let status = r.status();
+                let code = if status == StatusCode::PAYLOAD_TOO_LARGE {
+                    "body_too_large"
+                } else {
+                    "malformed_body"
+                };
+                return Err(ApiError::new(status, code, r.body_text()));
+            }
+        };
+        let mut rebuilt = Request::new(axum::body::Body::from(bytes.clone()));
+        *rebuilt.headers_mut() = headers;
+        match axum::Json::<T>::from_request(rebuilt, state).await {
+            Ok(axum::Json(v)) => json_object(&bytes).map(|()| Self(v)),
             Err(rejection) => {
                 let status = rejection.status();
                 let code = match status {
@@ -161,6 +185,18 @@ where
                 Err(e)
             }
         }
+    }
+}
+
+/// 422 unless `body` is a JSON object (the shape of every request body): serde
+/// would read a struct from an array of its fields, and `[]` as every default.
+///
+/// # Errors
+/// 422 naming `body`.
+pub fn json_object(body: &[u8]) -> Result<(), ApiError> {
+    match body.iter().find(|b| !b.is_ascii_whitespace()) {
+        Some(b'{') => Ok(()),
+        _ => Err(ApiError::invalid_field("body", "must be a JSON object")),
     }
 }
 
@@ -420,7 +456,8 @@ pub fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(ops::metrics))
         .routes(routes!(ops::openapi))
         .routes(routes!(campaigns::create, campaigns::list))
-        .routes(routes!(campaigns::show))
+        .routes(routes!(campaigns::show, campaigns::delete))
+        .routes(routes!(campaigns::cancel))
         .routes(routes!(campaigns::hydro))
         .routes(routes!(cases::list))
         .routes(routes!(cases::show))

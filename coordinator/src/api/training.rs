@@ -1,5 +1,7 @@
 //! Training runs and predictions.
 
+use std::sync::atomic::Ordering;
+
 use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode, header};
@@ -11,137 +13,141 @@ use super::openapi::{
 };
 use super::{AdminToken, AnyToken, ApiError, ApiPath, AppState};
 use proto::training::{
-    CasePrediction, EpochRecord, MAX_CV_FOLDS, Prediction, TrainingRequest, TrainingRun,
-    TrainingRunCreated, TrainingStatus, valid_folds,
+    CasePrediction, EpochRecord, Prediction, TrainingRequest, TrainingRun, TrainingRunCreated,
+    TrainingStatus,
 };
 
 use crate::training::execute;
 
-/// Checks a training request; `at` prefixes the field names (`train_when_complete.`).
+/// Checks a training request on its own ([`TrainingRequest::validate`]); `at`
+/// prefixes the field names (`train_when_complete.`).
 ///
 /// # Errors
 /// 422 naming the first field at fault.
 pub fn validate_request(request: &TrainingRequest, at: &str) -> Result<(), ApiError> {
-    request
-        .config
-        .validate()
-        .map_err(|e| ApiError::invalid_field(format!("{at}config"), e.to_string()))?;
-    if !valid_folds(request.cross_validation_folds) {
-        return Err(ApiError::invalid_field(
-            format!("{at}cross_validation_folds"),
-            format!("must be 0 (none) or in [2, {MAX_CV_FOLDS}]"),
-        ));
-    }
-    if request.concurrent_folds == Some(0) {
-        return Err(ApiError::invalid_field(
-            format!("{at}concurrent_folds"),
-            "must be ≥ 1 (or absent: one per core)",
-        ));
-    }
-    if request
-        .cross_validation_epochs
-        .is_some_and(|e| !(1..=train::fit::MAX_EPOCHS).contains(&e))
-    {
-        return Err(ApiError::invalid_field(
-            format!("{at}cross_validation_epochs"),
-            format!(
-                "must be in [1, {}] (or absent: the main fit's epochs)",
-                train::fit::MAX_EPOCHS
-            ),
-        ));
-    }
-    if let Some(sensor) = &request.sensor {
-        sensor
-            .validate(&format!("{at}sensor."))
-            .map_err(|e| match e {
-                proto::ProtoError::Invalid { field, reason } => {
-                    ApiError::invalid_field(field, reason)
-                }
-                other => ApiError::invalid_field(format!("{at}sensor"), other.to_string()),
-            })?;
-    }
-    if request.test_campaigns.len() > proto::training::MAX_TEST_CAMPAIGNS {
-        return Err(ApiError::invalid_field(
-            format!("{at}test_campaigns"),
-            format!("at most {} test sets", proto::training::MAX_TEST_CAMPAIGNS),
-        ));
-    }
-    for (i, test) in request.test_campaigns.iter().enumerate() {
-        if test.name.trim().is_empty() || test.name.len() > 100 {
-            return Err(ApiError::invalid_field(
-                format!("{at}test_campaigns[{i}].name"),
-                "must be 1–100 characters",
-            ));
+    request.validate().map_err(|e| match e {
+        proto::ProtoError::Invalid { field, reason } => {
+            ApiError::invalid_field(format!("{at}{field}"), reason)
         }
-    }
-    if !(request.validation_fraction > 0.0 && request.validation_fraction < 1.0) {
-        return Err(ApiError::invalid_field(
-            format!("{at}validation_fraction"),
-            "must be in (0, 1)",
-        ));
-    }
-    if request.monitoring.len() > proto::training::MAX_TEST_CAMPAIGNS {
-        return Err(ApiError::invalid_field(
-            format!("{at}monitoring"),
-            format!("at most {} campaigns", proto::training::MAX_TEST_CAMPAIGNS),
-        ));
-    }
-    for (i, m) in request.monitoring.iter().enumerate() {
-        if m.name.trim().is_empty() || m.name.len() > 100 {
-            return Err(ApiError::invalid_field(
-                format!("{at}monitoring[{i}].name"),
-                "must be 1–100 characters",
-            ));
-        }
-    }
-    if request.physics.is_none() && !request.monitoring.is_empty() {
-        return Err(ApiError::invalid_field(
-            format!("{at}monitoring"),
-            "needs `physics`: the CNN gives no probabilities to follow",
-        ));
-    }
-    let referenced = request
-        .physics
-        .as_ref()
-        .is_some_and(|p| p.features.commissioning);
-    match (&request.commissioning, referenced) {
-        (Some(_), false) => {
-            return Err(ApiError::invalid_field(
-                format!("{at}commissioning"),
-                "needs `physics` with `features.commissioning`: only that identifier corrects records by their platform's baseline",
-            ));
-        }
-        (None, true) => {
-            return Err(ApiError::invalid_field(
-                format!("{at}physics.features.commissioning"),
-                "needs `commissioning`: the campaign of intact records the platforms are commissioned with",
-            ));
-        }
-        (Some(c), true)
-            if !(1..=proto::training::MAX_RECORDS_PER_PLATFORM)
-                .contains(&c.records_per_platform) =>
+        other => ApiError::invalid_field(format!("{at}body"), other.to_string()),
+    })
+}
+
+/// Most cases the test sets of one training run may hold together: as many as one
+/// campaign may have.
+pub const MAX_TEST_CASES: u64 = proto::api::MAX_CAMPAIGN_CASES;
+
+/// Checks the campaigns a training request names against the store and against
+/// the campaign it trains on (`own`: its id, absent while that campaign is being
+/// created; `settings`: its records' settings): every test, monitoring and
+/// commissioning campaign exists and is another campaign, a CNN's test sets have
+/// its records' length, and the commissioning campaign holds the intact platform
+/// alone. `at` prefixes the field names (`train_when_complete.`).
+///
+/// # Errors
+/// 422 naming the first field at fault; 409 for a commissioning campaign with no
+/// done case yet (only once the run is asked for: a campaign created with
+/// `train_when_complete` waits for its own cases anyway).
+pub async fn check_campaigns(
+    state: &AppState,
+    own: Option<i64>,
+    settings: &proto::SimSettings,
+    request: &TrainingRequest,
+    at: &str,
+) -> Result<(), ApiError> {
+    let ours = settings.sample_count();
+    let resolves = |settings: &proto::SimSettings, field: &str| -> Result<(), ApiError> {
+        let Some(physics) = &request.physics else {
+            return Ok(());
+        };
+        let nyquist_hz = 0.5 / settings.dt_s;
+        match physics
+            .features
+            .bands_hz
+            .iter()
+            .find(|[_, hi]| *hi > nyquist_hz)
         {
-            return Err(ApiError::invalid_field(
-                format!("{at}commissioning.records_per_platform"),
+            Some([lo, hi]) => Err(ApiError::invalid_field(
+                field,
                 format!(
-                    "must be in [1, {}]",
-                    proto::training::MAX_RECORDS_PER_PLATFORM
+                    "its records' step of {} s resolves up to {nyquist_hz:.4} Hz, below the feature band {lo}–{hi} Hz (physics.features.bands_hz)",
+                    settings.dt_s
+                ),
+            )),
+            None => Ok(()),
+        }
+    };
+    resolves(settings, &format!("{at}physics.features.bands_hz"))?;
+    let mut test_cases = 0;
+    for (i, test) in request.test_campaigns.iter().enumerate() {
+        let field = format!("{at}test_campaigns[{i}].campaign_id");
+        if Some(test.campaign_id) == own {
+            return Err(ApiError::invalid_field(
+                field,
+                "is the campaign the model trains on",
+            ));
+        }
+        let other = state
+            .store
+            .campaign(test.campaign_id)
+            .await?
+            .ok_or_else(|| ApiError::invalid_field(&field, "no such campaign"))?;
+        resolves(&other.spec.settings, &field)?;
+        test_cases += other.counts.total();
+        if test_cases > MAX_TEST_CASES {
+            return Err(ApiError::invalid_field(
+                format!("{at}test_campaigns"),
+                format!(
+                    "the test sets hold {test_cases} cases together; at most {MAX_TEST_CASES} per run (each is read and scored)"
                 ),
             ));
         }
-        _ => {}
-    }
-    if let Some(physics) = &request.physics {
-        physics.validate().map_err(|e| match e {
-            proto::ProtoError::Invalid { field, reason } => {
-                ApiError::invalid_field(format!("{at}{field}"), reason)
-            }
-            other => ApiError::invalid_field(format!("{at}physics"), other.to_string()),
-        })?;
-        if request.cross_validation_folds != 0 {
+        let theirs = other.spec.settings.sample_count();
+        // The CNN reads a fixed number of samples; the physics identifier's features
+        // come from spectra of any record longer than its segments.
+        if theirs != ours && request.physics.is_none() {
             return Err(ApiError::invalid_field(
-                format!("{at}cross_validation_folds"),
-                "must be 0 with `physics`: its intervals are calibrated on held-out damage states instead",
+                field,
+                format!("its records have {theirs} samples, the training campaign's {ours}"),
+            ));
+        }
+    }
+    for (i, m) in request.monitoring.iter().enumerate() {
+        let field = format!("{at}monitoring[{i}].campaign_id");
+        if Some(m.campaign_id) == own {
+            return Err(ApiError::invalid_field(
+                field,
+                "is the campaign the model trains on",
+            ));
+        }
+        let other = state
+            .store
+            .campaign(m.campaign_id)
+            .await?
+            .ok_or_else(|| ApiError::invalid_field(&field, "no such campaign"))?;
+        resolves(&other.spec.settings, &field)?;
+    }
+    if let Some(c) = request.commissioning {
+        let field = format!("{at}commissioning.campaign_id");
+        let other = state
+            .store
+            .campaign(c.campaign_id)
+            .await?
+            .ok_or_else(|| ApiError::invalid_field(&field, "no such campaign"))?;
+        resolves(&other.spec.settings, &field)?;
+        let d = other.spec.design;
+        let damaged = other.spec.settings.damage_step.is_some();
+        if Some(c.campaign_id) == own || d.grid_levels != 1 || d.lhs_cases != 0 || damaged {
+            return Err(ApiError::invalid_field(
+                field,
+                "must be another campaign, of the intact platform alone (design.grid_levels 1, lhs_cases 0, no settings.damage_step)",
+            ));
+        }
+        if own.is_some() && other.counts.done == 0 {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "dataset_incomplete",
+                "the commissioning campaign has no done case yet",
             ));
         }
     }
@@ -170,6 +176,7 @@ pub async fn start(
     let request: TrainingRequest = if body.is_empty() {
         TrainingRequest::default()
     } else {
+        super::json_object(&body)?;
         serde_json::from_slice(&body).map_err(|e| ApiError::invalid_field("body", e.to_string()))?
     };
     validate_request(&request, "")?;
@@ -178,60 +185,7 @@ pub async fn start(
         .campaign(campaign)
         .await?
         .ok_or_else(|| ApiError::not_found("campaign"))?;
-    for (i, test) in request.test_campaigns.iter().enumerate() {
-        let field = format!("test_campaigns[{i}].campaign_id");
-        if test.campaign_id == campaign {
-            return Err(ApiError::invalid_field(
-                field,
-                "is the campaign the model trains on",
-            ));
-        }
-        let other = state
-            .store
-            .campaign(test.campaign_id)
-            .await?
-            .ok_or_else(|| ApiError::invalid_field(&field, "no such campaign"))?;
-        let (theirs, ours) = (
-            other.spec.settings.sample_count(),
-            info.spec.settings.sample_count(),
-        );
-        // The CNN reads a fixed number of samples; the physics identifier's features
-        // come from spectra of any record longer than its segments.
-        if theirs != ours && request.physics.is_none() {
-            return Err(ApiError::invalid_field(
-                field,
-                format!("its records have {theirs} samples, the training campaign's {ours}"),
-            ));
-        }
-    }
-    for (i, m) in request.monitoring.iter().enumerate() {
-        let field = format!("monitoring[{i}].campaign_id");
-        if state.store.campaign(m.campaign_id).await?.is_none() {
-            return Err(ApiError::invalid_field(field, "no such campaign"));
-        }
-    }
-    if let Some(c) = request.commissioning {
-        let field = "commissioning.campaign_id";
-        let other = state
-            .store
-            .campaign(c.campaign_id)
-            .await?
-            .ok_or_else(|| ApiError::invalid_field(field, "no such campaign"))?;
-        let d = other.spec.design;
-        if c.campaign_id == campaign || d.grid_levels != 1 || d.lhs_cases != 0 {
-            return Err(ApiError::invalid_field(
-                field,
-                "must be a campaign of the intact platform alone (design.grid_levels 1, lhs_cases 0)",
-            ));
-        }
-        if other.counts.done == 0 {
-            return Err(ApiError::new(
-                StatusCode::CONFLICT,
-                "dataset_incomplete",
-                "the commissioning campaign has no done case yet",
-            ));
-        }
-    }
+    check_campaigns(&state, Some(campaign), &info.spec.settings, &request, "").await?;
     let unfinished = info.counts.queued + info.counts.leased + info.counts.failed;
     if unfinished > 0 && !request.allow_incomplete {
         return Err(ApiError::new(
@@ -266,12 +220,18 @@ pub async fn start(
     Ok((StatusCode::CREATED, axum::Json(TrainingRunCreated { id })))
 }
 
+/// Run `id` as clients see it: its error without server paths (runs recorded
+/// before errors were redacted as they are stored included).
 async fn run_of(state: &AppState, id: i64) -> Result<TrainingRun, ApiError> {
-    state
+    let mut run = state
         .store
         .training_run(id)
         .await?
-        .ok_or_else(|| ApiError::not_found("training run"))
+        .ok_or_else(|| ApiError::not_found("training run"))?;
+    run.error = run
+        .error
+        .map(|e| crate::redact::server_paths(&e, &[state.store.data_dir()]));
+    Ok(run)
 }
 
 /// The campaign's training runs, newest first.
@@ -289,9 +249,7 @@ pub async fn list(
 ) -> Result<axum::Json<Vec<TrainingRun>>, ApiError> {
     let mut runs = Vec::new();
     for id in state.store.training_runs_of(campaign).await? {
-        if let Some(r) = state.store.training_run(id).await? {
-            runs.push(r);
-        }
+        runs.push(run_of(&state, id).await?);
     }
     Ok(axum::Json(runs))
 }
@@ -312,19 +270,54 @@ pub async fn show(
     Ok(axum::Json(run_of(&state, id).await?))
 }
 
-/// Training and validation loss per epoch (the run's `history`).
+/// Most epochs one page of a run's history holds (and its default).
+pub const MAX_HISTORY_PAGE: i64 = 10_000;
+
+/// Query of `GET /v1/training-runs/{id}/history`.
+#[derive(Debug, serde::Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct HistoryQuery {
+    /// Epochs after this one (default 0: from the first); a poller passes the last
+    /// epoch it has.
+    #[param(minimum = 0)]
+    after_epoch: Option<i64>,
+    /// Most epochs in the answer (default and maximum 10,000).
+    #[param(minimum = 1, maximum = 10_000)]
+    limit: Option<i64>,
+}
+
+/// Training and validation loss per epoch, in order, a page at a time: the epochs
+/// after `after_epoch`, at most `limit` of them.
 #[utoipa::path(get, path = "/v1/training-runs/{id}/history", tag = "training", security(("bearer" = [])),
-    params(("id" = i64, Path, description = "Training run id", example = 1)),
+    params(("id" = i64, Path, description = "Training run id", example = 1), HistoryQuery),
     responses(
         (status = 200, description = "One record per epoch", body = Vec<EpochRecord>),
         ByIdErrors,
+        (status = 422, description = "A query value out of its range", body = proto::api::ErrorBody),
     ))]
 pub async fn history(
     State(state): State<AppState>,
     _auth: AnyToken,
     ApiPath(id): ApiPath<i64>,
+    query: Result<axum::extract::Query<HistoryQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<axum::Json<Vec<EpochRecord>>, ApiError> {
-    Ok(axum::Json(run_of(&state, id).await?.history))
+    let axum::extract::Query(q) = query.map_err(|e| super::query_rejection(&e))?;
+    let after = q.after_epoch.unwrap_or(0);
+    if after < 0 {
+        return Err(ApiError::invalid_field("after_epoch", "must be ≥ 0"));
+    }
+    let limit = q.limit.unwrap_or(MAX_HISTORY_PAGE);
+    if !(1..=MAX_HISTORY_PAGE).contains(&limit) {
+        return Err(ApiError::invalid_field(
+            "limit",
+            format!("must be in [1, {MAX_HISTORY_PAGE}]"),
+        ));
+    }
+    run_of(&state, id).await?;
+    Ok(axum::Json(
+        state.store.training_history(id, after, limit).await?,
+    ))
 }
 
 /// Predicted against actual reductions on the LHS test cases; 409 until the run is
@@ -462,6 +455,7 @@ pub async fn predict(
     let trace = trace_body(&state, &headers, body).await?;
     let dir = state.store.data_dir().join(&run.dir);
     let training = state.training.clone();
+    let _permit = super::compute::permit(&state).await?;
     let result = tokio::task::spawn_blocking(move || {
         let model = training.model(id, &dir)?;
         model
@@ -565,6 +559,7 @@ pub async fn baseline(
     let trace = trace_body(&state, &headers, body).await?;
     let dir = state.store.data_dir().join(&run.dir);
     let training = state.training.clone();
+    let _permit = super::compute::permit(&state).await?;
     let result = tokio::task::spawn_blocking(move || {
         let model = training.model(id, &dir)?;
         let crate::training::Model::Physics(identifier) = model.as_ref() else {
@@ -586,8 +581,51 @@ pub async fn baseline(
 
 /// Most windows one monitoring request may ask for (each costs a few milliseconds).
 pub const MAX_MONITOR_WINDOWS: usize = 5_000;
+/// Most samples one monitoring request may identify, summed over its windows
+/// (windows × samples per window): the features' cost is in proportion to it.
+pub const MAX_MONITOR_WINDOW_SAMPLES: usize = 20_000_000;
 /// Default step between monitoring windows [s].
 pub const DEFAULT_MONITOR_STEP_S: f64 = 300.0;
+
+/// The windows a monitoring request cuts from a record of `samples` at `dt_s`, counted
+/// as the monitor cuts them (whole samples: a step rounds to the nearest sample, at
+/// least one), within [`MAX_MONITOR_WINDOWS`] and [`MAX_MONITOR_WINDOW_SAMPLES`].
+///
+/// # Errors
+/// The query field at fault and why.
+fn monitor_plan(
+    samples: usize,
+    dt_s: f64,
+    window_s: f64,
+    step_s: f64,
+) -> Result<usize, (&'static str, String)> {
+    let record_s = samples as f64 * dt_s;
+    let windows = train::physics::monitor::window_count(samples, dt_s, window_s, step_s);
+    if windows == 0 {
+        return Err((
+            "window_s",
+            format!("the window ({window_s} s) is longer than the record ({record_s:.1} s)"),
+        ));
+    }
+    if windows > MAX_MONITOR_WINDOWS {
+        return Err((
+            "step_s",
+            format!("{windows} windows; at most {MAX_MONITOR_WINDOWS} (a longer step)"),
+        ));
+    }
+    // Each window's features cost in proportion to its samples.
+    let window_samples = (window_s / dt_s).round() as usize;
+    let cost = windows.saturating_mul(window_samples);
+    if cost > MAX_MONITOR_WINDOW_SAMPLES {
+        return Err((
+            "step_s",
+            format!(
+                "{windows} windows of {window_samples} samples are {cost} window samples; one request may identify at most {MAX_MONITOR_WINDOW_SAMPLES} (a longer step or a shorter window)"
+            ),
+        ));
+    }
+    Ok(windows)
+}
 
 /// Query of `POST /v1/models/{id}/monitor`.
 #[derive(Debug, serde::Deserialize, utoipa::IntoParams)]
@@ -655,6 +693,10 @@ pub async fn monitor(
     let trace = trace_body(&state, &headers, body).await?;
     let dir = state.store.data_dir().join(&run.dir);
     let training = state.training.clone();
+    let permit = super::compute::permit(&state).await?;
+    // Dropped with this request's future: a client that goes away stops the windows.
+    let guard = super::compute::StopOnDrop::default();
+    let stop = guard.flag();
     let result = tokio::task::spawn_blocking(move || {
         let model = training.model(id, &dir)?;
         let crate::training::Model::Physics(identifier) = model.as_ref() else {
@@ -664,17 +706,8 @@ pub async fn monitor(
             .window_s
             .unwrap_or_else(|| train::physics::monitor::default_window_s(identifier));
         let step = q.step_s.unwrap_or(DEFAULT_MONITOR_STEP_S);
-        let record_s = trace.len() as f64 * trace.dt_s;
-        if window > record_s {
-            return Err(format!(
-                "422:window_s:the window ({window} s) is longer than the record ({record_s:.1} s)"
-            ));
-        }
-        let windows = ((record_s - window) / step).floor() + 1.0;
-        if windows > MAX_MONITOR_WINDOWS as f64 {
-            return Err(format!(
-                "422:step_s:{windows:.0} windows; at most {MAX_MONITOR_WINDOWS} (a longer step)"
-            ));
+        if let Err((field, reason)) = monitor_plan(trace.len(), trace.dt_s, window, step) {
+            return Err(format!("422:{field}:{reason}"));
         }
         if baseline.is_some() && !identifier.needs_commissioning() {
             return Err(
@@ -683,19 +716,21 @@ pub async fn monitor(
             );
         }
         let channels: Vec<&[f32]> = trace.channels.iter().map(Vec::as_slice).collect();
-        train::physics::monitor::monitor(
+        train::physics::monitor::monitor_until(
             identifier,
             &channels,
             baseline.as_ref(),
             trace.dt_s,
-            window,
-            step,
+            (window, step),
+            &|_| {},
+            &|| stop.load(Ordering::Relaxed),
         )
         .map(|w| train::physics::monitor::report(w, window, step))
         .map_err(|e| format!("422:trace:{e}"))
     })
     .await
     .map_err(|e| ApiError::internal(&e))?;
+    drop(permit);
     match result {
         Ok(m) => Ok(axum::Json(m)),
         Err(e) if e.starts_with("422:") => {
@@ -708,7 +743,31 @@ pub async fn monitor(
 
 #[cfg(test)]
 mod tests {
-    use super::offsets;
+    use super::{MAX_MONITOR_WINDOWS, monitor_plan, offsets};
+
+    #[test]
+    fn monitoring_is_counted_in_whole_samples_and_bounded_by_its_cost() {
+        // A 1.49 s step on a 1 s record is one sample: 5,501 windows, not the 3,692
+        // that seconds give (the check in seconds let such a request through).
+        let (samples, dt) = (900 + 5_500, 1.0);
+        let e = monitor_plan(samples, dt, 900.0, 1.49).unwrap_err();
+        assert_eq!(e.0, "step_s");
+        assert!(e.1.starts_with("5501 windows"), "{}", e.1);
+        assert_eq!(monitor_plan(samples, dt, 900.0, 2.0).unwrap(), 2_751);
+        assert!(2_751 <= MAX_MONITOR_WINDOWS);
+        // Three hours at 0.05 s in windows of 2.5 h, 10 s apart: 181 windows (under
+        // the count) of 180,000 samples each, 32.6 million in all: over the budget.
+        let e = monitor_plan(216_001, 0.05, 9_000.0, 10.0).unwrap_err();
+        assert_eq!(e.0, "step_s");
+        assert!(e.1.contains("window samples"), "{}", e.1);
+        // The default plan of such a record is well inside both.
+        assert_eq!(monitor_plan(216_001, 0.05, 900.0, 300.0).unwrap(), 34);
+        // A window longer than the record.
+        assert_eq!(
+            monitor_plan(100, 0.05, 10.0, 1.0).unwrap_err().0,
+            "window_s"
+        );
+    }
 
     #[test]
     fn tension_offsets_are_finite_numbers_separated_by_commas() {

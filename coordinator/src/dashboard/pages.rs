@@ -147,6 +147,17 @@ pub fn campaign(
         }
         b.push_str("</table>");
     }
+    // Cancel and delete are admin operations: the dashboard's cookie opens reads
+    // only, so the form sends the admin token the user types as a bearer header.
+    let _ = write!(
+        b,
+        "<h3>Stop this campaign</h3><form id=\"campaign-admin\" data-campaign=\"{id}\">\
+         <input type=\"password\" id=\"admin-token\" placeholder=\"admin token\" autocomplete=\"off\"> \
+         <button type=\"button\" id=\"campaign-cancel\">Cancel the campaign</button> \
+         <button type=\"button\" id=\"campaign-delete\">Delete it with its traces and runs</button>\
+         </form><p id=\"campaign-admin-result\"></p>",
+        id = info.id
+    );
     let _ = write!(
         b,
         "<h3>Cases</h3><form method=\"get\">{} {} <button type=\"submit\">Filter</button></form>",
@@ -453,7 +464,7 @@ mod tests {
             request: proto::training::TrainingRequest::default(),
             epoch: 132,
             phase: "cross-validation fold 2/5, epoch 3".into(),
-            history: Vec::new(),
+            last_epoch: None,
             metrics: Some(metrics),
             error: None,
             restarts: 0,

@@ -207,7 +207,14 @@ pub async fn build(store: &Store, campaign: i64, run: i64) -> anyhow::Result<Rep
     summary(&mut blocks, &info, &cases);
     figure_5(&mut blocks, store, &cases).await?;
     let per_case_seas = info.spec.sea_state.seeds == proto::WaveSeeds::PerCase;
-    training(&mut blocks, &run, &run_dir, per_case_seas)?;
+    let history = store
+        .training_history(
+            run.id,
+            0,
+            i64::try_from(proto::training::MAX_EPOCHS).unwrap_or(i64::MAX),
+        )
+        .await?;
+    training(&mut blocks, &run, &history, &run_dir, per_case_seas)?;
     if let Some(other) = companion(store, campaign, &run).await? {
         let other_dir = store.data_dir().join(&other.dir);
         let (cnn, physics) = if run.request.physics.is_some() {
@@ -543,6 +550,7 @@ fn schedule_summary(r: &TrainingRequest) -> String {
 fn training(
     blocks: &mut Vec<Block>,
     run: &TrainingRun,
+    history: &[proto::training::EpochRecord],
     dir: &Path,
     info_per_case_seas: bool,
 ) -> anyhow::Result<()> {
@@ -561,7 +569,6 @@ fn training(
             ],
         ],
     ));
-    let history = &run.history;
     if !history.is_empty() {
         blocks.push(Block::Figure(
             "fig6-history.svg".into(),

@@ -41,6 +41,7 @@ struct CampaignRow {
     created_ms: i64,
     hydro_status: String,
     hydro_error: Option<String>,
+    cancelled_ms: Option<i64>,
 }
 
 /// Cases finished inside the throughput window, and the first finish time.
@@ -157,7 +158,7 @@ impl Store {
     /// SQL failure.
     pub async fn campaign(&self, id: i64) -> Result<Option<CampaignInfo>, StoreError> {
         let Some(row): Option<CampaignRow> = sqlx::query_as(
-            "SELECT id, name, created_ms, hydro_status, hydro_error FROM campaigns WHERE id = ?",
+            "SELECT id, name, created_ms, hydro_status, hydro_error, cancelled_ms FROM campaigns WHERE id = ?",
         )
         .bind(id)
         .fetch_optional(&self.read)
@@ -206,7 +207,134 @@ impl Store {
             counts,
             throughput_cases_per_s: throughput,
             eta_s,
+            cancelled_ms: row.cancelled_ms,
         }))
+    }
+
+    /// Cancels campaign `id`: its queued and leased cases fail with the reason (a
+    /// worker's lease on one is stale from now on: its upload gets 409), a pending
+    /// hydrodynamic database is marked failed, and the campaign is marked cancelled
+    /// (its `train_when_complete` run is never started). Done cases and their traces
+    /// stay. Cancelling again changes nothing.
+    ///
+    /// # Errors
+    /// SQL failure; `Ok(None)` when there is no such campaign, else the cases it
+    /// ended.
+    pub async fn cancel_campaign(&self, id: i64) -> Result<Option<u64>, StoreError> {
+        let mut tx = self.write.begin().await?;
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM campaigns WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        if exists.is_none() {
+            return Ok(None);
+        }
+        let now = now_ms();
+        sqlx::query("UPDATE campaigns SET cancelled_ms = ? WHERE id = ? AND cancelled_ms IS NULL")
+            .bind(now)
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        sqlx::query(
+            "INSERT INTO case_failures (case_id, attempt, worker_id, reason, at_ms) \
+             SELECT id, attempts, worker_id, 'campaign cancelled', ? FROM cases \
+             WHERE campaign_id = ? AND status IN ('queued', 'leased')",
+        )
+        .bind(now)
+        .bind(id)
+        .execute(&mut *tx)
+        .await?;
+        let ended = sqlx::query(
+            "UPDATE cases SET status = 'failed', lease_token = NULL, lease_expires_ms = NULL, finished_ms = ? \
+             WHERE campaign_id = ? AND status IN ('queued', 'leased')",
+        )
+        .bind(now)
+        .bind(id)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        sqlx::query(
+            "UPDATE campaigns SET hydro_status = 'failed', hydro_error = 'campaign cancelled' \
+             WHERE id = ? AND hydro_status = 'pending'",
+        )
+        .bind(id)
+        .execute(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(Some(ended))
+    }
+
+    /// Deletes campaign `id` with its cases, their failures and traces (rows here,
+    /// files by the caller: the returned paths, relative to the data dir), and its
+    /// training runs with their epochs (their folders among the paths). Refuses
+    /// while a training run of it is queued or running, or while another campaign's
+    /// run names it as a test, monitoring or commissioning set and is active.
+    ///
+    /// # Errors
+    /// SQL failure; `Ok(Err(reason))` when it may not be deleted now; `Ok(Ok(None))`
+    /// when there is no such campaign.
+    pub async fn delete_campaign(
+        &self,
+        id: i64,
+    ) -> Result<Result<Option<Vec<std::path::PathBuf>>, String>, StoreError> {
+        let mut tx = self.write.begin().await?;
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM campaigns WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        if exists.is_none() {
+            return Ok(Ok(None));
+        }
+        let active: Vec<(i64, i64, String)> = sqlx::query_as(
+            "SELECT id, campaign_id, request_json FROM training_runs WHERE status IN ('queued', 'running')",
+        )
+        .fetch_all(&mut *tx)
+        .await?;
+        for (run, campaign, request) in active {
+            let request: proto::training::TrainingRequest = serde_json::from_str(&request)
+                .map_err(|e| StoreError::Corrupt(format!("request_json: {e}")))?;
+            let names = request
+                .test_campaigns
+                .iter()
+                .chain(&request.monitoring)
+                .any(|t| t.campaign_id == id)
+                || request.commissioning.is_some_and(|c| c.campaign_id == id);
+            if campaign == id || names {
+                return Ok(Err(format!(
+                    "training run {run} is active and reads this campaign: cancel it first"
+                )));
+            }
+        }
+        let mut paths: Vec<std::path::PathBuf> =
+            sqlx::query_scalar::<_, String>("SELECT dir FROM training_runs WHERE campaign_id = ?")
+                .bind(id)
+                .fetch_all(&mut *tx)
+                .await?
+                .into_iter()
+                .map(std::path::PathBuf::from)
+                .collect::<Vec<_>>();
+        let traces: Vec<String> = sqlx::query_scalar(
+            "SELECT t.path FROM traces t JOIN cases c ON c.id = t.case_id WHERE c.campaign_id = ?",
+        )
+        .bind(id)
+        .fetch_all(&mut *tx)
+        .await?;
+        paths.extend(traces.into_iter().map(std::path::PathBuf::from));
+        for sql in [
+            "DELETE FROM training_epochs WHERE run_id IN (SELECT id FROM training_runs WHERE campaign_id = ?1)",
+            "DELETE FROM training_runs WHERE campaign_id = ?1",
+            "DELETE FROM case_failures WHERE case_id IN (SELECT id FROM cases WHERE campaign_id = ?1)",
+            "DELETE FROM traces WHERE case_id IN (SELECT id FROM cases WHERE campaign_id = ?1)",
+            "DELETE FROM cases WHERE campaign_id = ?1",
+            "DELETE FROM campaigns WHERE id = ?1",
+        ] {
+            sqlx::query(sql).bind(id).execute(&mut *tx).await?;
+        }
+        tx.commit().await?;
+        if let Ok(mut c) = self.campaigns.write() {
+            c.remove(&id);
+        }
+        Ok(Ok(Some(paths)))
     }
 
     /// Every campaign, newest first.

@@ -16,7 +16,6 @@ struct RunRow {
     status: String,
     request_json: String,
     epoch: i64,
-    history_json: String,
     metrics_json: Option<String>,
     error: Option<String>,
     restarts: i64,
@@ -36,6 +35,10 @@ fn parse_json<T: DeserializeOwned>(column: &str, s: &str) -> Result<T, StoreErro
 fn to_json(value: &impl Serialize) -> Result<String, StoreError> {
     serde_json::to_string(value).map_err(|e| StoreError::Corrupt(e.to_string()))
 }
+
+/// Coordinator restarts a training run may be interrupted by: the one that would
+/// make it this many fails it instead of resuming it.
+pub const MAX_TRAINING_RESTARTS: i64 = 3;
 
 impl Store {
     /// Creates a queued training run unless one is queued or running for the campaign.
@@ -81,11 +84,15 @@ impl Store {
     /// SQL failure or corrupt JSON.
     pub async fn training_run(&self, id: i64) -> Result<Option<TrainingRun>, StoreError> {
         let row: Option<RunRow> = sqlx::query_as(
-            "SELECT id, campaign_id, status, request_json, epoch, history_json, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms, phase FROM training_runs WHERE id = ?",
+            "SELECT id, campaign_id, status, request_json, epoch, metrics_json, error, restarts, dir, created_ms, started_ms, finished_ms, phase FROM training_runs WHERE id = ?",
         )
         .bind(id)
         .fetch_optional(&self.read)
         .await?;
+        let last_epoch = match &row {
+            Some(r) => self.training_history_upto(r.id, r.epoch).await?,
+            None => None,
+        };
         row.map(|r| {
             Ok(TrainingRun {
                 id: r.id,
@@ -94,7 +101,7 @@ impl Store {
                     .ok_or_else(|| StoreError::Corrupt(format!("training status {}", r.status)))?,
                 request: parse_json("request_json", &r.request_json)?,
                 epoch: r.epoch,
-                history: parse_json("history_json", &r.history_json)?,
+                last_epoch,
                 metrics: r
                     .metrics_json
                     .as_deref()
@@ -118,6 +125,17 @@ impl Store {
     /// # Errors
     /// SQL failure.
     pub async fn requeue_interrupted_runs(&self) -> Result<Vec<i64>, StoreError> {
+        // A run that every start resumes into the same end (a hang, a crash that takes
+        // the coordinator with it) is failed rather than resumed for ever.
+        sqlx::query(
+            "UPDATE training_runs SET status = 'failed', finished_ms = ?1, \
+             error = 'interrupted by ' || (restarts + 1) || ' coordinator restarts without finishing: not resumed again' \
+             WHERE status = 'running' AND restarts + 1 >= ?2",
+        )
+        .bind(now_ms())
+        .bind(MAX_TRAINING_RESTARTS)
+        .execute(&self.write)
+        .await?;
         sqlx::query(
             "UPDATE training_runs SET status = 'queued', restarts = restarts + 1, \
              error = 'coordinator restarted during training: resumed from the last epoch checkpoint' WHERE status = 'running'",
@@ -205,7 +223,10 @@ impl Store {
         .await?)
     }
 
-    /// Records the history after an epoch.
+    /// Records the epochs a run reports after an epoch ends: the new ones (with a
+    /// resumed run's first report, those of its checkpoint), each a row of its own.
+    /// Rows from the first reported epoch on are replaced, so that a run resumed from
+    /// an earlier checkpoint than the database had reached keeps one history.
     ///
     /// # Errors
     /// SQL failure.
@@ -213,14 +234,103 @@ impl Store {
         &self,
         id: i64,
         epoch: usize,
-        history: &[EpochRecord],
+        records: &[EpochRecord],
     ) -> Result<(), StoreError> {
-        sqlx::query("UPDATE training_runs SET epoch = ?, history_json = ? WHERE id = ?")
-            .bind(epoch as i64)
-            .bind(to_json(&history)?)
+        let mut tx = self.write.begin().await?;
+        if let Some(first) = records.first() {
+            sqlx::query("DELETE FROM training_epochs WHERE run_id = ? AND epoch >= ?")
+                .bind(id)
+                .bind(first.epoch as i64)
+                .execute(&mut *tx)
+                .await?;
+        }
+        for r in records {
+            // SQLite stores a NaN as NULL; it reads back as NaN.
+            let finite = |v: f64| v.is_finite().then_some(v);
+            sqlx::query(
+                "INSERT OR REPLACE INTO training_epochs \
+                 (run_id, epoch, train_loss, validation_loss, seconds, learning_rate) \
+                 VALUES (?, ?, ?, ?, ?, ?)",
+            )
             .bind(id)
-            .execute(&self.write)
+            .bind(r.epoch as i64)
+            .bind(finite(r.train_loss))
+            .bind(finite(r.validation_loss))
+            .bind(if r.seconds.is_finite() {
+                r.seconds
+            } else {
+                0.0
+            })
+            .bind(if r.learning_rate.is_finite() {
+                r.learning_rate
+            } else {
+                0.0
+            })
+            .execute(&mut *tx)
             .await?;
+        }
+        sqlx::query("UPDATE training_runs SET epoch = ? WHERE id = ?")
+            .bind(epoch as i64)
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
         Ok(())
+    }
+
+    /// The last recorded epoch of run `id` at or before `epoch`.
+    ///
+    /// # Errors
+    /// SQL failure.
+    async fn training_history_upto(
+        &self,
+        id: i64,
+        epoch: i64,
+    ) -> Result<Option<EpochRecord>, StoreError> {
+        let row: Option<(i64,)> = sqlx::query_as(
+            "SELECT MAX(epoch) FROM training_epochs WHERE run_id = ? AND epoch <= ? HAVING MAX(epoch) IS NOT NULL",
+        )
+        .bind(id)
+        .bind(epoch)
+        .fetch_optional(&self.read)
+        .await?;
+        match row {
+            Some((last,)) => Ok(self.training_history(id, last - 1, 1).await?.pop()),
+            None => Ok(None),
+        }
+    }
+
+    /// Up to `limit` epochs of run `id` after epoch `after` (0: from the first), in
+    /// order.
+    ///
+    /// # Errors
+    /// SQL failure.
+    pub async fn training_history(
+        &self,
+        id: i64,
+        after: i64,
+        limit: i64,
+    ) -> Result<Vec<EpochRecord>, StoreError> {
+        let rows: Vec<(i64, Option<f64>, Option<f64>, f64, f64)> = sqlx::query_as(
+            "SELECT epoch, train_loss, validation_loss, seconds, learning_rate \
+             FROM training_epochs WHERE run_id = ? AND epoch > ? ORDER BY epoch LIMIT ?",
+        )
+        .bind(id)
+        .bind(after)
+        .bind(limit)
+        .fetch_all(&self.read)
+        .await?;
+        Ok(rows
+            .into_iter()
+            .map(
+                |(epoch, train, validation, seconds, learning_rate)| EpochRecord {
+                    epoch: usize::try_from(epoch).unwrap_or(0),
+                    train_loss: train.unwrap_or(f64::NAN),
+                    validation_loss: validation.unwrap_or(f64::NAN),
+                    seconds,
+                    learning_rate,
+                },
+            )
+            .collect())
     }
 }

@@ -368,12 +368,13 @@ fn monitor_sets(
 pub enum Event {
     /// What the run is doing now (`training`, `cross-validation fold 2/5, epoch 3: …`).
     Phase(String),
-    /// A main-fit epoch ended; the history so far (a resumed run's included).
+    /// A main-fit epoch ended.
     Epoch {
         /// The epoch that ended (1-based).
         epoch: usize,
-        /// Every epoch so far.
-        history: Vec<EpochRecord>,
+        /// The epochs not reported before: this one, and with a resumed run's first
+        /// report the epochs of its checkpoint.
+        records: Vec<EpochRecord>,
     },
     /// The metrics so far: the main fit's, with the cross-validation's finished folds.
     Metrics(Box<TrainingMetrics>),
@@ -445,12 +446,12 @@ fn run_inner(
     emit(Event::Phase("training".into()));
     // A resumed run starts from the epochs its checkpoint holds (the database may lag
     // behind: epochs can finish while a stopping coordinator no longer records).
-    let mut history: Vec<EpochRecord> = train::fit::checkpoint_history(out);
+    let mut pending: Vec<EpochRecord> = train::fit::checkpoint_history(out);
     let result = train::run::run(&data, cases, &request.config, validation, out, |r| {
-        history.push(*r);
+        pending.push(*r);
         emit(Event::Epoch {
             epoch: r.epoch,
-            history: history.clone(),
+            records: std::mem::take(&mut pending),
         });
         control.go_on()
     });

@@ -195,6 +195,9 @@ pub async fn auto_start(
         let Some(wanted) = &c.spec.train_when_complete else {
             continue;
         };
+        if c.cancelled_ms.is_some() {
+            continue;
+        }
         if c.counts.queued + c.counts.leased > 0 || c.counts.done < 3 {
             continue;
         }
@@ -263,8 +266,11 @@ pub async fn execute(store: Store, runner: Arc<Runner>, id: i64) {
         }
         Err(Failure::Other(e)) => {
             tracing::error!(run = id, error = %e, "training run failed");
+            let mut roots = vec![store.data_dir()];
+            roots.extend(runner.process.as_deref().and_then(std::path::Path::parent));
+            let shown = crate::redact::server_paths(&e, &roots);
             store
-                .set_training_status(id, TrainingStatus::Failed, Some(&e), None)
+                .set_training_status(id, TrainingStatus::Failed, Some(&shown), None)
                 .await
         }
     };
@@ -429,9 +435,9 @@ async fn record(store: &Store, id: i64, control: &Control, event: Event) {
     }
     let (what, result) = match event {
         Event::Phase(phase) => ("phase", store.training_phase(id, &phase).await),
-        Event::Epoch { epoch, history } => (
+        Event::Epoch { epoch, records } => (
             "progress",
-            store.training_progress(id, epoch, &history).await,
+            store.training_progress(id, epoch, &records).await,
         ),
         Event::Metrics(metrics) => ("metrics", store.training_metrics(id, &metrics).await),
     };

@@ -11,7 +11,8 @@
 //! in a backend) fails the run instead of taking the server down.
 //!
 //! The protocol, on the child's stdin: the job as one JSON line, then `cancel` (stop
-//! after this epoch, recorded as cancelled) or `stop` (the coordinator is stopping:
+//! after this epoch, recorded as cancelled; a child still running [`CANCEL_GRACE`]
+//! later is killed, so a cancel acts within about a second whatever the stage) or `stop` (the coordinator is stopping:
 //! end after this epoch, record nothing). On its stdout: lines `EVENT_PREFIX` + a
 //! [`Message`], the last an [`Outcome`]. When its stdin closes — the coordinator
 //! exited or was killed — the child exits at once: its last epoch checkpoint is whole,
@@ -22,7 +23,7 @@ use std::io::{BufRead as _, Write as _};
 use std::path::Path;
 use std::process::Stdio;
 use std::sync::atomic::Ordering;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 use tokio::io::{AsyncBufReadExt as _, AsyncWriteExt as _};
@@ -39,6 +40,10 @@ const EVENT_PREFIX: &str = "moorfarm-training ";
 
 /// How often the coordinator passes a cancel or stop on to the child.
 const CONTROL_POLL: Duration = Duration::from_millis(200);
+
+/// How long a cancelled child may take to stop on its own (at the end of an epoch or
+/// a stage) before it is killed.
+pub const CANCEL_GRACE: Duration = Duration::from_secs(1);
 
 /// Exit status of a child whose coordinator went away.
 const ORPHANED_EXIT: i32 = 3;
@@ -85,13 +90,19 @@ pub async fn run(exe: &Path, job: &Job, control: &Control, store: &Store) -> Out
     }
     let mut lines = tokio::io::BufReader::new(stdout).lines();
     let mut tick = tokio::time::interval(CONTROL_POLL);
-    let (mut cancel_sent, mut stop_sent) = (false, false);
+    let (mut cancel_sent, mut stop_sent) = (None::<Instant>, false);
+    let mut last_epoch = 0;
     let end = loop {
         tokio::select! {
             line = lines.next_line() => match line {
                 Ok(Some(line)) => match parse(&line) {
                     Some(Message::End(outcome)) => break Some(outcome),
-                    Some(Message::Event(event)) => super::record(store, job.id, control, event).await,
+                    Some(Message::Event(event)) => {
+                        if let Event::Epoch { epoch, .. } = &event {
+                            last_epoch = *epoch;
+                        }
+                        super::record(store, job.id, control, event).await;
+                    }
                     None => tracing::debug!(run = job.id, %line, "training process output"),
                 },
                 Ok(None) => break None,
@@ -101,8 +112,19 @@ pub async fn run(exe: &Path, job: &Job, control: &Control, store: &Store) -> Out
                 }
             },
             _ = tick.tick() => {
-                if !cancel_sent && control.cancel.load(Ordering::SeqCst) {
-                    cancel_sent = stdin.write_all(b"cancel\n").await.is_ok();
+                if cancel_sent.is_none() && control.cancel.load(Ordering::SeqCst) {
+                    // Sent or not, the clock starts: a child that cannot read it is
+                    // killed as one that does not act on it.
+                    let _ = stdin.write_all(b"cancel\n").await;
+                    cancel_sent = Some(Instant::now());
+                }
+                if cancel_sent.is_some_and(|at| at.elapsed() >= CANCEL_GRACE) {
+                    // Inside a stage that does not look at the flag (an epoch, a
+                    // feature pass, a test set): end it here. Its last checkpoint is
+                    // whole; a cancelled run is never resumed.
+                    tracing::info!(run = job.id, "training process killed on cancel");
+                    let _ = child.start_kill();
+                    break Some(Outcome::Cancelled(last_epoch));
                 }
                 if !stop_sent && control.is_stopping() {
                     stop_sent = stdin.write_all(b"stop\n").await.is_ok();

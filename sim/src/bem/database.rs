@@ -27,7 +27,7 @@ pub fn compute(
     omegas: &[f64],
     headings_rad: &[f64],
 ) -> Result<HydroDatabase, BemError> {
-    compute_reporting(hull, lid, env, depth_m, omegas, headings_rad, &|| {})
+    compute_reporting(hull, lid, env, depth_m, omegas, headings_rad, &|| true)
 }
 
 /// As [`compute`], calling `on_solved` as each frequency is done (for a progress
@@ -42,7 +42,7 @@ pub fn compute_reporting(
     depth_m: f64,
     omegas: &[f64],
     headings_rad: &[f64],
-    on_solved: &(dyn Fn() + Sync),
+    on_solved: &(dyn Fn() -> bool + Sync),
 ) -> Result<HydroDatabase, BemError> {
     let reference = Vec3::zeros();
     let prep = Prepared::with_depth(hull, lid, env, reference, depth_m)?;
@@ -141,7 +141,7 @@ pub fn oc4_database_cached(
     key: &Oc4HydroKey,
     cache_dir: Option<&std::path::Path>,
 ) -> Result<(HydroDatabase, f64), BemError> {
-    oc4_database_cached_reporting(key, cache_dir, &|| {})
+    oc4_database_cached_reporting(key, cache_dir, &|| true)
 }
 
 /// As [`oc4_database_cached`], calling `on_solved` as each frequency is solved (not
@@ -152,7 +152,7 @@ pub fn oc4_database_cached(
 pub fn oc4_database_cached_reporting(
     key: &Oc4HydroKey,
     cache_dir: Option<&std::path::Path>,
-    on_solved: &(dyn Fn() + Sync),
+    on_solved: &(dyn Fn() -> bool + Sync),
 ) -> Result<(HydroDatabase, f64), BemError> {
     use crate::bem::oc4::{oc4_hull, oc4_lid};
     let env = Environment::default();

@@ -44,7 +44,7 @@ pub trait BuildModel {
         segments: usize,
         cache_dir: Option<&Path>,
     ) -> Result<CaseModel, ModelError> {
-        self.build_for_reporting(headings_rad, segments, cache_dir, &|| {})
+        self.build_for_reporting(headings_rad, segments, cache_dir, &|| true)
     }
 
     /// As [`Self::build_for`], calling `on_solved` (from the solving threads) as each
@@ -58,7 +58,7 @@ pub trait BuildModel {
         headings_rad: &[f64],
         segments: usize,
         cache_dir: Option<&Path>,
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<CaseModel, ModelError>;
 
     /// The case model around an existing database (of this spec's hull).
@@ -86,7 +86,7 @@ pub trait BuildModel {
         headings_rad: &[f64],
         cache_dir: Option<&Path>,
     ) -> Result<(HydroDatabase, f64), ModelError> {
-        self.database_for_reporting(headings_rad, cache_dir, &|| {})
+        self.database_for_reporting(headings_rad, cache_dir, &|| true)
     }
 
     /// As [`Self::database_for`], calling `on_solved` as each frequency is solved
@@ -98,7 +98,7 @@ pub trait BuildModel {
         &self,
         headings_rad: &[f64],
         cache_dir: Option<&Path>,
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<(HydroDatabase, f64), ModelError>;
 }
 
@@ -108,7 +108,7 @@ impl BuildModel for ModelSpec {
         headings_rad: &[f64],
         segments: usize,
         cache_dir: Option<&Path>,
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<CaseModel, ModelError> {
         self.validate()?;
         let (hydro, hull_volume_m3) =
@@ -188,7 +188,7 @@ impl BuildModel for ModelSpec {
         &self,
         headings_rad: &[f64],
         cache_dir: Option<&Path>,
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<(HydroDatabase, f64), ModelError> {
         if headings_rad.is_empty() || headings_rad.iter().any(|h| !h.is_finite()) {
             return Err(ModelError::Invalid {
@@ -274,7 +274,7 @@ fn solve_cached(
     lid: Option<&Mesh>,
     headings_rad: &[f64],
     cache_dir: Option<&Path>,
-    on_solved: &(dyn Fn() + Sync),
+    on_solved: &(dyn Fn() -> bool + Sync),
 ) -> Result<(HydroDatabase, f64), ModelError> {
     let env = spec.environment;
     let volume = Hydrostatics::of(hull, &env, Vec3::zeros()).volume_m3;

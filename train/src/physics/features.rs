@@ -284,6 +284,15 @@ impl RecordFeatures for FeatureConfig {
                 needed: self.segment as f64 * dt_s,
             });
         }
+        let nyquist_hz = 0.5 / dt_s;
+        if let Some(&[low_hz, high_hz]) = self.bands_hz.iter().find(|[_, hi]| *hi > nyquist_hz) {
+            return Err(FeatureError::AboveNyquist {
+                low_hz,
+                high_hz,
+                dt_s,
+                nyquist_hz,
+            });
+        }
         let at = |c: usize, k: usize| f64::from(channels[c][skip + k]);
         let catenary = self.quasi_static && self.catenary;
         let offset_kn: Vec<f64> = (0..lines.len())
@@ -439,6 +448,22 @@ pub enum FeatureError {
         seconds: f64,
         /// Seconds needed.
         needed: f64,
+    },
+    /// A feature band reaches above the record's Nyquist frequency: the record is
+    /// sampled too coarsely to hold it.
+    #[error(
+        "the record's step of {dt_s} s resolves frequencies up to {nyquist_hz:.4} Hz; the identifier reads a band of {low_hz}–{high_hz} Hz: it needs a step of at most {:.4} s",
+        0.5 / high_hz
+    )]
+    AboveNyquist {
+        /// The band's lower edge [Hz].
+        low_hz: f64,
+        /// The band's upper edge [Hz].
+        high_hz: f64,
+        /// The record's step [s].
+        dt_s: f64,
+        /// Its Nyquist frequency [Hz].
+        nyquist_hz: f64,
     },
     /// The identifier references its features to commissioning and got no
     /// baseline (or a baseline was asked of no records, or of features without the
@@ -714,6 +739,32 @@ mod tests {
             "{}",
             uncorrected[QUASI_STATIC + 1]
         );
+    }
+
+    #[test]
+    fn a_record_too_coarse_for_a_band_is_refused_not_sliced() {
+        // 4 s steps: Nyquist 0.125 Hz, below the default upper band (0.12–0.2 Hz).
+        // Before this check the band's first bin lay past the spectrum and slicing
+        // it panicked.
+        let config = FeatureConfig::default();
+        let samples = 3 * config.segment;
+        let record: Vec<Vec<f32>> = (0..9)
+            .map(|c| {
+                (0..samples)
+                    .map(|k| (c as f32) + (k as f32 * 0.1).sin())
+                    .collect()
+            })
+            .collect();
+        let view: Vec<&[f32]> = record.iter().map(Vec::as_slice).collect();
+        for dt_s in [4.0, 10.0, 1e300] {
+            let err = config
+                .features(&view, dt_s, &[oc4_line_1(), oc4_line_1(), oc4_line_1()])
+                .unwrap_err();
+            assert!(
+                matches!(err, FeatureError::AboveNyquist { .. }),
+                "{dt_s}: {err}"
+            );
+        }
     }
 
     #[test]

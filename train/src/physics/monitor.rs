@@ -41,6 +41,9 @@ pub enum MonitorError {
     /// Window or step not positive, or the record shorter than one window.
     #[error("{0}")]
     Invalid(String),
+    /// The caller asked it to stop ([`monitor_until`]).
+    #[error("stopped before every window was identified")]
+    Stopped,
     /// A window gives no features.
     #[error("window at {start_s} s: {source}")]
     Features {
@@ -105,6 +108,32 @@ pub fn monitor_reporting(
     (window_s, step_s): (f64, f64),
     on_window: &(dyn Fn(f64) + Sync),
 ) -> Result<Vec<WindowIdentification>, MonitorError> {
+    monitor_until(
+        identifier,
+        channels,
+        baseline,
+        dt_s,
+        (window_s, step_s),
+        on_window,
+        &|| false,
+    )
+}
+
+/// As [`monitor_reporting`], asking `stop` before each window: once it says yes
+/// (the client went away, the job was cancelled) no further window is started and
+/// the answer is [`MonitorError::Stopped`].
+///
+/// # Errors
+/// As [`monitor`], and [`MonitorError::Stopped`].
+pub fn monitor_until(
+    identifier: &Identifier,
+    channels: &[&[f32]],
+    baseline: Option<&super::features::Baseline>,
+    dt_s: f64,
+    (window_s, step_s): (f64, f64),
+    on_window: &(dyn Fn(f64) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<WindowIdentification>, MonitorError> {
     use rayon::prelude::*;
     if !(window_s > 0.0 && step_s > 0.0 && dt_s > 0.0) {
         return Err(MonitorError::Invalid(format!(
@@ -136,6 +165,9 @@ pub fn monitor_reporting(
     starts
         .par_iter()
         .map(|&start| {
+            if stop() {
+                return Err(MonitorError::Stopped);
+            }
             let view: Vec<&[f32]> = channels.iter().map(|c| &c[start..start + window]).collect();
             let start_s = start as f64 * dt_s;
             identifier

@@ -225,7 +225,7 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<Vec<FrequencyResult>, BemError> {
-        sequential_lu(|| self.frequencies_in_parallel(omegas, headings, &|| {}))
+        sequential_lu(|| self.frequencies_in_parallel(omegas, headings, &|| true))
     }
 
     /// As [`Self::solve_frequencies`], and also the infinite- and zero-frequency added
@@ -239,11 +239,12 @@ impl Prepared {
         omegas: &[f64],
         headings: &[f64],
     ) -> Result<(Vec<FrequencyResult>, [Mat6; 2]), BemError> {
-        self.solve_with_limits_reporting(omegas, headings, &|| {})
+        self.solve_with_limits_reporting(omegas, headings, &|| true)
     }
 
     /// As [`Self::solve_with_limits`], calling `on_solved` (from the solving thread)
-    /// as each frequency is done, for a progress display.
+    /// as each frequency is done, for a progress display; once it answers `false`
+    /// no further frequency is started and the solve ends with [`BemError::Stopped`].
     ///
     /// # Errors
     /// The first frequency's or limit's error.
@@ -251,7 +252,7 @@ impl Prepared {
         &self,
         omegas: &[f64],
         headings: &[f64],
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<(Vec<FrequencyResult>, [Mat6; 2]), BemError> {
         sequential_lu(|| {
             let (results, (inf, zero)) = rayon::join(
@@ -271,13 +272,19 @@ impl Prepared {
         &self,
         omegas: &[f64],
         headings: &[f64],
-        on_solved: &(dyn Fn() + Sync),
+        on_solved: &(dyn Fn() -> bool + Sync),
     ) -> Result<Vec<FrequencyResult>, BemError> {
+        let stopped = std::sync::atomic::AtomicBool::new(false);
         omegas
             .par_iter()
             .map(|&w| {
+                if stopped.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(BemError::Stopped);
+                }
                 let result = self.solve_frequency(w, headings);
-                on_solved();
+                if !on_solved() {
+                    stopped.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
                 result
             })
             .collect()

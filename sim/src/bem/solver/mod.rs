@@ -63,6 +63,9 @@ pub enum BemError {
         /// Frequency [rad/s].
         omega: f64,
     },
+    /// The caller's progress callback asked the solve to stop.
+    #[error("the solve was stopped before every frequency was solved")]
+    Stopped,
 }
 
 /// Frequency-independent geometry and Rankine integrals for every panel pair.

@@ -45,7 +45,8 @@ pub fn oc4_case_model(
     let progress = database_progress(key.omegas.len());
     let (hydro, volume) =
         sim::bem::database::oc4_database_cached_reporting(&key, Some(cache_dir), &|| {
-            progress.inc("")
+            progress.inc("");
+            true
         })
         .context("BEM database")?;
     progress.finish();
@@ -112,6 +113,7 @@ impl ModelArgs {
         let model = spec
             .build_for_reporting(headings_rad, segments, Some(&self.cache_dir), &|| {
                 progress.inc("");
+                true
             })
             .context("building the model")?;
         progress.finish();

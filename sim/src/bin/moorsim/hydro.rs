@@ -133,7 +133,10 @@ pub fn run_hydro(args: &HydroArgs) -> anyhow::Result<()> {
         depth_m,
         &omegas,
         &headings,
-        &|| progress.inc(""),
+        &|| {
+            progress.inc("");
+            true
+        },
     )
     .context("BEM solve failed")?;
     progress.finish();
