@@ -743,7 +743,7 @@ pub async fn monitor(
 
 #[cfg(test)]
 mod tests {
-    use super::{MAX_MONITOR_WINDOWS, monitor_plan, offsets};
+    use super::{monitor_plan, offsets};
 
     #[test]
     fn monitoring_is_counted_in_whole_samples_and_bounded_by_its_cost() {
@@ -754,7 +754,6 @@ mod tests {
         assert_eq!(e.0, "step_s");
         assert!(e.1.starts_with("5501 windows"), "{}", e.1);
         assert_eq!(monitor_plan(samples, dt, 900.0, 2.0).unwrap(), 2_751);
-        assert!(2_751 <= MAX_MONITOR_WINDOWS);
         // Three hours at 0.05 s in windows of 2.5 h, 10 s apart: 181 windows (under
         // the count) of 180,000 samples each, 32.6 million in all: over the budget.
         let e = monitor_plan(216_001, 0.05, 9_000.0, 10.0).unwrap_err();

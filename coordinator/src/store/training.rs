@@ -26,6 +26,10 @@ struct RunRow {
     phase: String,
 }
 
+/// A row of `training_epochs`: epoch, training and validation loss (NULL for NaN),
+/// seconds, learning rate.
+type EpochRow = (i64, Option<f64>, Option<f64>, f64, f64);
+
 /// A JSON column read into its type.
 fn parse_json<T: DeserializeOwned>(column: &str, s: &str) -> Result<T, StoreError> {
     serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("{column}: {e}")))
@@ -311,7 +315,7 @@ impl Store {
         after: i64,
         limit: i64,
     ) -> Result<Vec<EpochRecord>, StoreError> {
-        let rows: Vec<(i64, Option<f64>, Option<f64>, f64, f64)> = sqlx::query_as(
+        let rows: Vec<EpochRow> = sqlx::query_as(
             "SELECT epoch, train_loss, validation_loss, seconds, learning_rate \
              FROM training_epochs WHERE run_id = ? AND epoch > ? ORDER BY epoch LIMIT ?",
         )
