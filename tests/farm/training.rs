@@ -452,7 +452,7 @@ async fn a_physics_identifier_trains_serves_intervals_and_follows_a_damage_event
         }
         for (path, cookie) in [
             ("predict", false),
-            ("monitor?window_s=600&step_s=200", false),
+            ("monitor?window_s=700&step_s=200", false),
             ("predict", true),
         ] {
             let request = http()
@@ -560,7 +560,10 @@ async fn a_campaign_with_train_when_complete_trains_by_itself_when_its_cases_fin
         .unwrap();
     assert_eq!(r.status(), 422);
     let body: serde_json::Value = r.json().await.unwrap();
-    assert_eq!(body["field"], "train_when_complete.config", "{body}");
+    assert_eq!(
+        body["field"], "train_when_complete.config.batch_size",
+        "{body}"
+    );
     spec.train_when_complete = Some(request(proto::training::TrainConfig {
         epochs: 2,
         batch_size: 8,
