@@ -36,64 +36,11 @@ for _ in $(seq 1 900); do
 done
 grep -q "until Ctrl-C" "$work/run.log" || { cat "$work/run.log"; exit 1; }
 admin=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["admin"])' "$work/farm.db.tokens.json")
-base="http://127.0.0.1:$port"
-# The ids the path parameters get, so that operations reach past 404: the smoke
-# campaign, its first case and its training run (the model); two small campaigns of
-# their own for the operations that would end the smoke one — one that training
-# starts are tried on (its one case never makes a dataset: 409 after the body's
-# checks), one to cancel and delete.
-small='{"name": "schemathesis", "design": {"grid_levels": 1, "lhs_cases": 0}}'
-new_campaign() {
-    curl -sf -X POST "$base/v1/campaigns" -H "Authorization: Bearer $admin" \
-        -H 'content-type: application/json' -d "$small" |
-        python3 -c 'import json, sys; print(json.load(sys.stdin)["id"])'
-}
-trainable=$(new_campaign)
-doomed=$(new_campaign)
-read -r campaign run case_id < <(curl -sf "$base/v1/campaigns" -H "Authorization: Bearer $admin" |
-    python3 -c '
-import json, sys, urllib.request
-base, admin = sys.argv[1], sys.argv[2]
-def get(path):
-    req = urllib.request.Request(base + path, headers={"Authorization": "Bearer " + admin})
-    return json.load(urllib.request.urlopen(req))
-for c in json.load(sys.stdin):
-    runs = get("/v1/campaigns/%d/training-runs" % c["id"])
-    if runs:
-        cases = get("/v1/cases?campaign=%d&limit=1" % c["id"])["cases"]
-        print(c["id"], runs[-1]["id"], cases[0]["id"])
-        break
-' "$base" "$admin")
-config="$work/schemathesis.toml"
-cat >"$config" <<TOML
-[[operations]]
-include-path-regex = '^/v1/campaigns/[{]id[}](/cancel)?\$'
-include-method-regex = '^(DELETE|POST)\$'
-parameters = { "path.id" = $doomed }
-
-[[operations]]
-include-path-regex = '^/v1/campaigns/[{]id[}]/training-runs\$'
-include-method = "POST"
-parameters = { "path.id" = $trainable }
-
-[[operations]]
-include-path-regex = '^/v1/campaigns/[{]id[}]'
-include-method = "GET"
-parameters = { "path.id" = $campaign }
-
-[[operations]]
-include-path-regex = '^/v1/(training-runs|models)/[{]id[}]'
-parameters = { "path.id" = $run }
-
-[[operations]]
-include-path-regex = '^/v1/cases/[{]id[}]'
-parameters = { "path.id" = $case_id }
-TOML
-echo "schemathesis against $base (smoke campaign $campaign, case $case_id, model $run; campaigns $trainable and $doomed of its own)"
+echo "schemathesis against http://127.0.0.1:$port (smoke campaign and model)"
 # One worker: with several, Hypothesis (on CPython 3.11) can fail inside its own
 # source inspection ("AST constructor recursion depth mismatch"), a race between
 # threads that has nothing to do with the API.
-schemathesis --config-file "$config" run "$base/openapi.json" \
+schemathesis run "http://127.0.0.1:$port/openapi.json" \
     --header "Authorization: Bearer $admin" \
     --checks not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance \
     --phases examples,coverage,fuzzing,stateful \

@@ -421,8 +421,9 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         assert_eq!(e.field.as_deref(), Some(field), "{hull}: {e:?}");
         assert!(!e.reason.contains(&*models.to_string_lossy()), "{e:?}");
     }
-    // A mesh inside the folder that does not parse: the campaign's solve fails, and
-    // the reason names the file as the campaign did, not where the server keeps it.
+    // A mesh inside the folder that does not parse: refused at creation (its panels
+    // are counted there, against the solver's cap and budget), and the reason names
+    // the file as the campaign did, not where the server keeps it.
     let r = post(
         with(
             "model.hull",
@@ -431,17 +432,10 @@ async fn settings_and_models_that_could_harm_the_server_are_refused() {
         url.clone(),
     )
     .await;
-    assert_eq!(r.status(), 201);
-    let id = r.json::<serde_json::Value>().await.unwrap()["id"]
-        .as_i64()
-        .unwrap();
-    let info = wait_for(&url, id, Duration::from_secs(60), |i| {
-        i.hydro == proto::api::HydroStatus::Failed
-    })
-    .await;
-    let why = info.hydro_error.clone().unwrap_or_default();
-    assert!(why.contains("bad.gdf"), "{why}");
-    assert!(!why.contains(&*models.to_string_lossy()), "{why}");
+    let e = error_of(r, 422).await;
+    assert_eq!(e.field.as_deref(), Some("model.hull"), "{e:?}");
+    assert!(e.reason.contains("bad.gdf"), "{e:?}");
+    assert!(!e.reason.contains(&*models.to_string_lossy()), "{e:?}");
     // A mesh inside the folder is solved and served; the same name with other
     // contents is another database, the same contents the same one.
     let write_mesh = |panel_m: f64| {

@@ -600,6 +600,12 @@ fn monitor_plan(
     step_s: f64,
 ) -> Result<usize, (&'static str, String)> {
     let record_s = samples as f64 * dt_s;
+    if step_s < dt_s {
+        return Err((
+            "step_s",
+            format!("the step ({step_s} s) is shorter than the record's sampling step ({dt_s} s)"),
+        ));
+    }
     let windows = train::physics::monitor::window_count(samples, dt_s, window_s, step_s);
     if windows == 0 {
         return Err((
