@@ -181,7 +181,8 @@ pub fn confine_files(mut model: ModelSpec, root: Option<&Path>) -> Result<ModelS
 
 /// Budget of one campaign's hydrodynamic solve, in estimated seconds on one core
 /// ([`solve_seconds`]): the built-in OC4 at 2 m panels, 40 frequencies and 25
-/// headings is ≈ 25 s; the budget admits a 12,000-panel mesh at 80 frequencies. A
+/// headings is estimated at ≈ 36 s (measured ≈ 24 s: the solver's symmetry group makes
+/// the estimate conservative); the budget admits a 12,000-panel mesh at 79 frequencies. A
 /// solve holds the one hydrodynamic permit of the server, so a spec past it would hold
 /// every other campaign's solve back for hours.
 pub const HYDRO_BUDGET_S: f64 = 3_600.0;
